@@ -1,0 +1,42 @@
+# armrank — every install step lives here; `make report` and `make test` work on a fresh machine.
+PY     ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+PYTEST := PYTHONSAFEPATH=1 TEXTUAL_THEME= NO_COLOR= $(BIN)/python -m pytest
+
+.PHONY: venv test test-slow test-all report tui bench lint golden clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[tui,pdf,test]'
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+test: $(STAMP)
+	$(PYTEST) -q
+
+test-slow: $(STAMP)
+	$(PYTEST) -q -m slow
+
+test-all: $(STAMP)
+	$(PYTEST) -q -m ''
+
+lint: $(STAMP)
+	$(BIN)/lint-imports
+
+report: $(STAMP)
+	mkdir -p out
+	$(BIN)/armrank report scara two-link -o out/paper.json
+	$(BIN)/armrank report scara two-link -o out/paper.html
+
+tui: $(STAMP)
+	$(BIN)/armrank
+
+bench: $(STAMP)
+	$(BIN)/python bench/run.py
+
+clean:
+	rm -rf $(VENV) out build *.egg-info

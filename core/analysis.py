@@ -1,0 +1,124 @@
+"""An :class:`Analysis`: every technique and the reference at one operating point, compared."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ComputationError, InputError
+from .model import ArmModel
+from .oppoint import IO, OperatingPoint, operating_point
+from .result import TechniqueResult
+from .techniques import TECHNIQUES
+
+ORDER = ("linearization", "linear", "modified_linear", "reference")
+
+
+@dataclass
+class Comparison:
+    """How a technique's ``A0, B0`` and verdicts differ from the reference's."""
+
+    technique: str
+    max_abs_diff_A0: float | None
+    max_abs_diff_B0: float | None
+    same_controllability: bool | None
+    same_observability: bool | None
+
+
+@dataclass
+class Analysis:
+    model: ArmModel
+    point: OperatingPoint
+    io: IO
+    techniques: dict[str, TechniqueResult]
+    comparisons: list[Comparison]
+    warnings: list[str] = field(default_factory=list)
+    audit: list = field(default_factory=list)
+    extras: dict = field(default_factory=dict)
+
+
+def parse_actuated(text: str | None, n: int) -> list[int]:
+    if text is None or text.strip() == "" or text.strip() == "all":
+        return list(range(n))
+    if text.strip() == "none":
+        return []
+    out = []
+    for part in text.split(","):
+        part = part.strip()
+        try:
+            j = int(part)
+        except ValueError:
+            raise InputError("--actuated", f"{part!r} is not a joint number", f"comma-separated joints in 1..{n}, all, none") from None
+        if not 1 <= j <= n:
+            raise InputError("--actuated", f"joint {j} does not exist", f"1..{n}")
+        if j - 1 in out:
+            raise InputError("--actuated", f"joint {j} listed twice", f"distinct joints in 1..{n}")
+        out.append(j - 1)
+    return sorted(out)
+
+
+def parse_sensed(text: str | None, model: ArmModel) -> list[str]:
+    n = model.n
+    allowed = f"q1..q{n}, dq1..dq{n}, ee (comma-separated)"
+    if text is None or text.strip() == "":
+        return [f"q{i + 1}" for i in range(n)]
+    out: list[str] = []
+    for part in text.split(","):
+        s = part.strip()
+        ok = False
+        if s == "ee":
+            if model.ee is None:
+                raise InputError("--sensed", f"'ee' needs end-effector kinematics, which the {model.kind} model {model.name!r} does not have",
+                                 f"q1..q{n}, dq1..dq{n}")
+            ok = True
+        for prefix in ("dq", "q"):
+            if not ok and s.startswith(prefix) and s[len(prefix):].isdigit():
+                ok = 1 <= int(s[len(prefix):]) <= n
+                break
+        if not ok:
+            raise InputError("--sensed", f"{s!r} is not an output of this {n}-joint arm", allowed)
+        if s in out:
+            raise InputError("--sensed", f"{s!r} listed twice", allowed)
+        out.append(s)
+    return out
+
+
+def analyze(model: ArmModel, point: OperatingPoint | None = None, io: IO | None = None) -> Analysis:
+    """Run the three techniques of the paper and the reference at ``point`` (default: origin)."""
+    io = io or IO.default(model.n)
+    point = point or operating_point(model, np.zeros(model.n), io, "origin")
+    results: dict[str, TechniqueResult] = {}
+    for tid in ORDER:
+        try:
+            results[tid] = TECHNIQUES[tid](model, point, io)
+        except ComputationError as e:
+            results[tid] = TechniqueResult(tid, tid, "", False, f"cannot be evaluated: {e}")
+    ref = results["reference"]
+    comps = []
+    for tid in ORDER[:-1]:
+        r = results[tid]
+        if not r.applicable or not ref.applicable:
+            comps.append(Comparison(tid, None, None, None, None))
+            continue
+        comps.append(Comparison(
+            tid,
+            float(np.abs(r.A0 - ref.A0).max()),
+            float(np.abs(r.B0 - ref.B0).max()) if r.B0.size else 0.0,
+            r.controllability.full == ref.controllability.full,
+            r.observability.full == ref.observability.full,
+        ))
+    a = Analysis(model, point, io, results, comps, warnings=list(point.warnings))
+    for c in comps:
+        if c.same_controllability is False or c.same_observability is False:
+            r = results[c.technique]
+            a.warnings.append(
+                f"{c.technique} disagrees with the reference: it says {r.verdict}, the exact linearization says {ref.verdict}"
+            )
+    try:
+        from .audit import audit
+    except ImportError:
+        return a
+
+    a.audit = audit(a)
+    return a

@@ -1,0 +1,73 @@
+"""Shared assembly of ``A0 = [[0, I], [A21, A22]]``, ``B0 = [0; Bq]`` and the rank tests."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ComputationError
+from ..model import ArmModel, Evaluated
+from ..oppoint import IO, OperatingPoint
+from ..rank import rank_tests
+from ..result import TechniqueResult
+
+COND_WARN = 1e10
+
+
+def output_matrix(model: ArmModel, point: OperatingPoint, io: IO) -> np.ndarray:
+    """``D0``: rows ``e_i`` for ``qi``, ``e_(n+i)`` for ``dqi``, ``[J(q0) 0]`` for ``ee``."""
+    n = model.n
+    rows: list[np.ndarray] = []
+    for s in io.sensed:
+        if s == "ee":
+            J = end_effector_jacobian(model, point.q)
+            for r in J:
+                rows.append(np.concatenate([r, np.zeros(n)]))
+        elif s.startswith("dq"):
+            e = np.zeros(2 * n)
+            e[n + int(s[2:]) - 1] = 1.0
+            rows.append(e)
+        else:
+            e = np.zeros(2 * n)
+            e[int(s[1:]) - 1] = 1.0
+            rows.append(e)
+    return np.array(rows).reshape(len(rows), 2 * n)
+
+
+def end_effector_jacobian(model: ArmModel, q0: np.ndarray) -> np.ndarray:
+    import sympy as sp
+
+    if model.ee is None:
+        raise ComputationError(f"model {model.name!r} has no end-effector kinematics")
+    J = model.numeric(model.ee.jacobian(model.q))
+    f = sp.lambdify([model.q], J, modules="numpy")
+    return np.array(f(list(q0)), dtype=float).reshape(model.ee.shape[0], model.n)
+
+
+def check_inertia(ev: Evaluated, label: str) -> list[str]:
+    """Warn when ``W(q0)`` is singular or ill-conditioned (its inverse is used by every technique)."""
+    c = np.linalg.cond(ev.W)
+    if not np.isfinite(c) or c > 1e14:
+        raise ComputationError(f"W(q) is singular at {label} (condition number {c:.3g}); W^-1 does not exist")
+    if c > COND_WARN:
+        return [f"W(q) is ill-conditioned at {label}: condition number {c:.3g}"]
+    return []
+
+
+def assemble(
+    tid: str, title: str, equations: str, A21: np.ndarray, A22: np.ndarray, Bq: np.ndarray, D0: np.ndarray, io: IO
+) -> TechniqueResult:
+    n = A21.shape[0]
+    A0 = np.block([[np.zeros((n, n)), np.eye(n)], [A21, A22]])
+    B0 = np.vstack([np.zeros((n, Bq.shape[1])), Bq])
+    A0 = clean(A0)
+    B0 = clean(B0)
+    ctr, obs = rank_tests(A0, B0, D0)
+    return TechniqueResult(tid, title, equations, True, "", A0, B0, D0, ctr, obs)
+
+
+def clean(M: np.ndarray) -> np.ndarray:
+    """Round-off below 1e-13 of the matrix scale to exact zero, and -0 to 0."""
+    M = np.array(M, dtype=float)
+    scale = max(1.0, float(np.abs(M).max())) if M.size else 1.0
+    M[np.abs(M) < 1e-13 * scale] = 0.0
+    return M + 0.0

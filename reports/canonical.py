@@ -1,0 +1,148 @@
+"""Canonical JSON of an analysis (schema ``armrank.analysis/1``): sorted keys, fixed float format.
+
+Floats are written with 12 significant digits, ``-0`` as ``0``, non-finite values as the strings
+``"inf"``, ``"-inf"``, ``"nan"``; no timestamps.  The same input gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+SCHEMA = "armrank.analysis/1"
+DIGITS = 12
+
+
+def _num(x: float) -> Any:
+    x = float(x)
+    if math.isnan(x):
+        return "nan"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    if x == 0:
+        return 0.0
+    return float(f"{x:.{DIGITS}g}")
+
+
+def plain(obj: Any) -> Any:
+    """Recursively turn numpy arrays, numbers and dataclasses into JSON-ready values."""
+    if isinstance(obj, dict):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return _num(obj)
+    return obj
+
+
+def rank_dict(t) -> dict | None:
+    if t is None:
+        return None
+    return {
+        "rank": t.rank,
+        "required": t.required,
+        "full": t.full,
+        "singular_values": t.singular_values,
+        "tolerance": t.tolerance,
+        "gap": t.gap,
+        "method": t.method,
+        "details": t.details,
+        "warnings": t.warnings,
+    }
+
+
+def technique_dict(r, comparison=None) -> dict:
+    d = {
+        "title": r.title,
+        "equations": r.equations,
+        "applicable": r.applicable,
+        "reason": r.reason,
+        "verdict": r.verdict,
+        "A0": r.A0,
+        "B0": r.B0,
+        "D0": r.D0,
+        "controllability": rank_dict(r.controllability),
+        "observability": rank_dict(r.observability),
+        "warnings": r.warnings,
+        "steps": [{"equation": s.equation, "text": s.text} for s in r.steps],
+    }
+    if comparison is not None:
+        d["versus_reference"] = {
+            "max_abs_diff_A0": comparison.max_abs_diff_A0,
+            "max_abs_diff_B0": comparison.max_abs_diff_B0,
+            "same_controllability": comparison.same_controllability,
+            "same_observability": comparison.same_observability,
+        }
+    return d
+
+
+def analysis_dict(a) -> dict:
+    m = a.model
+    comps = {c.technique: c for c in a.comparisons}
+    from armrank.core.audit import AuditRow  # noqa: F401  (type only)
+
+    out = {
+        "schema": SCHEMA,
+        "arm": {
+            "name": m.name,
+            "kind": m.kind,
+            "source": m.source,
+            "n": m.n,
+            "joint_types": m.joint_types,
+            "joint_labels": m.joint_labels,
+            "parameters": {s.name: v for s, v in sorted(m.params.items(), key=lambda kv: kv[0].name)},
+            "notes": m.notes,
+        },
+        "operating_point": {
+            "label": a.point.label,
+            "q": a.point.q,
+            "u": a.point.u,
+            "X": a.point.X,
+            "equilibrium": a.point.equilibrium,
+            "free_equilibrium": a.point.free_equilibrium,
+        },
+        "actuated": [j + 1 for j in a.io.actuated],
+        "sensed": a.io.sensed,
+        "techniques": {tid: technique_dict(r, comps.get(tid)) for tid, r in a.techniques.items()},
+        "warnings": a.warnings,
+        "audit": [
+            {
+                "equation": r.equation,
+                "technique": r.technique,
+                "matrix": r.matrix,
+                "printed": r.printed,
+                "computed": r.computed,
+                "max_abs_diff": r.max_abs_diff,
+                "matches": r.matches,
+                "note": r.note,
+            }
+            for r in a.audit
+        ],
+        "accessibility": a.extras.get("accessibility"),
+        "exact_linearization": a.extras.get("exact_linearization"),
+    }
+    return plain(out)
+
+
+def dumps(obj: Any) -> str:
+    return json.dumps(plain(obj), sort_keys=True, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def analysis_json(a) -> str:
+    return dumps(analysis_dict(a))
+
+
+def report_json(analyses: list) -> str:
+    """One analysis as the object itself; several as ``{"schema", "analyses": [...]}``."""
+    if len(analyses) == 1:
+        return analysis_json(analyses[0])
+    return dumps({"schema": SCHEMA, "analyses": [analysis_dict(a) for a in analyses]})

@@ -1,0 +1,31 @@
+import os
+import subprocess
+import sys
+
+import pytest
+
+os.environ.pop("NO_COLOR", None)
+os.environ.pop("TEXTUAL_THEME", None)
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run_cli(*args: str, cwd: str | None = None, env: dict | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
+    """Run ``armrank`` as a user would, in a subprocess."""
+    e = dict(os.environ)
+    e["PYTHONSAFEPATH"] = "1"
+    if env:
+        e.update(env)
+    return subprocess.run(
+        [sys.executable, "-c", "from armrank.tui.cli import main; main()", *args],
+        capture_output=True, text=True, cwd=cwd or REPO, env=e, timeout=timeout,
+    )
+
+
+@pytest.fixture(scope="session")
+def paper():
+    """Analyses of the paper's two arms at the origin."""
+    from armrank.core.analysis import analyze
+    from armrank.core.presets import build_preset
+
+    return {name: analyze(build_preset(name)) for name in ("scara", "two-link")}

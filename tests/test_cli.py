@@ -1,0 +1,94 @@
+"""The command line as a user runs it: exit codes, messages, JSON contract."""
+
+import json
+
+import pytest
+
+from conftest import run_cli
+
+
+def test_presets_lists_paper_arms():
+    r = run_cli("presets")
+    assert r.returncode == 0
+    names = [line.split()[0] for line in r.stdout.splitlines()]
+    assert names[:3] == ["scara", "two-link", "hao"]
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["analyze", "no-such-arm"], "no preset or spec file named 'no-such-arm'"),
+        (["analyze", "hao", "--n", "0"], "--n"),
+        (["analyze", "hao", "--n", "abc"], "'abc' is not a valid integer"),
+        (["analyze", "hao", "--n", "31"], "1..30"),
+        (["analyze", "scara", "--n", "3"], "fixed number of links"),
+        (["analyze", "scara", "--actuated", "4"], "--actuated: joint 4 does not exist (allowed: 1..3)"),
+        (["analyze", "scara", "--sensed", "q9"], "--sensed"),
+        (["analyze", "scara", "--sensed", "ee"], "end-effector"),
+        (["analyze", "scara", "--at", "q=1,2"], "--at"),
+        (["analyze", "scara", "--set", "m9=1"], "unknown parameter"),
+        (["analyze", "scara", "--set", "m1=-1"], "must be positive"),
+        (["report", "scara", "-o", "x.docx"], "unknown report format"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(args, needle):
+    r = run_cli(*args)
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr
+    assert "Traceback" not in r.stderr + r.stdout
+    if "allowed" in needle or args[:2] == ["analyze", "no-such-arm"]:
+        assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_no_such_arm_names_allowed_values():
+    r = run_cli("analyze", "no-such-arm")
+    assert "allowed: scara, two-link, hao" in r.stderr
+
+
+def test_analyze_json_contract():
+    r = run_cli("analyze", "scara", "--format", "json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["schema"] == "armrank.analysis/1"
+    assert list(d) == sorted(d)
+    assert set(d["techniques"]) == {"linearization", "linear", "modified_linear", "reference"}
+    for tid, t in d["techniques"].items():
+        for key in ("applicable", "reason", "A0", "B0", "D0", "controllability", "observability", "warnings"):
+            assert key in t, (tid, key)
+    lin = d["techniques"]["linear"]
+    assert lin["applicable"] is False and lin["A0"] is None
+    c = d["techniques"]["modified_linear"]["controllability"]
+    assert {"rank", "required", "full", "singular_values", "tolerance", "method", "warnings"} <= set(c)
+    assert c["rank"] == 6 and c["required"] == 6 and c["full"] is True
+    assert d["techniques"]["reference"]["B0"][3][0] == pytest.approx(8.11281, rel=1e-5)
+    assert {row["equation"] for row in d["audit"]} >= {"(31)", "(37)", "(38)"}
+    assert d["operating_point"]["u"] == [0.0, 0.0, pytest.approx(-2.943)]
+
+
+def test_analyze_json_is_deterministic():
+    a = run_cli("analyze", "two-link", "--format", "json", env={"PYTHONHASHSEED": "1"})
+    b = run_cli("analyze", "two-link", "--format", "json", env={"PYTHONHASHSEED": "2"})
+    assert a.stdout == b.stdout and a.returncode == 0
+
+
+def test_table_view_shows_side_by_side():
+    r = run_cli("analyze", "scara", env={"COLUMNS": "160"})
+    assert r.returncode == 0, r.stderr
+    for s in ("Linearization", "Modified linear", "reference", "controllable", "observable", "reproduction audit"):
+        assert s in r.stdout, s
+
+
+def test_report_json_and_html(tmp_path):
+    out = tmp_path / "paper.json"
+    r = run_cli("report", "scara", "two-link", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    d = json.loads(out.read_text())
+    assert [x["arm"]["name"] for x in d["analyses"]] == ["scara", "two-link"]
+    h = tmp_path / "paper.html"
+    assert run_cli("report", "scara", "-o", str(h)).returncode == 0
+    assert "Reproduction audit" in h.read_text()
+
+
+def test_unwritable_output_is_clear(tmp_path):
+    r = run_cli("report", "scara", "-o", str(tmp_path / "missing" / "x.json"))
+    assert r.returncode == 2 and "does not exist" in r.stderr

@@ -1,0 +1,51 @@
+"""The installed namespace and the one-way imports."""
+
+import subprocess
+import sys
+
+from conftest import REPO
+
+
+def test_import_from_outside_checkout(tmp_path):
+    r = subprocess.run([sys.executable, "-c", "import armrank.core, armrank.reports, armrank.tui; print(armrank.core.__name__)"],
+                       cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "armrank.core" in r.stdout
+
+
+def test_core_is_headless():
+    """Importing and running the core never loads textual, rich, jinja2 or weasyprint."""
+    code = (
+        "import sys; from armrank.core.analysis import analyze; from armrank.core.presets import build_preset;"
+        "analyze(build_preset('scara'));"
+        "bad=[m for m in ('textual','rich','jinja2','weasyprint','armrank.tui','armrank.reports') if m in sys.modules];"
+        "print(bad)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, env={"PYTHONSAFEPATH": "1", "PATH": ""})
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
+
+
+def test_import_contracts():
+    exe = sys.executable.replace("python", "lint-imports") if sys.executable.endswith("python") else "lint-imports"
+    import os
+    lint = os.path.join(os.path.dirname(sys.executable), "lint-imports")
+    r = subprocess.run([lint], capture_output=True, text=True, cwd=REPO)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "2 kept, 0 broken" in r.stdout
+
+
+def test_help_and_presets_do_not_import_heavy_libraries():
+    code = (
+        "import sys\n"
+        "from armrank.tui.cli import cli\n"
+        "for args in (['--help'], ['presets']):\n"
+        "    try:\n"
+        "        cli(args, prog_name='armrank', standalone_mode=False)\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "print(sorted(m for m in ('sympy','textual','weasyprint','numpy') if m in sys.modules))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, env={"PYTHONSAFEPATH": "1", "PATH": ""})
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "[]"
