@@ -19,7 +19,7 @@ test: $(STAMP)
 	$(PYTEST) -q
 
 test-slow: $(STAMP)
-	$(PYTEST) -q -m slow
+	$(PYTEST) -q -m slow || [ $$? -eq 5 ]  # 5: no slow test collected
 
 test-all: $(STAMP)
 	$(PYTEST) -q -m ''

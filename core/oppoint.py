@@ -60,6 +60,7 @@ def operating_point(model: ArmModel, q, io: IO, label: str | None = None) -> Ope
     scale = max(1.0, float(np.abs(X).max()))
     u = np.zeros(model.n)
     u[io.actuated] = X[io.actuated]
+    u = u + 0.0  # no negative zeros in reports
     passive = [j for j in range(model.n) if j not in io.actuated]
     unheld = [j for j in passive if abs(X[j]) > HOLD_TOL * scale]
     free = bool(np.all(np.abs(X) <= HOLD_TOL * scale))

@@ -123,6 +123,8 @@ def hao(n: int = 3) -> ArmModel:
     W = sp.Matrix(n, n, lambda i, j: alpha(i, j) * sp.cos(q[j] - q[i]))
     V = sp.Matrix(n, n, lambda i, j: -alpha(i, j) * sp.sin(q[j] - q[i]) * dq[j])
     X = sp.Matrix([-beta[i] * sp.sin(q[i]) for i in range(n)])
+    # tip of the last link, x horizontal, y up (angles measured from the upright vertical)
+    ee = sp.Matrix([sum(l[i] * sp.sin(q[i]) for i in range(n)), sum(l[i] * sp.cos(q[i]) for i in range(n))])
     params: dict[sp.Symbol, float] = {g: 9.81}
     info = {"g": "gravity acceleration [m/s^2]"}
     for i in range(n):
@@ -143,6 +145,7 @@ def hao(n: int = 3) -> ArmModel:
         V=V,
         X=X,
         params=params,
+        ee=ee,
         param_info=info,
         joint_labels=[f"theta{i + 1} [rad], absolute, from upright" for i in range(n)],
         notes=[

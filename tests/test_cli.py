@@ -74,7 +74,7 @@ def test_analyze_json_is_deterministic():
 def test_table_view_shows_side_by_side():
     r = run_cli("analyze", "scara", env={"COLUMNS": "160"})
     assert r.returncode == 0, r.stderr
-    for s in ("Linearization", "Modified linear", "reference", "controllable", "observable", "reproduction audit"):
+    for s in ("linearization", "modified linear", "reference (exact)", "controllable", "observable", "reproduction audit"):
         assert s in r.stdout, s
 
 

@@ -11,6 +11,9 @@ from rich.text import Text
 from armrank.core.analysis import ORDER
 
 
+SHORT = {"linearization": "linearization", "linear": "linear", "modified_linear": "modified linear", "reference": "reference (exact)"}
+
+
 def fmt(x: float, digits: int = 5) -> str:
     return "0" if x == 0 else f"{x:.{digits}g}"
 
@@ -41,10 +44,10 @@ def summary_table(a) -> Table:
     tab = Table(title=f"{a.model.name}: comparison of results at {a.point.label}", show_lines=False)
     tab.add_column("")
     for tid in ORDER:
-        tab.add_column(a.techniques[tid].title, justify="center")
+        tab.add_column(SHORT[tid], justify="center")
     rows = {
-        "applicable": [], "rank C0": [], "controllability": [], "rank O0": [], "observability": [],
-        "decided by": [], "max |A0-A0ref|": [], "max |B0-B0ref|": [],
+        "applicable": [], "rank C0": [], "controllable": [], "rank O0": [], "observable": [],
+        "decided by": [], "|A0 - A0ref|": [], "|B0 - B0ref|": [],
     }
     comps = {c.technique: c for c in a.comparisons}
     for tid in ORDER:
@@ -56,13 +59,13 @@ def summary_table(a) -> Table:
             continue
         c, o = r.controllability, r.observability
         rows["rank C0"].append(Text(f"{c.rank} / {c.required}"))
-        rows["controllability"].append(verdict_text(c.full, "controllable", "uncontrollable"))
+        rows["controllable"].append(verdict_text(c.full, "controllable", "uncontrollable"))
         rows["rank O0"].append(Text(f"{o.rank} / {o.required}"))
-        rows["observability"].append(verdict_text(o.full, "observable", "unobservable"))
+        rows["observable"].append(verdict_text(o.full, "observable", "unobservable"))
         rows["decided by"].append(Text(f"{c.method} / {o.method}"))
         cp = comps.get(tid)
-        rows["max |A0-A0ref|"].append(Text(fmt(cp.max_abs_diff_A0, 4) if cp else "(ref)"))
-        rows["max |B0-B0ref|"].append(Text(fmt(cp.max_abs_diff_B0, 4) if cp else "(ref)"))
+        rows["|A0 - A0ref|"].append(Text(fmt(cp.max_abs_diff_A0, 4) if cp else "(ref)"))
+        rows["|B0 - B0ref|"].append(Text(fmt(cp.max_abs_diff_B0, 4) if cp else "(ref)"))
     for k, cells in rows.items():
         tab.add_row(k, *cells)
     return tab
@@ -78,7 +81,7 @@ def render(a, console: Console, matrices: bool = True) -> None:
         tab = Table(show_header=True, title="A0, B0 per technique")
         tab.add_column("")
         for tid in ORDER:
-            tab.add_column(a.techniques[tid].title)
+            tab.add_column(SHORT[tid])
         for name in ("A0", "B0"):
             cells = []
             for tid in ORDER:
