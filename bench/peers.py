@@ -1,0 +1,108 @@
+"""Peer implementations the benchmark runs on the same arms as armrank (dev-only).
+
+The planar n-link chain: identical uniform rods (m, l, lc = l/2, I = m l^2 / 12 about the centre),
+vertical plane, relative joint angles, q = 0 hanging straight down; linearized at that
+equilibrium with every joint driven.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def _chain_bodies(n: int, m: float, l: float, lagrange: bool = False):
+    import sympy as sp
+    from sympy.physics import mechanics as me
+
+    q = me.dynamicsymbols(f"q1:{n + 1}")
+    u = [qi.diff() for qi in q] if lagrange else me.dynamicsymbols(f"u1:{n + 1}")
+    T = me.dynamicsymbols(f"T1:{n + 1}")
+    g = sp.Symbol("g")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    frames, bodies, loads = [], [], []
+    prev_frame, prev_point = N, O
+    for i in range(n):
+        Fi = prev_frame.orientnew(f"L{i + 1}", "Axis", [q[i], N.z])
+        Fi.set_ang_vel(prev_frame, u[i] * N.z)
+        Ci = prev_point.locatenew(f"C{i + 1}", -l / 2 * Fi.y)
+        Ci.v2pt_theory(prev_point, N, Fi)
+        Pi = prev_point.locatenew(f"P{i + 1}", -l * Fi.y)
+        Pi.v2pt_theory(prev_point, N, Fi)
+        I = me.inertia(Fi, 0, 0, m * l**2 / 12)
+        bodies.append(me.RigidBody(f"B{i + 1}", Ci, Fi, m, (I, Ci)))
+        loads.append((Ci, -m * g * N.y))
+        loads.append((Fi, T[i] * N.z))
+        if i > 0:
+            loads.append((prev_frame, -T[i] * N.z))
+        frames.append(Fi)
+        prev_frame, prev_point = Fi, Pi
+    return q, u, T, g, bodies, loads, N, O
+
+
+def kane(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81) -> dict:
+    """KanesMethod derive + linearize at hanging-down (sympy 1.14: new_method is a deprecated no-op)."""
+    import sympy as sp
+    from sympy.physics import mechanics as me
+
+    t0 = time.perf_counter()
+    q, u, T, g, bodies, loads, N, _ = _chain_bodies(n, m, l)
+    kdes = [qi.diff() - ui for qi, ui in zip(q, u)]
+    km = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kdes)
+    km.kanes_equations(bodies, loads)
+    t1 = time.perf_counter()
+    op = {**{qi: 0 for qi in q}, **{ui: 0 for ui in u}, **{ui.diff(): 0 for ui in u}, **{Ti: 0 for Ti in T}}
+    A, B = km.linearize(A_and_B=True, op_point=op, simplify=False)[:2]
+    vals = {g: g0}
+    A = np.array(sp.Matrix(A).xreplace(vals).evalf(), dtype=float)
+    B = np.array(sp.Matrix(B).xreplace(vals).evalf(), dtype=float)
+    t2 = time.perf_counter()
+    return {"A": A, "B": B, "derive_s": t1 - t0, "linearize_s": t2 - t1, "total_s": t2 - t0}
+
+
+def lagrange(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81) -> dict:
+    """LagrangesMethod derive + linearize at hanging-down."""
+    import sympy as sp
+    from sympy.physics import mechanics as me
+
+    t0 = time.perf_counter()
+    q, u, T, g, bodies, loads, N, O = _chain_bodies(n, m, l, lagrange=True)
+    for b in bodies:
+        b.potential_energy = b.mass * g * b.masscenter.pos_from(O).dot(N.y)
+    L = me.Lagrangian(N, *bodies)
+    lm = me.LagrangesMethod(L, q, forcelist=[ld for ld in loads if not isinstance(ld[0], me.Point)], frame=N)
+    lm.form_lagranges_equations()
+    t1 = time.perf_counter()
+    qd = [qi.diff() for qi in q]
+    op = {**{qi: 0 for qi in q}, **{v: 0 for v in qd}, **{v.diff(): 0 for v in qd}, **{Ti: 0 for Ti in T}}
+    A, B = lm.linearize(q_ind=q, qd_ind=qd, A_and_B=True, op_point=op, simplify=False)[:2]
+    vals = {g: g0}
+    A = np.array(sp.Matrix(A).xreplace(vals).evalf(), dtype=float)
+    B = np.array(sp.Matrix(B).xreplace(vals).evalf(), dtype=float)
+    t2 = time.perf_counter()
+    return {"A": A, "B": B, "derive_s": t1 - t0, "linearize_s": t2 - t1, "total_s": t2 - t0}
+
+
+def ctrb_matrix_rank(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> dict:
+    """python-control ctrb/obsv + numpy.linalg.matrix_rank with its default tolerance."""
+    import control
+
+    t0 = time.perf_counter()
+    rc = int(np.linalg.matrix_rank(control.ctrb(A, B)))
+    ro = int(np.linalg.matrix_rank(control.obsv(A, C)))
+    return {"ctrb_rank": rc, "obsv_rank": ro, "time_s": time.perf_counter() - t0}
+
+
+def exact_rank_ctrb(A: np.ndarray, B: np.ndarray) -> int:
+    """Exact rank of the Kalman matrix over the rationals (certifies the truth for small examples)."""
+    import sympy as sp
+
+    As = sp.Matrix(A).applyfunc(lambda x: sp.Rational(x))
+    Bs = sp.Matrix(B).applyfunc(lambda x: sp.Rational(x))
+    blocks = [Bs]
+    for _ in range(As.shape[0] - 1):
+        blocks.append(As * blocks[-1])
+    return sp.Matrix.hstack(*blocks).rank()
