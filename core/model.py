@@ -9,6 +9,7 @@ or re-compiles the model.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Callable, Literal
@@ -75,9 +76,8 @@ class ArmModel:
         if unknown:
             raise KeyError(f"unknown parameter(s) {sorted(unknown)}; known: {sorted(s.name for s in self.params)}")
         new_params = {s: float(values.get(s.name, v)) for s, v in self.params.items()}
-        clone = ArmModel(**{**self.__dict__, "params": new_params})
-        clone.__dict__.pop("kernels", None)
-        clone.__dict__["kernels"] = self.kernels
+        clone = dataclasses.replace(self, params=new_params)
+        clone.__dict__["kernels"] = self.kernels  # compiled once, parameters are arguments
         return clone
 
     @property
