@@ -59,9 +59,15 @@ def assemble(
     n = A21.shape[0]
     A0 = np.block([[np.zeros((n, n)), np.eye(n)], [A21, A22]])
     B0 = np.vstack([np.zeros((n, Bq.shape[1])), Bq])
+    if not (np.all(np.isfinite(A0)) and np.all(np.isfinite(B0)) and np.all(np.isfinite(D0))):
+        raise ComputationError(f"{title}: A0/B0/D0 are not finite at this point (overflow); no result is given")
     A0 = clean(A0)
     B0 = clean(B0)
-    ctr, obs = rank_tests(A0, B0, D0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        ctr, obs = rank_tests(A0, B0, D0)
+    if not (np.all(np.isfinite(ctr.matrix)) and np.all(np.isfinite(obs.matrix))):
+        raise ComputationError(f"{title}: the controllability/observability matrix overflows (entries of A0 up to "
+                               f"{np.abs(A0).max():.3g}); no rank is given")
     return TechniqueResult(tid, title, equations, True, "", A0, B0, D0, ctr, obs)
 
 

@@ -24,7 +24,14 @@ PROBE_RADII = (1e-1, 1e-2, 1e-3, 1e-4)
 def xh_block(model: ArmModel, q: np.ndarray) -> np.ndarray:
     """``-W^-1(q) X(q) H(q)`` at ``q != 0``."""
     ev = model.eval(q)
-    return -np.linalg.solve(ev.W, ev.X)[:, None] @ (q[None, :] / float(q @ q))
+    return -np.linalg.solve(ev.W, ev.X)[:, None] @ h_row(q)
+
+
+def h_row(q: np.ndarray) -> np.ndarray:
+    """``H(q) = (q^T q)^-1 q^T`` as a 1 x n row, computed as ``(q / |q|)^T / |q|`` so that a tiny
+    ``q`` does not underflow ``q^T q`` to zero."""
+    r = float(np.linalg.norm(q))
+    return (q / r)[None, :] / r
 
 
 def probe_origin(model: ArmModel, seed: int = 0) -> dict:
@@ -57,7 +64,8 @@ def modified_linear(model: ArmModel, point: OperatingPoint, io: IO) -> Technique
     if at_origin:
         A21 = np.zeros((model.n, model.n))
     else:
-        A21 = -(Winv @ ev.X)[:, None] @ (point.q[None, :] / float(point.q @ point.q))
+        with np.errstate(over="ignore", invalid="ignore"):
+            A21 = -(Winv @ ev.X)[:, None] @ h_row(point.q)
     A22 = -Winv @ (ev.Vlin + ev.F)
     Bq = Winv @ io.selection(model.n)
     res = assemble("modified_linear", "Modified linear technique", "eqs. (18)-(28)", A21, A22, Bq,
