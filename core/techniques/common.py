@@ -34,6 +34,9 @@ def output_matrix(model: ArmModel, point: OperatingPoint, io: IO) -> np.ndarray:
 
 
 def end_effector_jacobian(model: ArmModel, q0: np.ndarray) -> np.ndarray:
+    """``J(q0) = dh/dq``: the model's own numeric ``ee_jacobian`` when it has one (numeric chains)."""
+    if hasattr(model, "ee_jacobian"):
+        return np.asarray(model.ee_jacobian(np.asarray(q0, dtype=float)), dtype=float)
     import sympy as sp
 
     if model.ee is None:
