@@ -307,6 +307,14 @@ class NumericChainModel:
         return W, X, tip
 
 
+def _drop_roundoff(v: np.ndarray) -> np.ndarray:
+    """Entries below 1e-14 of the largest are round-off of an exact zero (a joint axis along gravity)."""
+    scale = float(np.abs(v).max()) if v.size else 0.0
+    out = v.copy()
+    out[np.abs(out) <= 1e-14 * scale] = 0.0
+    return out + 0.0
+
+
 class LazyEvaluated:
     """:class:`~armrank.core.model.Evaluated` of a numeric chain; derivatives computed on demand."""
 
@@ -314,7 +322,7 @@ class LazyEvaluated:
         self._m, self.q = model, q0
         n = model.n
         W, X, _ = model._dynamics(q0[None, :])
-        self.W, self.X = W[0], X[0]
+        self.W, self.X = W[0], _drop_roundoff(X[0])
         self.Vlin = np.zeros((n, n))
         self.F = np.diag([float(j.friction) for j in model.joints])
         self._d: tuple[np.ndarray, np.ndarray] | None = None

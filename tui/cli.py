@@ -51,6 +51,13 @@ def arm_options(f):
     return f
 
 
+def chain_options(f):
+    """``--base LINK --tip LINK``: which serial chain of a URDF target to analyse."""
+    f = click.option("--tip", "tip", default=None, metavar="LINK", help="URDF target: the link that ends the chain (default: the only leaf)")(f)
+    f = click.option("--base", "base", default=None, metavar="LINK", help="URDF target: the link the chain starts from (default: the root)")(f)
+    return f
+
+
 @click.group(invoke_without_command=True, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="armrank")
 @click.pass_context
@@ -97,13 +104,14 @@ def _check_n(n):
 @arm_options
 @click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
 @click.option("--no-matrices", is_flag=True, help="table view: only the comparison, no A0/B0")
+@chain_options
 @guarded
-def analyze(target, n, actuated, sensed, at, sets, fmt, no_matrices) -> None:
-    """Analyse TARGET (a preset name or a TOML spec) with every technique."""
+def analyze(target, n, actuated, sensed, at, sets, fmt, no_matrices, base, tip) -> None:
+    """Analyse TARGET (a preset name, a TOML spec or a URDF file) with every technique."""
     _check_n(n)
     from armrank.core.targets import build_analysis, parse_sets
 
-    a = build_analysis(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=parse_sets(sets))
+    a = build_analysis(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=parse_sets(sets), base=base, tip=tip)
     if fmt == "json":
         from armrank.reports.canonical import analysis_json
 
@@ -120,8 +128,9 @@ def analyze(target, n, actuated, sensed, at, sets, fmt, no_matrices) -> None:
 @click.argument("targets", nargs=-1, required=True)
 @arm_options
 @click.option("-o", "--output", "output", required=True, help="output file; the format comes from the suffix")
+@chain_options
 @guarded
-def report(targets, n, actuated, sensed, at, sets, output) -> None:
+def report(targets, n, actuated, sensed, at, sets, output, base, tip) -> None:
     """Write a report of one or more TARGETS to a file (.json, .html, ...)."""
     _check_n(n)
     from armrank.core.errors import InputError
@@ -133,7 +142,8 @@ def report(targets, n, actuated, sensed, at, sets, output) -> None:
     if suffix not in FORMATS:
         raise InputError("-o", f"unknown report format {suffix or '(no suffix)'!r}", ", ".join(FORMATS))
     sets_d = parse_sets(sets)
-    analyses = [build_analysis(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets_d) for t in targets]
+    analyses = [build_analysis(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets_d, base=base, tip=tip)
+                for t in targets]
     path = render_report(analyses, output)
     click.echo(f"wrote {path}")
 
