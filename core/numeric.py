@@ -241,16 +241,13 @@ class NumericChainModel:
         return tip[0].real[list(self.end_effector.axes)]
 
     def ee_jacobian(self, q) -> np.ndarray:
-        """``J(q) = dh/dq`` of the end-effector position (selected axes), exact by complex step."""
+        """``J(q) = dh/dq`` of the end-effector position (selected axes), exact by complex step
+        (computed in the same batched pass as dW/dq and dX/dq, and cached with them)."""
         from .errors import ComputationError
 
         if self.end_effector is None:
             raise ComputationError(f"model {self.name!r} has no end-effector kinematics")
-        q = np.asarray(q, dtype=float).reshape(self.n)
-        qc = q[None, :] + 1j * H_STEP * np.eye(self.n)
-        _, _, tip = self._dynamics(qc, need_tip=True)
-        J = (tip.imag / H_STEP).T  # (3, n)
-        return J[list(self.end_effector.axes)]
+        return self.eval(q).ee_jacobian
 
     # --- the algorithms ------------------------------------------------------------------------
     def _dynamics(self, q: np.ndarray, need_tip: bool = False):
@@ -325,14 +322,19 @@ class LazyEvaluated:
         self.W, self.X = W[0], _drop_roundoff(X[0])
         self.Vlin = np.zeros((n, n))
         self.F = np.diag([float(j.friction) for j in model.joints])
-        self._d: tuple[np.ndarray, np.ndarray] | None = None
+        self._d: tuple[np.ndarray, np.ndarray, np.ndarray | None] | None = None
 
-    def _derivs(self) -> tuple[np.ndarray, np.ndarray]:
+    def _derivs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         if self._d is None:
-            n = self._m.n
-            W, X, _ = self._m._dynamics(self.q[None, :] + 1j * H_STEP * np.eye(n))
-            self._d = (np.ascontiguousarray(np.moveaxis(W.imag / H_STEP, 0, -1)), (X.imag / H_STEP).T.copy())
+            m = self._m
+            W, X, tip = m._dynamics(self.q[None, :] + 1j * H_STEP * np.eye(m.n), need_tip=True)
+            J = None if tip is None else (tip.imag / H_STEP).T[list(m.end_effector.axes)]
+            self._d = (np.ascontiguousarray(np.moveaxis(W.imag / H_STEP, 0, -1)), (X.imag / H_STEP).T.copy(), J)
         return self._d
+
+    @property
+    def ee_jacobian(self) -> np.ndarray | None:
+        return self._derivs()[2]
 
     @property
     def dW(self) -> np.ndarray:  # dW[i, j, k] = d W_ij / d q_k

@@ -163,7 +163,7 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
     massless = [j.name for j in chain_joints if j.mass == 0]
     if massless:
         notes.append("Massless moving bodies (W may be singular): " + ", ".join(massless))
-    return NumericChainModel(
+    model = NumericChainModel(
         name=name or robot.name or os.path.splitext(os.path.basename(path))[0],
         joints=chain_joints,
         gravity=(0.0, 0.0, -9.81),
@@ -172,6 +172,23 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
         notes=notes,
         joint_labels=labels,
     )
+    return _drop_still_axes(model)
+
+
+def _drop_still_axes(model: NumericChainModel) -> NumericChainModel:
+    """Keep only the base-frame axes along which the tip can move (a planar arm's tip has two)."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(0)
+    J = np.hstack([model.ee_jacobian(rng.uniform(-np.pi, np.pi, model.n)) for _ in range(4)])
+    moving = tuple(a for a in range(3) if np.abs(J[a]).max() > 1e-12 * max(1.0, float(np.abs(J).max())))
+    if moving == (0, 1, 2) or not moving:
+        return model
+    ee = replace(model.end_effector, axes=moving)
+    still = ", ".join("xyz"[a] for a in range(3) if a not in moving)
+    notes = model.notes + [f"End effector: the tip never moves along {still}; the output y = h(q) is its "
+                           + ", ".join("xyz"[a] for a in moving) + " position."]
+    return replace(model, end_effector=ee, notes=notes)
 
 
 def _merge_subtree(j, T_parent: np.ndarray, body: _Body, links, children) -> list[str]:

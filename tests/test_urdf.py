@@ -72,8 +72,8 @@ def test_planar_chain_urdf_equals_numeric_chain(tmp_path):
     e, er = m.eval(q), ref.eval(q)
     for k in ("W", "X", "dW", "dX"):
         assert np.abs(getattr(e, k) - getattr(er, k)).max() < 1e-12, k
-    assert np.abs(m.ee_jacobian(q)[[0, 2]] - ref.ee_jacobian(q)).max() < 1e-12
-    assert np.abs(m.ee_jacobian(q)[1]).max() == 0  # planar: no y motion
+    assert m.ee.axes == (0, 2) and any("never moves along y" in s for s in m.notes)  # planar: x, z only
+    assert np.abs(m.ee_jacobian(q) - ref.ee_jacobian(q)).max() < 1e-12
 
 
 def test_fixed_joints_and_locked_branches_are_merged(tmp_path):
@@ -140,7 +140,7 @@ def test_cli_analyze_urdf(tmp_path):
     d = json.loads(out)
     assert d["arm"]["name"] == "planar_chain" and d["arm"]["joint_types"] == ["R", "R"]
     assert d["techniques"]["reference"]["observability"]["full"] is True
-    assert len(d["techniques"]["reference"]["D0"]) == 3  # x, y, z of the tip
+    assert len(d["techniques"]["reference"]["D0"]) == 2  # x, z of the tip
     bad = subprocess.run(exe + ["analyze", p, "--tip", "nope"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--tip" in bad.stderr and "Traceback" not in bad.stderr
     bad = subprocess.run(exe + ["analyze", "scara", "--tip", "x"], capture_output=True, text=True)

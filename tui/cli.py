@@ -148,6 +148,76 @@ def report(targets, n, actuated, sensed, at, sets, output, base, tip) -> None:
     click.echo(f"wrote {path}")
 
 
+@cli.command()
+@click.argument("target")
+@click.option("--over", "overs", multiple=True, required=True, metavar="NAME=START:STOP:COUNT",
+              help="a grid axis: a joint coordinate (q2=-pi:pi:181) or a parameter (m3=0.1:1:10, or v1,v2,...); repeatable")
+@click.option("--n", "n", type=int, default=None, help="number of links, for presets that take it")
+@click.option("--actuated", default=None, help="joints with a motor, 1-based, e.g. 1,3 (default all)")
+@click.option("--sensed", default=None, help="measured outputs: q1,dq2,... or ee (default all joint positions)")
+@click.option("--at", "at", default="origin", show_default=True, help="values of the coordinates not on an axis (and the start of the equilibrium solve)")
+@click.option("--set", "sets", multiple=True, help="override one parameter, name=value (repeatable)")
+@chain_options
+@click.option("--metric", "metrics", multiple=True, type=click.Choice(["controllability", "observability", "lel", "all"]),
+              default=("all",), show_default=True, help="what to record at each point (repeatable)")
+@click.option("--technique", "techniques", multiple=True,
+              type=click.Choice(["linearization", "linear", "modified_linear", "reference", "all"]), default=("all",),
+              show_default=True, help="techniques to run at each point (repeatable)")
+@click.option("--hold", type=click.Choice(["equilibria", "any"]), default="equilibria", show_default=True,
+              help="under-actuated arms: evaluate only equilibria (solving the passive joints not on an axis), or any point")
+@click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True, help="local worker processes")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on a Dask distributed cluster")
+@click.option("-o", "--output", "output", required=True, help="grid output: .json (canonical) or .parquet")
+@click.option("--plot", "plot", default=None, metavar="PREFIX.png|.svg", help="figures: PREFIX-lel.png, PREFIX-obsv-TECH.png, ...")
+@click.option("--plot-technique", default="reference", show_default=True,
+              type=click.Choice(["linearization", "linear", "modified_linear", "reference"]), help="technique whose margins are drawn")
+@click.option("--margin", type=click.Choice(["pbh", "sigma_min"]), default="pbh", show_default=True,
+              help="margin drawn: PBH (min over eigenvalues) or the smallest singular value of C0/O0")
+@guarded
+def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, techniques, hold, workers, scheduler, output,
+          plot, plot_technique, margin) -> None:
+    """Evaluate verdicts and margins of TARGET over a grid of configurations and parameters."""
+    _check_n(n)
+    from armrank.core.errors import InputError
+    from armrank.core.sweep import METRICS, TECHNIQUE_IDS, Recipe, SweepOptions, run_sweep
+    from armrank.core.targets import parse_sets
+
+    out_suffix = os.path.splitext(output)[1].lower()
+    if out_suffix not in (".json", ".parquet"):
+        raise InputError("-o", f"unknown sweep output format {out_suffix or '(no suffix)'!r}", ".json, .parquet")
+    if plot is not None and os.path.splitext(plot)[1].lower() not in (".png", ".svg"):
+        raise InputError("--plot", f"unknown figure format {os.path.splitext(plot)[1] or '(no suffix)'!r}", ".png, .svg")
+    mets = METRICS if "all" in metrics else tuple(dict.fromkeys(metrics))
+    techs = TECHNIQUE_IDS if "all" in techniques else tuple(t for t in TECHNIQUE_IDS if t in techniques)
+    if plot is not None and plot_technique not in techs:
+        raise InputError("--plot-technique", f"{plot_technique!r} is not among the techniques run", ", ".join(techs))
+    recipe = Recipe(target, n, tuple(sorted(parse_sets(sets).items())), base, tip)
+    opts = SweepOptions(actuated=actuated, sensed=sensed, at=at, techniques=techs, metrics=mets, hold=hold)
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    with Progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                  transient=True, disable=not sys.stderr.isatty(), console=None) as bar:
+        task = bar.add_task("points", total=None)
+
+        def progress(done, total):
+            bar.update(task, completed=done, total=total)
+
+        res = run_sweep(recipe, list(overs), opts, workers=workers, scheduler=scheduler, progress=progress)
+    from armrank.reports.sweep import write_figures, write_sweep
+
+    path = write_sweep(res, output)
+    total = len(res.points)
+    click.echo(f"wrote {path} ({res.done}/{total} points)")
+    for note in res.notes:
+        click.echo(f"note: {note}")
+    if plot is not None and res.done:
+        for f in write_figures(res, plot, plot_technique, margin):
+            click.echo(f"wrote {f}")
+    if res.interrupted:
+        click.echo(f"armrank: interrupted; kept {res.done} of {total} points", err=True)
+        sys.exit(int(Exit.INTERRUPTED))
+
+
 def main() -> None:
     try:
         cli(prog_name="armrank")

@@ -1,0 +1,169 @@
+"""Sweeps: grid parsing, metrics against direct computation, equilibria, chunking, pool, Dask, CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+import numpy as np
+import pytest
+
+from armrank.core.analysis import analyze
+from armrank.core.errors import InputError
+from armrank.core.numeric import planar_chain
+from armrank.core.oppoint import IO, operating_point
+from armrank.core.sweep import Recipe, SweepOptions, _pbh_margin, parse_over, run_sweep
+
+pytest.importorskip("yourdfpy")
+from armrank.core.urdf import planar_chain_urdf  # noqa: E402
+
+L = 0.3
+
+
+@pytest.fixture(scope="module")
+def p2(tmp_path_factory):
+    p = tmp_path_factory.mktemp("urdf") / "p2.urdf"
+    p.write_text(planar_chain_urdf(2, l=L))
+    return str(p)
+
+
+def test_parse_over():
+    m = planar_chain(3)
+    a = parse_over("q2=-pi:pi:5", m)
+    assert (a.kind, a.index) == ("q", 1) and np.allclose(a.values, [-math.pi, -math.pi / 2, 0, math.pi / 2, math.pi])
+    assert np.array_equal(parse_over("m3=0.1,0.5", m).values, [0.1, 0.5])
+    for bad, field in [("q4=0:1:3", "--over"), ("zz=0:1:2", "--over"), ("q1=0:1", "--over q1"), ("q1=0:1:x", "--over q1"),
+                       ("q1=0:1:0", "--over q1"), ("m1=-1,2", "--over m1"), ("q1", "--over"), ("q1=0:bogus:3", "--over q1")]:
+        with pytest.raises(InputError) as e:
+            parse_over(bad, m)
+        assert e.value.field == field, bad
+
+
+def test_lel_and_observability_maps_of_the_2r_arm(p2):
+    opts = SweepOptions(sensed="ee", techniques=("reference",))
+    res = run_sweep(Recipe(p2), ["q1=-pi/2:pi/2:3", "q2=0:pi:3"], opts)
+    assert res.shape == (3, 3) and res.done == 9 and not res.interrupted
+    lel = res.grid("lel_sigma_min")
+    # the 2R Jacobian is singular at q2 = 0 and pi, for every q1; at q2 = pi/2: l * sqrt((3 - sqrt 5) / 2)
+    assert np.abs(lel[:, [0, 2]]).max() < 1e-12
+    assert np.allclose(lel[:, 1], L * math.sqrt((3 - math.sqrt(5)) / 2), rtol=1e-12)
+    obs = res.grid("obsv_full", "reference")
+    # stretched horizontally (q1 = +-pi/2, q2 = 0): gravity adds nothing, the tip is blind to one direction
+    assert obs[0, 0] == 0 and obs[2, 0] == 0 and obs[1, 0] == 1 and obs[0, 1] == 1
+    assert res.grid("obsv_pbh", "reference")[0, 0] < 1e-12 < res.grid("obsv_pbh", "reference")[1, 1]
+    # horizontal plane (no gravity): observability is lost on the whole singular lines
+    flat = run_sweep(Recipe(p2, sets=(("g", "0"),)), ["q1=-pi/2:pi/2:3", "q2=0:pi:3"], opts)
+    assert np.array_equal(flat.grid("obsv_full", "reference"), [[0, 1, 0]] * 3)
+
+
+def test_margins_equal_a_direct_analysis(p2):
+    res = run_sweep(Recipe(p2), ["m2=0.2,0.6", "q2=0.4,1.1"], SweepOptions(sensed="ee", actuated="1", hold="any", at="q=0.3,0"))
+    from armrank.core.urdf import load_urdf
+
+    base = load_urdf(p2)
+    io = IO([0], ["ee"])
+    for i, m2 in enumerate([0.2, 0.6]):
+        for j, q2 in enumerate([0.4, 1.1]):
+            m = base.with_params({"m2": m2})
+            a = analyze(m, operating_point(m, np.array([0.3, q2]), io), io)
+            for tid, r in a.techniques.items():
+                t = res.points[i * 2 + j]["techniques"][tid]
+                assert t["ctrb_full"] == r.controllability.full and t["obsv_rank"] == r.observability.rank
+                assert t["ctrb_sigma_min"] == pytest.approx(float(r.controllability.singular_values[3]), rel=1e-12)
+                assert t["obsv_pbh"] == pytest.approx(_pbh_margin(r.A0, r.D0, True), rel=1e-12)
+            assert res.points[i * 2 + j]["equilibrium"] is False  # hold=any: a moving arm, flagged
+    assert res.grid("ctrb_pbh", "reference")[0, 0] != res.grid("ctrb_pbh", "reference")[1, 0]
+
+
+def test_pbh_margin_is_zero_exactly_when_uncontrollable():
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    assert _pbh_margin(A, np.array([[0.0], [1.0]]), False) > 0.1
+    assert _pbh_margin(A, np.array([[1.0], [0.0]]), False) < 1e-12
+    assert _pbh_margin(A, np.array([[1.0, 0.0]]), True) > 0.1
+    assert _pbh_margin(A, np.array([[0.0, 1.0]]), True) < 1e-12
+
+
+def test_under_actuated_sweep_follows_the_equilibria(p2):
+    """Pendubot-like (joint 1 driven): only points with link 2 vertical can be held."""
+    res = run_sweep(Recipe(p2), ["q1=-1.2:1.2:7"], SweepOptions(actuated="1", techniques=("reference",)))
+    assert any("held only on its equilibria" in s and "solved for X = 0" in s for s in res.notes)
+    for p in res.points:
+        assert p["equilibrium"] and p["solved_passive"] == (abs(p["q"][0]) > 0)
+        assert abs(math.remainder(p["q"][0] + p["q"][1], 2 * math.pi)) < 1e-9  # link 2 hangs straight down
+        assert p["techniques"]["reference"]["ctrb_full"]
+    assert np.all(res.grid("ctrb_pbh", "reference") > 1e-3)
+    # both joints on axes: nothing to solve, off-equilibrium points have no verdicts
+    both = run_sweep(Recipe(p2), ["q1=0,0.5", "q2=-0.5,0"], SweepOptions(actuated="1", techniques=("reference",)))
+    eq = both.grid("equilibrium")
+    assert np.array_equal(eq, [[0, 1], [1, 0]])
+    assert both.points[0]["techniques"] is None and np.isnan(both.grid("ctrb_pbh", "reference")[0, 0])
+
+
+def test_chunking_and_process_pool_do_not_change_the_result(p2):
+    from armrank.reports.sweep import sweep_json
+
+    overs = ["q1=-1:1:4", "q2=-pi:pi:5"]
+    opts = SweepOptions(sensed="ee", actuated="1,2", techniques=("linearization", "reference"))
+    one = run_sweep(Recipe(p2), overs, opts)
+    tiny = run_sweep(Recipe(p2), overs, opts, chunk=3)
+    pool = run_sweep(Recipe(p2), overs, opts, workers=2, chunk=4)
+    assert sweep_json(one) == sweep_json(tiny)
+    one.workers = pool.workers
+    assert sweep_json(one) == sweep_json(pool)
+
+
+def test_dask_local_cluster_equals_local(p2):
+    distributed = pytest.importorskip("distributed")
+    from armrank.reports.sweep import sweep_json
+
+    overs = ["q1=-1:1:3", "q2=0:pi:4"]
+    opts = SweepOptions(sensed="ee", techniques=("reference", "linear"))
+    local = run_sweep(Recipe(p2), overs, opts)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp", host="127.0.0.1",
+                                  scheduler_port=0, dashboard_address=None) as cluster:
+        remote = run_sweep(Recipe(p2), overs, opts, scheduler=cluster.scheduler_address, chunk=2)
+    assert remote.scheduler.startswith("tcp://127.0.0.1")
+    remote.scheduler, remote.workers = None, local.workers
+    assert sweep_json(remote) == sweep_json(local)
+
+
+def test_interrupt_keeps_what_is_done(p2):
+    calls = []
+
+    def progress(done, total):
+        calls.append(done)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    res = run_sweep(Recipe(p2), ["q2=0:1:20"], SweepOptions(techniques=("reference",)), chunk=5, progress=progress)
+    assert res.interrupted and res.done == 10 and res.points[10] is None
+    d = res.as_dict()
+    assert d["complete"] is False and d["done"] == 10
+
+
+def test_symbolic_preset_sweeps_too():
+    res = run_sweep(Recipe("hao", n=2), ["q2=0,1"], SweepOptions(sensed="ee", techniques=("reference",)))
+    lel = res.grid("lel_sigma_min")  # eq. (9) uses absolute angles: q1 = q2 is the stretched arm
+    assert lel[0] < 1e-12 < lel[1] and res.done == 2
+
+
+def test_cli_sweep_writes_grid_and_figures(p2, tmp_path):
+    from click.testing import CliRunner
+
+    from armrank.tui.cli import cli
+
+    run = CliRunner().invoke
+    args = ["sweep", p2, "--over", "q1=-pi:pi:5", "--over", "q2=-pi:pi:5", "--sensed", "ee", "--technique", "reference"]
+    out = tmp_path / "s.json"
+    r = run(cli, args + ["-o", str(out), "--plot", str(tmp_path / "s.png")])
+    assert r.exit_code == 0, r.output
+    assert "wrote" in r.output and (tmp_path / "s-lel.png").stat().st_size > 1000
+    assert (tmp_path / "s-obsv-reference.png").exists() and (tmp_path / "s-ctrb-reference.png").exists()
+    d = json.loads(out.read_text())
+    assert d["schema"] == "armrank.sweep/1" and d["shape"] == [5, 5] and d["complete"] is True
+    first = out.read_bytes()
+    assert run(cli, args + ["-o", str(out)]).exit_code == 0
+    assert out.read_bytes() == first  # canonical: same input, same bytes
+    for extra, field in [(["--over", "q9=0:1:2"], "--over"), (["--over", "q1=0:1:2", "-o", "x.csv"], "-o"),
+                         (["--over", "q1=0:1:2", "--plot", "x.pdf"], "--plot"), (["--over", "q1=0:1:2", "--tip", "nope"], "--tip")]:
+        r = run(cli, ["sweep", p2] + extra + (["-o", str(out)] if "-o" not in extra else []))
+        assert r.exit_code == 2 and field in r.output and "Traceback" not in r.output, (extra, r.output)
