@@ -30,7 +30,8 @@ def xh_block(model: ArmModel, q: np.ndarray) -> np.ndarray:
 def h_row(q: np.ndarray) -> np.ndarray:
     """``H(q) = (q^T q)^-1 q^T`` as a 1 x n row, computed as ``(q / |q|)^T / |q|`` so that a tiny
     ``q`` does not underflow ``q^T q`` to zero."""
-    r = float(np.linalg.norm(q))
+    s = float(np.abs(q).max())
+    r = s * float(np.linalg.norm(q / s))  # scaled: |q| itself must not underflow
     return (q / r)[None, :] / r
 
 
