@@ -106,3 +106,45 @@ def exact_rank_ctrb(A: np.ndarray, B: np.ndarray) -> int:
     for _ in range(As.shape[0] - 1):
         blocks.append(As * blocks[-1])
     return sp.Matrix.hstack(*blocks).rank()
+
+
+def exact_chain_controllable(n: int, joint1_only: bool, m=("3", "10"), l=("3", "10"), g=("981", "100")) -> bool:
+    """Exact rational certificate for the hanging chain of identical uniform rods.
+
+    In absolute angles (a change of coordinates that preserves controllability) the
+    linearization at hanging-down is ``q'' = K q + M^-1 b u`` with ``M = [alpha_ij]`` and
+    ``K = -M^-1 diag(beta)`` of eq. (9) (signs for hanging down), and a torque at joint 1 enters as
+    ``b = e1`` in both coordinate sets.  ``(A, B)`` is controllable iff the Krylov matrix
+    ``[c, Kc, ..., K^(n-1) c]`` of ``c = M^-1 b`` has rank n, computed over the rationals.
+    """
+    from sympy import Rational
+    from sympy.polys.domains import QQ
+    from sympy.polys.matrices import DomainMatrix
+
+    if not joint1_only:
+        return True  # B = [0; M^-1] with M invertible: [B AB] already has rank 2n
+    mm, ll, gg = Rational(*m), Rational(*l), Rational(*g)
+    J = mm * ll**2 / 12
+    lc = ll / 2
+
+    def alpha(i, j):
+        i, j = min(i, j), max(i, j)
+        if i == j:
+            return J + mm * lc**2 + ll**2 * mm * (n - 1 - i)
+        return mm * ll * lc + ll * ll * mm * (n - 1 - j)
+
+    beta = [(mm * lc + ll * mm * (n - 1 - i)) * gg for i in range(n)]
+    from sympy import Matrix, diag, eye
+
+    def dm(X):
+        return DomainMatrix.from_Matrix(X).convert_to(QQ)
+
+    M = dm(Matrix(n, n, lambda i, j: alpha(i, j)))
+    Minv = M.inv()
+    K = -(Minv * dm(diag(*beta)))
+    c = Minv * dm(eye(n)[:, 0])
+    cols = [c]
+    for _ in range(n - 1):
+        cols.append(K * cols[-1])
+    Kry = cols[0].hstack(*cols[1:])
+    return Kry.rank() == n
