@@ -36,7 +36,8 @@ tui: $(STAMP)
 	$(BIN)/armrank
 
 bench: $(STAMP)
-	$(BIN)/python bench/run.py
+	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin]'  # Pinocchio: a peer of the benchmark only
+	PYTHONSAFEPATH=1 $(BIN)/python bench/run.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info
