@@ -58,6 +58,7 @@ def operating_point(model: ArmModel, q, io: IO, label: str | None = None) -> Ope
         raise InputError("--at", "operating point must be finite numbers")
     X = model.eval(q).X
     scale = max(1.0, float(np.abs(X).max()))
+    X = np.where(np.abs(X) <= 1e-13 * scale, 0.0, X) + 0.0  # round-off at exact equilibria (cos(pi/2))
     u = np.zeros(model.n)
     u[io.actuated] = X[io.actuated]
     u = u + 0.0  # no negative zeros in reports

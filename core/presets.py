@@ -9,6 +9,7 @@ from .errors import InputError
 
 if TYPE_CHECKING:
     from .model import ArmModel
+    from .spec import ArmSpec
 
 MAX_N = 30
 
@@ -21,6 +22,8 @@ class Preset:
     takes_n: bool
     build: Callable[..., "ArmModel"]
     default_n: int | None = None
+    spec: Callable[..., "ArmSpec"] | None = None  # derived presets: the spec (pure data) the model is built from
+    default_actuated: tuple[int, ...] | None = None  # 1-based joints with a motor when --actuated is omitted (None: all)
 
 
 def _lazy(name: str) -> Callable[..., "ArmModel"]:

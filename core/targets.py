@@ -32,22 +32,35 @@ def _float(field: str, text: str) -> float:
     return v
 
 
-def load_model(target: str, n: int | None = None, sets: dict[str, str] | None = None):
-    """The :class:`ArmModel` for a preset name or a TOML spec path, with ``--set`` overrides."""
+def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = None):
+    """``(model, default_actuated, default_sensed)`` for a preset name or a TOML spec path.
+
+    Spec files and derived presets go through :func:`spec.apply_sets` (``--set links.2.friction=0.1``,
+    ``plane=horizontal``, or a parameter name such as ``m2``), then are derived; paper presets
+    take ``--set`` on their parameter symbols.  The defaults (0-based joints, output names) come
+    from the spec (per-link ``actuated``, top-level ``sensed``) or the preset, or are ``None`` (all joints /
+    all positions).
+    """
     sets = dict(sets or {})
     if target.endswith(".toml") or os.sep in target or os.path.exists(target):
         if not os.path.exists(target):
             raise InputError("TARGET", f"spec file {target!r} not found")
-        try:
-            from .spec import model_from_file
-        except ImportError:
-            raise InputError("TARGET", "spec files are not supported by this build", "a preset name (armrank presets)") from None
-        return model_from_file(target, n=n, sets=sets)
-    from .presets import build_preset, get_preset
+        from .spec import apply_sets, load_spec, model_from_spec
+
+        if n is not None:
+            raise InputError("--n", "a spec file fixes its number of links", "omit --n, or edit [[links]] in the file")
+        spec = apply_sets(load_spec(target), sets)
+        return model_from_spec(spec), _spec_actuated(spec), spec.sensed
+    from .presets import build_preset, check_n, get_preset
 
     p = get_preset(target)
-    if p.kind == "derived" and hasattr(p, "spec"):
-        pass
+    if p.spec is not None:
+        from .spec import apply_sets, model_from_spec, with_links
+
+        nn = check_n(n, p)
+        spec = p.spec(nn) if p.takes_n else p.spec()
+        spec = apply_sets(spec, sets)
+        return model_from_spec(spec), _spec_actuated(spec), spec.sensed
     model = build_preset(target, n)
     if sets:
         names = {s.name for s in model.params}
@@ -64,14 +77,28 @@ def load_model(target: str, n: int | None = None, sets: dict[str, str] | None = 
                 raise InputError(f"--set {k}", f"{x:g} must be positive", "> 0")
             vals[k] = x
         model = model.with_params(vals)
-    return model
+    act = [j - 1 for j in p.default_actuated] if p.default_actuated is not None else None
+    return model, act, None
+
+
+def _spec_actuated(spec) -> list[int] | None:
+    act = spec.actuated
+    return None if len(act) == spec.n else act
+
+
+def load_model(target: str, n: int | None = None, sets: dict[str, str] | None = None):
+    """The :class:`ArmModel` for a preset name or a TOML spec path, with ``--set`` overrides."""
+    return resolve(target, n, sets)[0]
 
 
 def build_analysis(target: str, n=None, actuated=None, sensed=None, at="origin", sets=None):
+    """Analyse a target; ``actuated``/``sensed`` default to the spec's or preset's own (else all joints, all positions)."""
     from .analysis import analyze, parse_actuated, parse_sensed
     from .oppoint import IO, parse_at
 
-    model = load_model(target, n, sets)
-    io = IO(parse_actuated(actuated, model.n), parse_sensed(sensed, model))
+    model, act0, sens0 = resolve(target, n, sets)
+    act = parse_actuated(actuated, model.n) if actuated is not None else (act0 if act0 is not None else list(range(model.n)))
+    sens = parse_sensed(sensed if sensed is not None else (",".join(sens0) if sens0 else None), model)
+    io = IO(act, sens)
     point = parse_at(at or "origin", model, io)
     return analyze(model, point, io)

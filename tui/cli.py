@@ -138,6 +138,42 @@ def report(targets, n, actuated, sensed, at, sets, output) -> None:
     click.echo(f"wrote {path}")
 
 
+@cli.command()
+@click.argument("target")
+@click.option("--n", "n", type=click.IntRange(min=None), default=None, help="number of links, for presets that take it")
+@click.option("--actuated", default=None, help="joints with a motor, 1-based (default: the arm's own, else all)")
+@click.option("--set", "sets", multiple=True, help="override one spec field or parameter, path=value (repeatable)")
+@click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
+@guarded
+def equilibria(target, n, actuated, sets, fmt) -> None:
+    """List the equilibria of TARGET: index K (for --at equilibrium:K), q, label."""
+    _check_n(n)
+    from armrank.core.analysis import parse_actuated
+    from armrank.core.equilibria import find_equilibria
+    from armrank.core.oppoint import IO
+    from armrank.core.targets import parse_sets, resolve
+
+    model, act0, _ = resolve(target, n, parse_sets(sets))
+    act = parse_actuated(actuated, model.n) if actuated is not None else (act0 if act0 is not None else list(range(model.n)))
+    eq = find_equilibria(model, IO(act, []))
+    if fmt == "json":
+        from armrank.reports.canonical import dumps
+
+        click.echo(dumps({
+            "schema": "armrank.equilibria/1", "arm": model.name, "n": model.n, "actuated": [j + 1 for j in act],
+            "count": eq.count, "isolated": eq.isolated, "listed": len(eq.points), "message": eq.message,
+            "held": eq.held, "family_dim": eq.family_dim,
+            "points": [{"index": k, "q": [float(x) for x in p.q], "label": p.label} for k, p in enumerate(eq.points)],
+        }), nl=False)
+        return
+    click.echo(f"{model.name}: {eq.message}")
+    if eq.points:
+        click.echo("")
+        click.echo(f"{'K':>3}  {'label':<24}  q")
+        for k, p in enumerate(eq.points):
+            click.echo(f"{k:>3}  {p.label:<24}  [" + ", ".join(f"{x:.6g}" for x in p.q) + "]")
+
+
 def main() -> None:
     try:
         cli(prog_name="armrank")
