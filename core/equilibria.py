@@ -51,7 +51,7 @@ class Equilibria:
     message: str
     held: str = ""
     family_dim: int | None = None
-    free_coordinates: list[int] = field(default_factory=list)
+    free_coordinates: list[str] = field(default_factory=list)  # directions X(q) does not depend on, e.g. 'q1'
 
 
 def find_equilibria(model: ArmModel, io: IO | None = None) -> Equilibria:
@@ -219,7 +219,7 @@ def _enumerate(model: ArmModel, sep):
                + (f"; the first {CAP} are listed" if count > CAP else "")
                + f", each link direction at a root of its gravity torque (down: potential minimum, up: maximum).")
         count_out = count
-    return pts, count_out, isolated, free, msg
+    return pts, count_out, isolated, [_form_name(T.row(k)) for k in free], msg
 
 
 def _held(model: ArmModel, Xn: sp.Matrix, io: IO, passive: list[int], pts: list[EqPoint]) -> tuple[str, int | None]:
