@@ -70,15 +70,65 @@ def derive(spec: ArmSpec) -> ArmModel:
 # ----------------------------------------------------------------------------- common pieces
 
 def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol]) -> sp.Matrix:
-    """``V_ij = sum_k c_ijk dq_k``, ``c_ijk = (dW_ij/dq_k + dW_ik/dq_j - dW_jk/dq_i) / 2``."""
+    """``V_ij = sum_k c_ijk dq_k``, ``c_ijk = (dW_ij/dq_k + dW_ik/dq_j - dW_jk/dq_i) / 2``.
+
+    Computed term by term on ``W``'s (coefficient, trigonometric factor) pairs, so the large
+    cancellations happen within one trigonometric group at a time (much faster than expanding
+    whole entries for long chains)."""
     n = len(q)
-    dW = [[[sp.diff(W[i, j], q[k]) for k in range(n)] for j in range(n)] for i in range(n)]
+    light = n > LEGIBLE_N
+    trig_diff: dict = {}
+
+    def d_trig(t: sp.Expr, k: int):
+        key = (t, k)
+        if key not in trig_diff:
+            d = sp.diff(t, q[k])
+            trig_diff[key] = None if d == 0 else d.as_independent(sp.sin, sp.cos, as_Add=False)
+        return trig_diff[key]
+
+    pairs = [[_pairs(W[i, j]) for j in range(n)] for i in range(n)]
+
+    def dW(i: int, j: int, k: int) -> dict:
+        out: dict = {}
+        for trig, coeff in pairs[i][j]:
+            if q[k] in coeff.free_symbols:
+                out.setdefault(trig, []).append(sp.diff(coeff, q[k]))
+            dt = d_trig(trig, k) if trig != 1 else None
+            if dt is not None:
+                out.setdefault(dt[1], []).append(coeff * dt[0])
+        return out
+
+    cache: dict = {}
+
+    def D(i, j, k):
+        if (i, j, k) not in cache:
+            cache[(i, j, k)] = dW(i, j, k)
+        return cache[(i, j, k)]
+
     V = sp.zeros(n, n)
     for i in range(n):
         for j in range(n):
-            e = sum(((dW[i][j][k] + dW[i][k][j] - dW[j][k][i]) / 2 * dq[k] for k in range(n)), sp.S.Zero)
-            V[i, j] = _tidy(e, dq, light=n > LEGIBLE_N)
+            groups: dict = {}
+            for k in range(n):
+                for sign, part in ((1, D(i, j, k)), (1, D(i, k, j)), (-1, D(j, k, i))):
+                    for trig, cs in part.items():
+                        groups.setdefault(trig, []).extend(sign * c * dq[k] / 2 for c in cs)
+            out = []
+            for trig in sorted(groups, key=sp.default_sort_key):
+                c = sp.expand(sp.Add(*groups[trig]))
+                if c != 0:
+                    out.append((c if light else sp.factor_terms(c)) * trig)
+            V[i, j] = sp.Add(*out)
     return V
+
+
+def _pairs(e: sp.Expr) -> list[tuple[sp.Expr, sp.Expr]]:
+    """``e`` as (trigonometric factor, coefficient) pairs, one per trigonometric factor."""
+    groups: dict = {}
+    for t in sp.Add.make_args(sp.expand(e)):
+        coeff, trig = t.as_independent(sp.sin, sp.cos, as_Add=False)
+        groups.setdefault(trig, []).append(coeff)
+    return [(trig, sp.Add(*cs)) for trig, cs in groups.items()]
 
 
 def _tidy(e: sp.Expr, gens=(), light: bool = False) -> sp.Expr:
@@ -172,24 +222,41 @@ def _planar(joints: tuple[str, ...], plane: str, angles: str, zero: str, frictio
             return sp.cos(d)
         return sp.sin(d) if k1 == "e" else -sp.sin(d)
 
-    W = sp.zeros(n, n)
+    dots: dict = {}
+
+    def split_dot(k1, s1, k2, s2):
+        key = (k1, s1, k2, s2)
+        if key not in dots:
+            dots[key] = dot(k1, s1, k2, s2).as_independent(sp.sin, sp.cos, as_Add=False)
+        return dots[key]
+
+    # W_ij accumulated per trigonometric factor, so each group is expanded on its own
+    groups = [[{} for _ in range(n)] for _ in range(n)]
     for k in range(n):
         terms = [t for t in com_terms(k) if any(x != 0 for x in t[0])]
         for i in range(n):
             for j in range(i, n):
-                acc = sp.S.Zero
+                gij = groups[i][j]
                 for c1, k1, s1 in terms:
                     if c1[i] == 0:
                         continue
                     for c2, k2, s2 in terms:
                         if c2[j] == 0:
                             continue
-                        acc += c1[i] * c2[j] * dot(k1, s1, k2, s2)
-                W[i, j] += m[k] * acc + I[k] * rows[k][i] * rows[k][j]
+                        c, trig = split_dot(k1, s1, k2, s2)
+                        if c != 0:
+                            gij.setdefault(trig, []).append(m[k] * c1[i] * c2[j] * c)
+                if rows[k][i] and rows[k][j]:
+                    gij.setdefault(sp.S.One, []).append(I[k] * rows[k][i] * rows[k][j])
+    W = sp.zeros(n, n)
     for i in range(n):
         for j in range(i, n):
-            W[i, j] = _tidy(W[i, j])
-            W[j, i] = W[i, j]
+            out = []
+            for trig in sorted(groups[i][j], key=sp.default_sort_key):
+                c = sp.expand(sp.Add(*groups[i][j][trig]))
+                if c != 0:
+                    out.append(sp.factor_terms(c) * trig)
+            W[i, j] = W[j, i] = sp.Add(*out)
     V = christoffel_V(W, q, dq)
 
     # potential: height of the centre of mass, y up; the zero reference rotates the chain
