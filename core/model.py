@@ -75,8 +75,8 @@ class ArmModel:
         if unknown:
             raise KeyError(f"unknown parameter(s) {sorted(unknown)}; known: {sorted(s.name for s in self.params)}")
         new_params = {s: float(values.get(s.name, v)) for s, v in self.params.items()}
-        clone = ArmModel(**{**self.__dict__, "params": new_params})
-        clone.__dict__.pop("kernels", None)
+        fields = {k: v for k, v in self.__dict__.items() if k != "kernels"}  # kernels: a cached_property
+        clone = ArmModel(**{**fields, "params": new_params})
         clone.__dict__["kernels"] = self.kernels
         return clone
 

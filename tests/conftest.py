@@ -29,3 +29,15 @@ def paper():
     from armrank.core.presets import build_preset
 
     return {name: analyze(build_preset(name)) for name in ("scara", "two-link")}
+
+
+_HAO: dict = {}
+
+
+def hao_model(n: int, **params: float):
+    """The verbatim eq. (9) chain, built once per n for the whole session (kernels shared by with_params)."""
+    from armrank.core.paper_models import hao
+
+    if n not in _HAO:
+        _HAO[n] = hao(n)
+    return _HAO[n].with_params(params) if params else _HAO[n]

@@ -6,7 +6,7 @@ import pytest
 from armrank.core import rank
 from armrank.core.analysis import analyze
 from armrank.core.oppoint import IO, operating_point
-from armrank.core.paper_models import hao
+from conftest import hao_model
 
 
 def test_staircase_and_pbh_find_the_uncontrollable_mode():
@@ -44,7 +44,7 @@ def test_no_inputs_and_no_outputs():
 
 
 def chain(n):
-    m = hao(n).with_params({"g": -9.81})  # eq. (9) with g < 0: the origin is the hanging-down equilibrium
+    m = hao_model(n, g=-9.81)  # eq. (9) with g < 0: the origin is the hanging-down equilibrium
     io = IO.default(n)
     return analyze(m, operating_point(m, np.zeros(n), io), io)
 
