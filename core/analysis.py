@@ -84,8 +84,30 @@ def parse_sensed(text: str | None, model: ArmModel) -> list[str]:
     return out
 
 
-def analyze(model: ArmModel, point: OperatingPoint | None = None, io: IO | None = None) -> Analysis:
-    """Run the three techniques of the paper and the reference at ``point`` (default: origin)."""
+def nonlinear_extras(a: "Analysis", lie_depth: int | None = None, lel_check: bool = True) -> None:
+    """Fill ``a.extras["accessibility"]`` (Lie algebra and observability rank conditions up to
+    ``lie_depth``) and ``a.extras["exact_linearization"]`` (theorem LEL for the end effector).
+
+    A failure in either becomes ``{"computed": False, "reason": ...}`` and a warning, never an
+    exception: the linear verdicts stand on their own.
+    """
+    from .accessibility import DEFAULT_DEPTH, accessibility
+    from .exact_linearization import exact_linearization
+
+    depth = DEFAULT_DEPTH if lie_depth is None else lie_depth
+    for key, fn in (("accessibility", lambda: accessibility(a.model, a.point, a.io, depth)),
+                    ("exact_linearization", lambda: exact_linearization(a.model, a.point, a.io, check=lel_check))):
+        try:
+            a.extras[key] = {"computed": True, **fn()} if key == "accessibility" else fn()
+        except (ComputationError, np.linalg.LinAlgError, ValueError, ZeroDivisionError) as e:
+            a.extras[key] = {"computed": False, "reason": f"{type(e).__name__}: {e}"}
+            a.warnings.append(f"{key} not computed: {e}")
+
+
+def analyze(model: ArmModel, point: OperatingPoint | None = None, io: IO | None = None,
+            lie_depth: int | None = None, lel_check: bool = True) -> Analysis:
+    """Run the three techniques of the paper and the reference at ``point`` (default: origin),
+    then the nonlinear tests (:func:`nonlinear_extras`)."""
     io = io or IO.default(model.n)
     point = point or operating_point(model, np.zeros(model.n), io, "origin")
     results: dict[str, TechniqueResult] = {}
@@ -115,6 +137,15 @@ def analyze(model: ArmModel, point: OperatingPoint | None = None, io: IO | None 
             a.warnings.append(
                 f"{c.technique} disagrees with the reference: it says {r.verdict}, the exact linearization says {ref.verdict}"
             )
+    nonlinear_extras(a, lie_depth, lel_check)
+    acc = a.extras.get("accessibility") or {}
+    if acc.get("computed") and ref.applicable and acc["controllability"]["full"] and not ref.controllability.full:
+        a.warnings.append(
+            f"the exact linearization is uncontrollable (staircase: controllable dimension {ref.controllability.rank} "
+            f"of {ref.controllability.required}) but the Lie algebra rank condition holds at depth "
+            f"{acc['controllability']['full_at_depth']}: the arm is accessible; the linear verdict is a property of the "
+            "linearization, not of the arm"
+        )
     try:
         from .audit import audit
     except ImportError:
