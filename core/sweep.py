@@ -6,6 +6,8 @@ techniques and records, per technique, the verdicts, the ranks and two margins o
 
 - ``sigma_min``: the smallest of the 2n singular values of the Kalman matrix ``C0`` / ``O0``
   (eqs. 6-7), the quantity whose rank the paper reads (scale-dependent, tiny for long chains);
+- ``staircase`` (when the rank test ran one): the smallest singular value of the full-rank blocks
+  of the staircase form that decided the verdict;
 - ``pbh``: the PBH margin ``min over eigenvalues s of A0 of sigma_min([A0 - s I, B0])`` (and of
   ``[A0 - s I; D0]`` for observability): zero exactly where the test fails, less sensitive to the
   conditioning of the Kalman matrix;
@@ -226,9 +228,9 @@ def _test_record(t, A, M, observe: bool, prefix: str) -> dict:
         f"{prefix}_sigma_min": float(sv[N - 1]) if sv.size >= N else 0.0,
         f"{prefix}_pbh": _pbh_margin(A, M, observe),
     }
-    margin = t.details.get("margin") if isinstance(t.details, dict) else None
-    if isinstance(margin, (int, float)):
-        rec[f"{prefix}_robust_margin"] = float(margin)
+    st = t.details.get("staircase") if isinstance(t.details, dict) else None
+    if isinstance(st, dict) and isinstance(st.get("margin"), (int, float)):
+        rec[f"{prefix}_staircase"] = float(st["margin"])  # smallest singular value of the staircase blocks
     return rec
 
 
@@ -334,6 +336,9 @@ def _dask_chunk(args):
 
 
 def _pool_init(recipe: Recipe) -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's: it keeps what is done
     _model_for(recipe)  # build once per worker process
 
 

@@ -81,6 +81,8 @@ TITLES = {
     "obsv_pbh": "observability margin: min over eigenvalues s of sigma_min([A0 - sI; D0])",
     "ctrb_pbh": "controllability margin: min over eigenvalues s of sigma_min([A0 - sI, B0])",
     "obsv_sigma_min": "smallest singular value of O0 (eq. 7)",
+    "obsv_staircase": "observability staircase margin (smallest block singular value)",
+    "ctrb_staircase": "controllability staircase margin (smallest block singular value)",
     "ctrb_sigma_min": "smallest singular value of C0 (eq. 6)",
 }
 

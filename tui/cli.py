@@ -171,8 +171,8 @@ def report(targets, n, actuated, sensed, at, sets, output, base, tip) -> None:
 @click.option("--plot", "plot", default=None, metavar="PREFIX.png|.svg", help="figures: PREFIX-lel.png, PREFIX-obsv-TECH.png, ...")
 @click.option("--plot-technique", default="reference", show_default=True,
               type=click.Choice(["linearization", "linear", "modified_linear", "reference"]), help="technique whose margins are drawn")
-@click.option("--margin", type=click.Choice(["pbh", "sigma_min"]), default="pbh", show_default=True,
-              help="margin drawn: PBH (min over eigenvalues) or the smallest singular value of C0/O0")
+@click.option("--margin", type=click.Choice(["pbh", "staircase", "sigma_min"]), default="pbh", show_default=True,
+              help="margin drawn: PBH (min over eigenvalues), the staircase's smallest block singular value, or sigma_min of C0/O0")
 @guarded
 def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, techniques, hold, workers, scheduler, output,
           plot, plot_technique, margin) -> None:
