@@ -41,6 +41,7 @@ SCHEMA = "armrank.sweep/1"
 TECHNIQUE_IDS = ("linearization", "linear", "modified_linear", "reference")
 METRICS = ("controllability", "observability", "lel")
 MAX_POINTS = 2_000_000
+BLAS_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 @dataclass(frozen=True)
@@ -221,14 +222,17 @@ def _pbh_margin(A: np.ndarray, M: np.ndarray, observe: bool) -> float:
 def _test_record(t, A, M, observe: bool, prefix: str) -> dict:
     sv = np.asarray(t.singular_values, float)
     N = t.required
+    details = t.details if isinstance(t.details, dict) else {}
+    pb = details.get("pbh")
+    pbh = pb.get("margin") if isinstance(pb, dict) else None  # the rank test's own PBH, when it ran one
     rec = {
         f"{prefix}_full": bool(t.full),
         f"{prefix}_rank": int(t.rank),
         f"{prefix}_method": t.method,
         f"{prefix}_sigma_min": float(sv[N - 1]) if sv.size >= N else 0.0,
-        f"{prefix}_pbh": _pbh_margin(A, M, observe),
+        f"{prefix}_pbh": float(pbh) if isinstance(pbh, (int, float)) else _pbh_margin(A, M, observe),
     }
-    st = t.details.get("staircase") if isinstance(t.details, dict) else None
+    st = details.get("staircase")
     if isinstance(st, dict) and isinstance(st.get("margin"), (int, float)):
         rec[f"{prefix}_staircase"] = float(st["margin"])  # smallest singular value of the staircase blocks
     return rec
@@ -433,8 +437,12 @@ def run_sweep(
 def _run_pool(recipe, axes, opts, parts, workers, take) -> None:
     import concurrent.futures as cf
     import multiprocessing as mp
+    import os
 
     ctx = mp.get_context("spawn")  # no fork of a threaded parent; each worker imports and builds once
+    # one BLAS thread per worker process (workers x threads <= cores); spawned children read it at import
+    saved = {k: os.environ.get(k) for k in BLAS_ENV}
+    os.environ.update({k: "1" for k in BLAS_ENV})
     ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_pool_init, initargs=(recipe,))
     try:
         futs = [ex.submit(_pool_chunk, (recipe, axes, opts, p)) for p in parts]
@@ -443,6 +451,12 @@ def _run_pool(recipe, axes, opts, parts, workers, take) -> None:
     except KeyboardInterrupt:
         ex.shutdown(wait=False, cancel_futures=True)
         raise
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
     ex.shutdown(wait=True)
 
 

@@ -69,7 +69,8 @@ def test_margins_equal_a_direct_analysis(p2):
                 t = res.points[i * 2 + j]["techniques"][tid]
                 assert t["ctrb_full"] == r.controllability.full and t["obsv_rank"] == r.observability.rank
                 assert t["ctrb_sigma_min"] == pytest.approx(float(r.controllability.singular_values[3]), rel=1e-12)
-                assert t["obsv_pbh"] == pytest.approx(_pbh_margin(r.A0, r.D0, True), rel=1e-12)
+                assert t["obsv_pbh"] == pytest.approx(_pbh_margin(r.A0, r.D0, True), rel=1e-6)
+                assert t["ctrb_pbh"] == pytest.approx(_pbh_margin(r.A0, r.B0, False), rel=1e-6)
             assert res.points[i * 2 + j]["equilibrium"] is False  # hold=any: a moving arm, flagged
     assert res.grid("ctrb_pbh", "reference")[0, 0] != res.grid("ctrb_pbh", "reference")[1, 0]
 

@@ -1,0 +1,77 @@
+"""Sweep throughput (issue 9): points per second for 1 and 2 local workers and a Dask cluster.
+
+The arm is the planar 2R chain (identical uniform rods, vertical plane) read from URDF, with the
+end effector measured; the grid is q1 x q2.  The Dask run starts a ``distributed.LocalCluster``
+with two single-threaded worker processes on loopback (skipped when dask is not installed).
+
+    python bench/sweep.py [--grid 41] [--technique all|reference] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one BLAS thread per process (2 cores)
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grid", type=int, default=41, help="points per axis")
+    ap.add_argument("--technique", default="all", choices=["all", "reference"])
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+
+    from armrank.core.sweep import TECHNIQUE_IDS, Recipe, SweepOptions, run_sweep
+    from armrank.core.urdf import planar_chain_urdf
+
+    path = os.path.join(tempfile.mkdtemp(prefix="armrank-bench-"), "planar2r.urdf")
+    with open(path, "w") as f:
+        f.write(planar_chain_urdf(2))
+    recipe = Recipe(path)
+    overs = [f"q1=-pi:pi:{a.grid}", f"q2=-pi:pi:{a.grid}"]
+    techs = TECHNIQUE_IDS if a.technique == "all" else ("reference",)
+    opts = SweepOptions(sensed="ee", techniques=techs)
+    total = a.grid * a.grid
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"load average {os.getloadavg()[0]:.2f}; grid {a.grid} x {a.grid} = {total} points, techniques: {', '.join(techs)}")
+    print("| engine | wall time (s) | points per second |\n|---|---|---|")
+    rows = []
+    run_sweep(recipe, ["q1=0,1"], opts)  # import and build once in this process
+
+    def record(label, fn):
+        t = time.perf_counter()
+        res = fn()
+        dt = time.perf_counter() - t
+        assert res.done == total
+        rows.append({"engine": label, "seconds": dt, "points_per_second": total / dt})
+        print(f"| {label} | {dt:.1f} | {total / dt:.0f} |", flush=True)
+        return res
+
+    ref = record("in-process (1 worker)", lambda: run_sweep(recipe, overs, opts, workers=1))
+    record("local process pool, 2 workers", lambda: run_sweep(recipe, overs, opts, workers=2))
+    try:
+        import distributed
+    except ImportError:
+        print("| Dask | - | dask/distributed not installed |")
+    else:
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                      dashboard_address=None) as cluster:
+            with distributed.Client(cluster) as client:
+                client.run(lambda: None)  # workers up
+                res = record("Dask LocalCluster, 2 worker processes (tcp loopback)",
+                             lambda: run_sweep(recipe, overs, opts, scheduler=cluster.scheduler_address))
+        assert [p["techniques"] for p in res.points] == [p["techniques"] for p in ref.points]
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"machine": platform.platform(), "grid": a.grid, "techniques": list(techs), "rows": rows}, f, indent=2)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
