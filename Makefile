@@ -29,8 +29,11 @@ lint: $(STAMP)
 
 report: $(STAMP)
 	mkdir -p out
-	$(BIN)/armrank report scara two-link -o out/paper.json
-	$(BIN)/armrank report scara two-link -o out/paper.html
+	for f in json html md tex pdf; do $(BIN)/armrank report scara two-link -o out/paper.$$f || exit $$?; done
+
+# the golden reports in tests/golden/ change only through this target (review the diff, then commit)
+golden: $(STAMP)
+	PYTHONSAFEPATH=1 $(BIN)/python tests/golden/make_golden.py tests/golden
 
 tui: $(STAMP)
 	$(BIN)/armrank

@@ -1,39 +1,49 @@
-"""HTML report through Jinja2 templates in ``armrank.templates``."""
+"""HTML report through Jinja2 templates in ``armrank.templates`` (self-contained: CSS, math and
+figures inline, so the file can be mailed, archived, or turned into the PDF)."""
 
 from __future__ import annotations
 
+import base64
 from importlib import resources
 
 import jinja2
-import numpy as np
+from markupsafe import Markup
 
-from .canonical import analysis_dict
+from .context import flatten, fmt, report_view
 
 
-def _env() -> jinja2.Environment:
-    src = resources.files("armrank.templates")
+def template_text(name: str) -> str:
+    return resources.files("armrank.templates").joinpath(name).read_text(encoding="utf-8")
+
+
+def _env(**kw) -> jinja2.Environment:
     env = jinja2.Environment(
-        loader=jinja2.FunctionLoader(lambda name: src.joinpath(name).read_text(encoding="utf-8")),
-        autoescape=jinja2.select_autoescape(["html", "j2"]),
+        loader=jinja2.FunctionLoader(template_text),
         trim_blocks=True,
         lstrip_blocks=True,
         keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined,
+        **kw,
     )
-    env.filters["num"] = fmt_num
+    env.filters["fmt"] = fmt
+    env.filters["flatten"] = flatten
+    env.filters["data_uri"] = lambda svg: "data:image/svg+xml;base64," + base64.b64encode(svg.encode("utf-8")).decode("ascii")
     return env
 
 
-def fmt_num(x, digits: int = 5) -> str:
-    if isinstance(x, str):
-        return x
-    if x is None:
-        return "—"
-    x = float(x)
-    if x == 0:
-        return "0"
-    return f"{x:.{digits}g}"
+def html_env() -> jinja2.Environment:
+    from .mathsvg import math_html
+
+    env = _env(autoescape=True)
+    env.filters["math"] = lambda latex, inline=False: Markup(math_html(str(latex), inline))
+    return env
 
 
-def render_html(analyses: list, title: str = "armrank report") -> str:
-    docs = [analysis_dict(a) for a in analyses]
-    return _env().get_template("report.html.j2").render(title=title, docs=docs, np=np)
+def render_html(analyses: list, title: str | None = None, *, view: dict | None = None, created: str | None = None,
+                stamp: str | None = None) -> str:
+    """The report as one HTML document; ``created`` (ISO date) only when a timestamp is wanted."""
+    from .figures import OFFSET
+
+    v = view or report_view(analyses, stamp=stamp)
+    return html_env().get_template("report.html.j2").render(
+        **{**v, "title": title or v["title"]}, css=template_text("report.css"), created=created, offset=OFFSET)

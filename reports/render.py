@@ -1,4 +1,4 @@
-"""Write a report in the format given by the output file's suffix."""
+"""Write a report in the format given by the output file's suffix (every file written atomically)."""
 
 from __future__ import annotations
 
@@ -6,22 +6,38 @@ from pathlib import Path
 
 from .files import write_atomic
 
-FORMATS = (".json", ".html")
+FORMATS = (".html", ".pdf", ".json", ".tex", ".md")
 
 
-def render_report(analyses: list, output: str) -> Path:
+def render_report(analyses: list, output: str, timestamp: bool = False) -> Path:
+    """Render ``analyses`` to ``output``; a PDF that cannot be made raises
+    :class:`armrank.reports.pdf.PdfUnavailable` after the HTML beside it has been written."""
     suffix = Path(output).suffix.lower()
     if suffix == ".json":
         from .canonical import report_json
 
         return write_atomic(output, report_json(analyses))
-    if suffix == ".html":
+    if suffix == ".md":
+        from .markdown import render_markdown
+
+        return write_atomic(output, render_markdown(analyses))
+    if suffix == ".tex":
+        from .latex import render_latex
+
+        return write_atomic(output, render_latex(analyses))
+    if suffix in (".html", ".pdf"):
         from .html import render_html
+        from .pdf import PdfUnavailable, created_date, html_to_pdf
 
-        return write_atomic(output, render_html(analyses, title=_title(analyses)))
+        created = created_date(timestamp) if suffix == ".pdf" else None
+        html = render_html(analyses, created=created)
+        if suffix == ".html":
+            return write_atomic(output, html)
+        try:
+            pdf = html_to_pdf(html)
+        except PdfUnavailable as e:
+            fallback = Path(output).with_suffix(".html")
+            write_atomic(fallback, html)
+            raise PdfUnavailable(f"{e}; wrote the HTML report {fallback} instead") from None
+        return write_atomic(output, pdf)
     raise ValueError(suffix)
-
-
-def _title(analyses: list) -> str:
-    names = ", ".join(a.model.name for a in analyses)
-    return f"armrank: controllability and observability of {names}"

@@ -119,10 +119,14 @@ def analyze(target, n, actuated, sensed, at, sets, fmt, no_matrices) -> None:
 @cli.command()
 @click.argument("targets", nargs=-1, required=True)
 @arm_options
-@click.option("-o", "--output", "output", required=True, help="output file; the format comes from the suffix")
+@click.option("-o", "--output", "output", required=True, help="output file; the format comes from the suffix: .html .pdf .json .tex .md")
+@click.option("--timestamp", is_flag=True, help="PDF: record the creation time (default none; SOURCE_DATE_EPOCH is honoured)")
 @guarded
-def report(targets, n, actuated, sensed, at, sets, output) -> None:
-    """Write a report of one or more TARGETS to a file (.json, .html, ...)."""
+def report(targets, n, actuated, sensed, at, sets, output, timestamp) -> None:
+    """Write a report of one or more TARGETS to a file (.html, .pdf, .json, .tex, .md).
+
+    Several targets make one report, in order: `armrank report scara two-link -o paper.pdf`
+    mirrors sections III and IV of the paper."""
     _check_n(n)
     from armrank.core.errors import InputError
     from armrank.core.targets import build_analysis, parse_sets
@@ -134,8 +138,32 @@ def report(targets, n, actuated, sensed, at, sets, output) -> None:
         raise InputError("-o", f"unknown report format {suffix or '(no suffix)'!r}", ", ".join(FORMATS))
     sets_d = parse_sets(sets)
     analyses = [build_analysis(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets_d) for t in targets]
-    path = render_report(analyses, output)
+    from armrank.reports.pdf import PdfUnavailable
+
+    try:
+        path = render_report(analyses, output, timestamp=timestamp)
+    except PdfUnavailable as e:
+        _fail(Exit.BAD_INPUT, f"cannot write a PDF: {e}")
     click.echo(f"wrote {path}")
+
+
+@cli.command()
+@click.argument("old", type=click.Path(dir_okay=False))
+@click.argument("new", type=click.Path(dir_okay=False))
+@click.option("--rtol", type=click.FloatRange(min=0), default=1e-9, show_default=True, help="relative tolerance for numbers")
+@click.option("--atol", type=click.FloatRange(min=0), default=1e-12, show_default=True, help="absolute tolerance for numbers")
+@click.option("--format", "fmt", type=click.Choice(["text", "json", "markdown"]), default="text", show_default=True)
+@guarded
+def diff(old, new, rtol, atol, fmt) -> None:
+    """Compare two JSON reports: exit 0 no change, 1 changed, 2 bad input.
+
+    Verdict flips come first, then changed matrices with the entries that moved, applicability
+    changes, and new or gone warnings."""
+    from armrank.reports.diff import diff_files, format_diff
+
+    d = diff_files(old, new, rtol=rtol, atol=atol)
+    click.echo(format_diff(d, fmt), nl=False)
+    sys.exit(int(Exit.CHANGED) if d.changed else 0)
 
 
 def main() -> None:

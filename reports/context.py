@@ -1,0 +1,296 @@
+"""The view of one or more analyses that every report template reads (HTML, Markdown, LaTeX).
+
+It holds the canonical JSON dictionary of each analysis (so the reports say what the JSON says)
+plus what the JSON leaves out: the LaTeX of the symbolic model, the nomenclature of Table 1 sized
+for the arm, the ``C0`` / ``O0`` matrices, numbers formatted to a chosen precision, and figures.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .canonical import analysis_dict
+
+DIGITS = 5  # significant digits of numeric matrices, as the paper prints them
+ORDER = ("linearization", "linear", "modified_linear", "reference")
+# Kalman matrices wider than this are shown as their blocks B0, A0 B0, ... (O0: D0, D0 A0, ...)
+MAX_FULL_COLS = 12
+
+
+def fmt(x, digits: int = DIGITS) -> str:
+    """A number to ``digits`` significant digits; ``-0`` as ``0``; None as an em dash."""
+    if x is None:
+        return "—"
+    if isinstance(x, str):
+        return x
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    x = float(x)
+    if not np.isfinite(x):
+        return str(x)
+    s = f"{x:.{digits}g}"
+    return "0" if s in ("0", "-0") else s
+
+
+def fmt_matrix(M, digits: int = DIGITS) -> list[list[str]]:
+    M = np.atleast_2d(np.asarray(M, float))
+    return [[fmt(v, digits) for v in row] for row in M]
+
+
+def matrix_latex(rows: list[list[str]]) -> str:
+    body = r" \\ ".join(" & ".join(r) for r in rows)
+    return r"\begin{bmatrix}" + body + r"\end{bmatrix}"
+
+
+@dataclass
+class MatrixView:
+    """A numeric matrix for a report: its name (LaTeX and text), formatted entries, equation number."""
+
+    name: str  # plain, e.g. "A0"
+    tex: str  # LaTeX name, e.g. "A_0"
+    rows: list[list[str]]
+    equation: str = ""
+    note: str = ""
+
+    @property
+    def shape(self) -> str:
+        return f"{len(self.rows)} × {len(self.rows[0]) if self.rows else 0}"
+
+    @property
+    def ncols(self) -> int:
+        return len(self.rows[0]) if self.rows else 0
+
+    @property
+    def latex(self) -> str:
+        return f"{self.tex} = " + matrix_latex(self.rows) if self.rows and self.ncols else f"{self.tex} = []"
+
+
+@dataclass
+class TechniqueView:
+    id: str
+    d: dict  # canonical JSON of the technique
+    matrices: list[MatrixView] = field(default_factory=list)
+    kalman: list[MatrixView] = field(default_factory=list)
+    paper_equations: dict = field(default_factory=dict)  # matrix -> printed equation number
+
+    @property
+    def c_views(self) -> list[MatrixView]:
+        return [v for v in self.kalman if v.name.startswith("C0")]
+
+    @property
+    def o_views(self) -> list[MatrixView]:
+        return [v for v in self.kalman if v.name.startswith("O0")]
+
+    @property
+    def heading(self) -> str:
+        t = self.d["title"]
+        return t if t.lower().endswith("technique") or self.id == "reference" else f"{t} technique"
+
+
+@dataclass
+class ArmView:
+    d: dict  # canonical JSON of the analysis
+    section: str  # "III", "IV", ...
+    nomenclature: list[tuple[str, str]]
+    parameters: list[dict]
+    model_equations: dict[str, list[str]]  # "W" -> ["W_{11} = ...", ...]
+    techniques: list[TechniqueView]
+    comparison: list[dict]
+    warnings: list[str]
+    extras: list[tuple[str, object]]  # accessibility / exact_linearization, when present
+    figures: dict[str, str]
+
+
+ROMAN = ["III", "IV", "V", "VI", "VII", "VIII", "IX", "X", "XI", "XII"]
+
+
+def nomenclature(n: int, m: int, p: int) -> list[tuple[str, str]]:
+    """Table 1 of the paper, with the sizes of this arm (n joints, m inputs, p outputs)."""
+    N = 2 * n
+    return [
+        (rf"z_1 \in \mathbb{{R}}^{{{n} \times 1}}", "joint angles or link displacements"),
+        (rf"z_2 \in \mathbb{{R}}^{{{n} \times 1}}", "velocities"),
+        (rf"W(z_1) \in \mathbb{{R}}^{{{n} \times {n}}}", "matrix with the inertia terms"),
+        (rf"V(z_1, z_2) \in \mathbb{{R}}^{{{n} \times {n}}}", "matrix with the Coriolis terms"),
+        (rf"X(z_1) \in \mathbb{{R}}^{{{n} \times 1}}", "vector with the gravity terms"),
+        (rf"z \in \mathbb{{R}}^{{{N} \times 1}}", "the states"),
+        (rf"u \in \mathbb{{R}}^{{{m} \times 1}}", "the inputs (torques or forces of the actuated joints)"),
+        (rf"y \in \mathbb{{R}}^{{{p} \times 1}}", "the outputs"),
+        (rf"F(z_1, z_2) \in \mathbb{{R}}^{{{N} \times 1}}", "nonlinear function vector"),
+        (rf"A_0 \in \mathbb{{R}}^{{{N} \times {N}}}", "constant matrix (state)"),
+        (rf"B_0 \in \mathbb{{R}}^{{{N} \times {m}}}", "constant matrix (input)"),
+        (rf"D_0 \in \mathbb{{R}}^{{{p} \times {N}}}", "constant matrix (output)"),
+        (rf"C_0 \in \mathbb{{R}}^{{{N} \times {N * m}}}", "controllability matrix, eq. (6)"),
+        (rf"O_0 \in \mathbb{{R}}^{{{N * p} \times {N}}}", "observability matrix, eq. (7)"),
+        (r"H(z_1) = (z_1^T z_1)^{-1} z_1^T", "transformation of the modified linear technique, eq. (22)"),
+    ]
+
+
+_UNIT = re.compile(r"^(.*?)\s*\[([^\]]*)\]\s*$")
+
+
+def parameters(model) -> list[dict]:
+    """Tables 2/3 style: symbol, value, unit, description (units from ``model.param_info``)."""
+    from .mathsvg import sym_latex
+
+    rows = []
+    for s in model.param_symbols:
+        info = model.param_info.get(s.name, "")
+        mt = _UNIT.match(info)
+        desc, unit = (mt.group(1), mt.group(2)) if mt else (info, "")
+        rows.append({"name": s.name, "latex": sym_latex(s, model), "value": fmt(model.params[s], 6),
+                     "unit": unit, "description": desc})
+    return rows
+
+
+def _blocks(M: np.ndarray, size: int, axis: int, names: list[str], eq: str, what: str) -> list[MatrixView]:
+    """``C0`` by its column blocks ``A0^k B0`` (``O0`` by its row blocks ``D0 A0^k``), the zero tail
+    collapsed into one line, so that a long chain stays legible."""
+    k_total = len(names)
+    blks = [M[:, k * size:(k + 1) * size] if axis == 1 else M[k * size:(k + 1) * size, :] for k in range(k_total)]
+    last = max([k for k, b in enumerate(blks) if np.any(b)], default=-1)
+    out = [MatrixView(f"{what} block {k + 1}", names[k], fmt_matrix(blks[k]), eq if k == 0 else "") for k in range(last + 1)]
+    if last + 1 < k_total:
+        zeros = names[last + 1] if last + 2 == k_total else f"{names[last + 1]} = \\dots = {names[-1]}"
+        out.append(MatrixView(f"{what} zero blocks", zeros, [["0"]], eq if last < 0 else "", "zero"))
+    return out
+
+
+def _kalman_views(r, eq_c: str, eq_o: str) -> list[MatrixView]:
+    """``C0`` and ``O0`` (eqs. 6-7): whole when small, else by blocks (see :func:`_blocks`)."""
+    n2 = r.A0.shape[0]
+    C, O = r.controllability.matrix, r.observability.matrix
+    m, p = r.B0.shape[1], r.D0.shape[0]
+    out = []
+    if m == 0 or C.shape[1] <= min(MAX_FULL_COLS, 2 * n2):
+        out.append(MatrixView("C0", "C_0", fmt_matrix(C) if C.size else [], eq_c))
+    else:
+        names = ["B_0", "A_0 B_0"] + [f"A_0^{{{k}}} B_0" for k in range(2, n2)]
+        out += _blocks(C, m, 1, names, eq_c, "C0")
+    if p == 0 or O.shape[0] <= min(MAX_FULL_COLS, 2 * n2):
+        out.append(MatrixView("O0", "O_0", fmt_matrix(O) if O.size else [], eq_o))
+    else:
+        names = ["D_0", "D_0 A_0"] + [f"D_0 A_0^{{{k}}}" for k in range(2, n2)]
+        out += _blocks(O, p, 0, names, eq_o, "O0")
+    return out
+
+
+def _paper_equations(audit: list[dict], tid: str) -> dict[str, str]:
+    return {r["matrix"]: r["equation"] for r in audit if r["technique"] == tid}
+
+
+GENERAL_EQS = {  # the general equations of section II, when the paper prints no arm-specific one
+    "linearization": {"A0": "(5)", "B0": "(5)", "D0": "(5)", "C0": "(6)", "O0": "(7)"},
+    "linear": {"A0": "(15)", "B0": "(15)", "D0": "(15)", "C0": "(16)", "O0": "(17)"},
+    "modified_linear": {"A0": "(26)", "B0": "(26)", "D0": "(26)", "C0": "(27)", "O0": "(28)"},
+    "reference": {"A0": "", "B0": "", "D0": "", "C0": "(6)", "O0": "(7)"},
+}
+
+
+def technique_view(tid: str, r, d: dict, audit: list[dict]) -> TechniqueView:
+    eqs = {**GENERAL_EQS.get(tid, {}), **_paper_equations(audit, tid)}
+    tv = TechniqueView(tid, d, paper_equations=eqs)
+    if r.applicable and r.A0 is not None:
+        tv.matrices = [MatrixView(k, k[0] + "_0", fmt_matrix(getattr(r, k)) if getattr(r, k).size else [], eqs.get(k, ""))
+                       for k in ("A0", "B0", "D0")]
+        tv.kalman = _kalman_views(r, eqs.get("C0", ""), eqs.get("O0", ""))
+    return tv
+
+
+def comparison_rows(d: dict) -> list[dict]:
+    rows = []
+    for tid in ORDER:
+        t = d["techniques"].get(tid)
+        if t is None:
+            continue
+        row = {"id": tid, "title": t["title"], "equations": t["equations"], "applicable": t["applicable"],
+               "reason": t["reason"], "verdict": t["verdict"]}
+        if t["applicable"]:
+            c, o = t["controllability"], t["observability"]
+            vr = t.get("versus_reference") or {}
+            row.update(rank_c=f"{c['rank']}/{c['required']}", controllable=c["full"], gap_c=fmt(c["gap"], 3),
+                       rank_o=f"{o['rank']}/{o['required']}", observable=o["full"], method=c["method"],
+                       dA=fmt(vr.get("max_abs_diff_A0"), 3) if vr else "—",
+                       dB=fmt(vr.get("max_abs_diff_B0"), 3) if vr else "—",
+                       agrees=(vr.get("same_controllability") and vr.get("same_observability")) if vr else None)
+        rows.append(row)
+    return rows
+
+
+def _extras(d: dict) -> list[tuple[str, object]]:
+    """Top-level analyses beyond the linear tests (``accessibility``, ``exact_linearization``),
+    rendered generically when another part of armrank fills them in; skipped when null."""
+    return [(k, d[k]) for k in ("accessibility", "exact_linearization") if d.get(k) is not None]
+
+
+def flatten(obj, prefix: str = "") -> list[tuple[str, str]]:
+    """A nested JSON value as ``(path, text)`` rows for a generic table."""
+    if isinstance(obj, dict):
+        out = []
+        for k in sorted(obj):
+            out += flatten(obj[k], f"{prefix}.{k}" if prefix else str(k))
+        return out or [(prefix, "{}")]
+    if isinstance(obj, list) and obj and all(isinstance(v, dict) for v in obj):
+        out = []
+        for i, v in enumerate(obj):
+            out += flatten(v, f"{prefix}[{i}]")
+        return out
+    if isinstance(obj, list):
+        return [(prefix, "[" + ", ".join(fmt(v) if not isinstance(v, list) else str(v) for v in obj) + "]")]
+    return [(prefix, fmt(obj))]
+
+
+def arm_view(a, index: int, figures: bool = True) -> ArmView:
+    from .mathsvg import entry_equations
+
+    d = analysis_dict(a)
+    m = a.model
+    techs = [technique_view(tid, a.techniques[tid], d["techniques"][tid], d["audit"]) for tid in ORDER if tid in a.techniques]
+    warnings = list(d["warnings"])
+    for tid in ORDER:
+        t = d["techniques"].get(tid)
+        if t:
+            warnings += [f"{t['title']}: {w}" for w in t["warnings"]]
+            for k in ("controllability", "observability"):
+                if t.get(k):
+                    warnings += [f"{t['title']}, {k}: {w}" for w in t[k]["warnings"]]
+    eqs = {
+        "W": entry_equations(m, "W", m.W, symmetric=True),
+        "V": entry_equations(m, "V", m.V),
+        "X": entry_equations(m, "X", m.X),
+    }
+    if m.friction is not None and any(e != 0 for e in m.friction):
+        eqs["F"] = entry_equations(m, "F", m.friction)
+    figs = {}
+    if figures:
+        from .figures import response_svg, singular_values_svg
+
+        figs = {"response": response_svg(a, f"fig{index}r"), "singular_values": singular_values_svg(a, f"fig{index}s")}
+    return ArmView(
+        d=d,
+        section=ROMAN[index] if index < len(ROMAN) else str(index + 3),
+        nomenclature=nomenclature(m.n, len(a.io.actuated), techs[-1].matrices[2].rows.__len__() if techs and techs[-1].matrices else len(a.io.sensed)),
+        parameters=parameters(m),
+        model_equations=eqs,
+        techniques=techs,
+        comparison=comparison_rows(d),
+        warnings=warnings,
+        extras=_extras(d),
+        figures=figs,
+    )
+
+
+def report_view(analyses: list, figures: bool = True, stamp: str | None = None) -> dict:
+    from .versions import stamp as version_stamp
+
+    arms = [arm_view(a, i, figures) for i, a in enumerate(analyses)]
+    names = ", ".join(a.model.name for a in analyses)
+    return {
+        "title": f"Controllability and observability of {names}",
+        "arms": arms,
+        "stamp": stamp if stamp is not None else version_stamp(),
+        "digits": DIGITS,
+    }

@@ -1,0 +1,238 @@
+"""``armrank diff OLD.json NEW.json``: what changed between two canonical JSON reports.
+
+Tolerance-aware (a number moved when ``|new - old| > atol + rtol * |old|``).  The changes come
+in order of consequence: verdict flips (rank tests of eqs. 6-7), then changed matrices with the
+entries that moved, then applicability changes, then new or gone warnings, then any other field.
+Both shapes of a report are read: one analysis, or ``{"schema", "analyses": [...]}``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from armrank.core.errors import InputError
+
+from .canonical import SCHEMA
+
+MATRICES = ("A0", "B0", "D0")
+VERDICT_KEYS = ("controllability", "observability")
+HANDLED = {"techniques", "warnings", "schema"}
+
+
+@dataclass
+class Diff:
+    old: str
+    new: str
+    rtol: float
+    atol: float
+    verdicts: list[dict] = field(default_factory=list)
+    matrices: list[dict] = field(default_factory=list)
+    applicability: list[dict] = field(default_factory=list)
+    warnings: list[dict] = field(default_factory=list)
+    other: list[dict] = field(default_factory=list)
+
+    @property
+    def changed(self) -> bool:
+        return bool(self.verdicts or self.matrices or self.applicability or self.warnings or self.other)
+
+
+def load_report(path: str, which: str) -> dict:
+    """Read one report; every problem is an :class:`InputError` naming ``OLD``/``NEW``."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(which, f"{path!r} does not exist") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(which, f"cannot read {path!r}: {e}") from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError(which, f"{path!r} is not JSON ({e.msg} at line {e.lineno})") from None
+    if not isinstance(doc, dict) or "schema" not in doc:
+        raise InputError(which, f"{path!r} is not an armrank report (no \"schema\" key)", SCHEMA)
+    return doc
+
+
+def analyses_of(doc: dict) -> dict[str, dict]:
+    """The analyses of a report keyed by ``arm@operating point`` (order kept)."""
+    items = doc["analyses"] if "analyses" in doc else [doc]
+    out: dict[str, dict] = {}
+    for a in items:
+        key = f"{a.get('arm', {}).get('name', '?')}@{a.get('operating_point', {}).get('label', '?')}"
+        k, i = key, 2
+        while k in out:
+            k, i = f"{key}#{i}", i + 1
+        out[k] = a
+    return out
+
+
+def _moved(a, b, rtol: float, atol: float) -> bool:
+    if isinstance(a, bool) or isinstance(b, bool) or not isinstance(a, (int, float)) or not isinstance(b, (int, float)):
+        return a != b
+    if math.isnan(a) and math.isnan(b):
+        return False
+    return abs(b - a) > atol + rtol * abs(a)
+
+
+def _matrix_changes(a, b, rtol, atol) -> dict | None:
+    if a is None or b is None:
+        return None if a is b else {"shape": [_shape(a), _shape(b)], "entries": []}
+    if _shape(a) != _shape(b):
+        return {"shape": [_shape(a), _shape(b)], "entries": []}
+    entries = [{"row": i + 1, "col": j + 1, "old": x, "new": y}
+               for i, (ra, rb) in enumerate(zip(a, b)) for j, (x, y) in enumerate(zip(ra, rb)) if _moved(x, y, rtol, atol)]
+    return {"shape": None, "entries": entries} if entries else None
+
+
+def _shape(m):
+    return None if m is None else [len(m), len(m[0]) if m else 0]
+
+
+def _walk(a, b, path: str, rtol, atol, out: list[dict]) -> None:
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            if k not in a:
+                out.append({"path": f"{path}.{k}", "old": None, "new": b[k], "what": "added"})
+            elif k not in b:
+                out.append({"path": f"{path}.{k}", "old": a[k], "new": None, "what": "removed"})
+            else:
+                _walk(a[k], b[k], f"{path}.{k}", rtol, atol, out)
+    elif isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        for i, (x, y) in enumerate(zip(a, b)):
+            _walk(x, y, f"{path}[{i}]", rtol, atol, out)
+    elif _moved(a, b, rtol, atol):
+        out.append({"path": path, "old": a, "new": b, "what": "changed"})
+
+
+def _warnings_of(a: dict) -> set[str]:
+    ws = set(a.get("warnings") or [])
+    for tid, t in (a.get("techniques") or {}).items():
+        ws |= {f"{tid}: {w}" for w in t.get("warnings") or []}
+        for k in VERDICT_KEYS:
+            if t.get(k):
+                ws |= {f"{tid}, {k}: {w}" for w in t[k].get("warnings") or []}
+    return ws
+
+
+def diff_analyses(key: str, a: dict, b: dict, d: Diff) -> None:
+    ta, tb = a.get("techniques") or {}, b.get("techniques") or {}
+    for tid in sorted(set(ta) | set(tb)):
+        x, y = ta.get(tid), tb.get(tid)
+        if x is None or y is None:
+            d.applicability.append({"analysis": key, "technique": tid, "old": None if x is None else x.get("applicable"),
+                                    "new": None if y is None else y.get("applicable"),
+                                    "what": "technique added" if x is None else "technique removed"})
+            continue
+        if x.get("applicable") != y.get("applicable"):
+            d.applicability.append({"analysis": key, "technique": tid, "old": x.get("applicable"), "new": y.get("applicable"),
+                                    "what": y.get("reason") or x.get("reason") or ""})
+        for k in VERDICT_KEYS:
+            rx, ry = x.get(k) or {}, y.get(k) or {}
+            if rx.get("full") != ry.get("full") or rx.get("rank") != ry.get("rank"):
+                d.verdicts.append({"analysis": key, "technique": tid, "test": k,
+                                   "old": {"rank": rx.get("rank"), "required": rx.get("required"), "full": rx.get("full")},
+                                   "new": {"rank": ry.get("rank"), "required": ry.get("required"), "full": ry.get("full")}})
+        for mname in MATRICES:
+            ch = _matrix_changes(x.get(mname), y.get(mname), d.rtol, d.atol)
+            if ch:
+                d.matrices.append({"analysis": key, "technique": tid, "matrix": mname, **ch})
+        rest_x = {k: v for k, v in x.items() if k not in MATRICES + ("warnings", "applicable", "verdict")}
+        rest_y = {k: v for k, v in y.items() if k not in MATRICES + ("warnings", "applicable", "verdict")}
+        for k in VERDICT_KEYS:
+            for r in (rest_x, rest_y):
+                if r.get(k):
+                    r[k] = {kk: vv for kk, vv in r[k].items() if kk not in ("warnings", "rank", "full")}
+        _walk(rest_x, rest_y, f"{key}: techniques.{tid}", d.rtol, d.atol, d.other)
+    wa, wb = _warnings_of(a), _warnings_of(b)
+    d.warnings += [{"analysis": key, "what": "new", "warning": w} for w in sorted(wb - wa)]
+    d.warnings += [{"analysis": key, "what": "gone", "warning": w} for w in sorted(wa - wb)]
+    _walk({k: v for k, v in a.items() if k not in HANDLED}, {k: v for k, v in b.items() if k not in HANDLED},
+          key + ":", d.rtol, d.atol, d.other)
+
+
+def diff_docs(old: dict, new: dict, rtol: float = 1e-9, atol: float = 1e-12, names=("OLD", "NEW")) -> Diff:
+    if old.get("schema") != new.get("schema"):
+        raise InputError("schema", f"{names[0]} is {old.get('schema')!r} and {names[1]} is {new.get('schema')!r}: "
+                         "reports of different schema versions cannot be compared; regenerate both with one armrank")
+    if old.get("schema") != SCHEMA:
+        raise InputError("schema", f"{old.get('schema')!r} is not a schema this armrank reads", SCHEMA)
+    d = Diff(names[0], names[1], rtol, atol)
+    aa, ab = analyses_of(old), analyses_of(new)
+    for key in list(aa) + [k for k in ab if k not in aa]:
+        if key not in ab or key not in aa:
+            d.applicability.append({"analysis": key, "technique": None, "old": key in aa, "new": key in ab,
+                                    "what": "analysis removed" if key not in ab else "analysis added"})
+            continue
+        diff_analyses(key, aa[key], ab[key], d)
+    return d
+
+
+def diff_files(old: str, new: str, rtol: float = 1e-9, atol: float = 1e-12) -> Diff:
+    d = diff_docs(load_report(old, "OLD"), load_report(new, "NEW"), rtol, atol, names=(old, new))
+    return d
+
+
+def _v(r: dict) -> str:
+    if r.get("full") is None:
+        return "—"
+    return f"rank {r['rank']}/{r['required']} ({'full' if r['full'] else 'deficient'})"
+
+
+def _num(x) -> str:
+    return f"{x:.12g}" if isinstance(x, float) else json.dumps(x)
+
+
+def format_diff(d: Diff, fmt: str = "text") -> str:
+    if fmt == "json":
+        return json.dumps({**asdict(d), "changed": d.changed}, indent=2, sort_keys=True) + "\n"
+    md = fmt == "markdown"
+    lines: list[str] = []
+    if not d.changed:
+        return (f"**No change** between `{d.old}` and `{d.new}` (rtol {d.rtol:g}, atol {d.atol:g}).\n" if md
+                else f"no change (rtol {d.rtol:g}, atol {d.atol:g})\n")
+
+    def head(title: str, count: int) -> None:
+        lines.append(f"\n### {title} ({count})\n" if md else f"{title} ({count}):")
+
+    if md:
+        lines.append(f"## armrank diff: `{d.old}` → `{d.new}`\n\nrtol {d.rtol:g}, atol {d.atol:g}")
+    if d.verdicts:
+        head("Verdict flips", len(d.verdicts))
+        if md:
+            lines += ["| analysis | technique | test | old | new |", "|---|---|---|---|---|"]
+        for v in d.verdicts:
+            lines.append(f"| {v['analysis']} | {v['technique']} | {v['test']} | {_v(v['old'])} | **{_v(v['new'])}** |" if md
+                         else f"  {v['analysis']} {v['technique']} {v['test']}: {_v(v['old'])} -> {_v(v['new'])}")
+    if d.matrices:
+        head("Changed matrices", len(d.matrices))
+        for m in d.matrices:
+            title = f"{m['analysis']} {m['technique']} {m['matrix']}"
+            if m["shape"]:
+                lines.append(f"- {title}: shape {m['shape'][0]} -> {m['shape'][1]}" if md else f"  {title}: shape {m['shape'][0]} -> {m['shape'][1]}")
+                continue
+            lines.append(f"- {title}: {len(m['entries'])} entries moved" if md else f"  {title}: {len(m['entries'])} entries moved")
+            for e in m["entries"][:20]:
+                lines.append(f"  - ({e['row']},{e['col']}): {_num(e['old'])} → {_num(e['new'])}" if md
+                             else f"    ({e['row']},{e['col']}): {_num(e['old'])} -> {_num(e['new'])}")
+            if len(m["entries"]) > 20:
+                lines.append(f"    ... and {len(m['entries']) - 20} more")
+    if d.applicability:
+        head("Applicability changes", len(d.applicability))
+        for a in d.applicability:
+            who = f"{a['analysis']} {a['technique']}" if a["technique"] else a["analysis"]
+            lines.append(f"{'- ' if md else '  '}{who}: {_num(a['old'])} -> {_num(a['new'])} {a['what']}".rstrip())
+    if d.warnings:
+        head("Warnings", len(d.warnings))
+        for w in d.warnings:
+            lines.append(f"{'- ' if md else '  '}{w['what']}: {w['analysis']} {w['warning']}")
+    if d.other:
+        head("Other changes", len(d.other))
+        for o in d.other[:50]:
+            lines.append(f"{'- ' if md else '  '}{o['path']}: {_num(o['old'])} -> {_num(o['new'])}")
+        if len(d.other) > 50:
+            lines.append(f"  ... and {len(d.other) - 50} more")
+    return "\n".join(lines) + "\n"

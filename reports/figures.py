@@ -1,0 +1,141 @@
+"""Figures as deterministic SVG (matplotlib): response of the nonlinear model against each
+technique's linear model, and the singular values of ``C0`` per technique.
+
+The response figure is a direct look at the "Jacobian approximation error" of the paper's
+Remark 1: from the same small offset ``dz0`` of the operating point, the nonlinear model
+``z' = f(z, u0)`` (eq. 19, integrated with scipy's ``solve_ivp``) is set against
+``dz' = A0 dz`` (``u = u0``, so ``B0 (u - u0) = 0``) of each applicable technique.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+
+import numpy as np
+
+OFFSET = 0.05  # rad or m, added to every joint coordinate
+HORIZON = 1.0  # s
+SAMPLES = 201
+COLORS = {"linearization": "#1f77b4", "linear": "#2ca02c", "modified_linear": "#d62728", "reference": "#7f7f7f"}
+STYLES = {"linearization": "--", "linear": "-.", "modified_linear": ":", "reference": (0, (1, 1))}
+MAX_PANELS = 6
+
+
+def _setup():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update({
+        "svg.hashsalt": "armrank",
+        "svg.fonttype": "none",
+        "font.family": "DejaVu Sans",
+        "font.size": 8,
+        "axes.grid": True,
+        "grid.alpha": 0.3,
+        "lines.linewidth": 1.3,
+    })
+    return plt
+
+
+def _svg(fig, prefix: str) -> str:
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None}, bbox_inches="tight")
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    s = buf.getvalue()
+    s = s[s.index("<svg"):]  # drop the XML declaration and doctype: the SVG goes inline
+    s = re.sub(r"<!--.*?-->\n?", "", s, flags=re.S)
+    return prefix_ids(s, prefix)
+
+
+def prefix_ids(svg: str, prefix: str) -> str:
+    """Give every id of one inline SVG a prefix so that several SVGs on a page cannot collide."""
+    svg = re.sub(r'\bid="([^"]+)"', rf'id="{prefix}-\1"', svg)
+    svg = re.sub(r'url\(#([^)]+)\)', rf'url(#{prefix}-\1)', svg)
+    return re.sub(r'href="#([^"]+)"', rf'href="#{prefix}-\1"', svg)
+
+
+def simulate(a, offset: float = OFFSET, horizon: float = HORIZON, samples: int = SAMPLES) -> dict:
+    """Trajectories of the joint coordinates: nonlinear model and each technique's ``A0``."""
+    from scipy.integrate import solve_ivp
+    from scipy.linalg import expm
+
+    m, p = a.model, a.point
+    n = m.n
+    t = np.linspace(0.0, horizon, samples)
+    z0 = np.concatenate([p.q + offset, np.zeros(n)])
+
+    def f(_t, z):
+        return np.concatenate([z[n:], m.accel(z[:n], z[n:], p.u)])
+
+    sol = solve_ivp(f, (0.0, horizon), z0, t_eval=t, rtol=1e-9, atol=1e-12, method="DOP853")
+    out = {"t": t, "nonlinear": sol.y[:n].T if sol.success else None, "linear": {}}
+    dz0 = np.concatenate([np.full(n, offset), np.zeros(n)])
+    for tid, r in a.techniques.items():
+        if not r.applicable or r.A0 is None:
+            continue
+        step = expm(r.A0 * (t[1] - t[0]))
+        zs = [dz0]
+        for _ in t[1:]:
+            zs.append(step @ zs[-1])
+        out["linear"][tid] = np.array(zs)[:, :n] + p.q
+    return out
+
+
+def response_svg(a, prefix: str) -> str:
+    plt = _setup()
+    sim = simulate(a)
+    n = a.model.n
+    k = min(n, MAX_PANELS)
+    cols = 1 if k == 1 else 2 if k <= 4 else 3
+    rows = -(-k // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6.6, 1.9 * rows + 0.5), squeeze=False, sharex=True)
+    labels = a.model.joint_labels or [f"q{i + 1}" for i in range(n)]
+    for i in range(rows * cols):
+        ax = axes[i // cols][i % cols]
+        if i >= k:
+            ax.axis("off")
+            continue
+        nl = sim["nonlinear"]
+        if nl is not None:
+            ax.plot(sim["t"], nl[:, i], color="black", lw=2.0, label="nonlinear model")
+            lo, hi = float(nl[:, i].min()), float(nl[:, i].max())
+            pad = max(hi - lo, 2 * OFFSET)
+            ax.set_ylim(lo - pad, hi + pad)
+        for tid, z in sim["linear"].items():
+            ax.plot(sim["t"], z[:, i], color=COLORS.get(tid, "C0"), ls=STYLES.get(tid, "--"),
+                    label=a.techniques[tid].title)
+        ax.set_title(f"z1{i + 1}: {labels[i]}", fontsize=8)
+        if i // cols == rows - 1 or i + cols >= k:
+            ax.set_xlabel("t [s]")
+    h, lab = axes[0][0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=min(len(lab), 3), frameon=False, bbox_to_anchor=(0.5, 1.0))
+    fig.tight_layout()
+    return _svg(fig, prefix)
+
+
+def singular_values_svg(a, prefix: str) -> str:
+    plt = _setup()
+    fig, ax = plt.subplots(figsize=(6.6, 2.6))
+    for tid, r in a.techniques.items():
+        if not r.applicable or r.controllability is None:
+            continue
+        s = np.asarray(r.controllability.singular_values, float)
+        x = np.arange(1, len(s) + 1)
+        pos = s > 0
+        ax.semilogy(x[pos], s[pos], marker="o", ms=3.5, color=COLORS.get(tid, "C0"), ls=STYLES.get(tid, "--"),
+                    label=f"{r.title} (rank {r.controllability.rank}/{r.controllability.required})")
+        ax.axhline(r.controllability.tolerance, color=COLORS.get(tid, "C0"), lw=0.7, alpha=0.6)
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("index i of the singular value of C0")
+    ax.set_ylabel("sigma_i (log scale)")
+    ax.set_title("Singular values of C0; thin lines: each technique's rank tolerance", fontsize=8)
+    ax.legend(fontsize=7, frameon=False)
+    fig.tight_layout()
+    return _svg(fig, prefix)

@@ -1,0 +1,38 @@
+"""LaTeX report (``.tex``) that compiles standalone with a plain TeX installation (article,
+amsmath, amssymb, graphicx, longtable): tables and ``bmatrix``, ready to paste into a paper.
+Wide matrices are scaled to the line width (``\\fitwidth``), never run off the page."""
+
+from __future__ import annotations
+
+import re
+
+from .context import report_view
+from .html import _env
+
+_TEX_ESC = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
+            "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
+            "<": r"\textless{}", ">": r"\textgreater{}", "|": r"\textbar{}"}
+_TEX_RE = re.compile("|".join(re.escape(k) for k in _TEX_ESC))
+_UNICODE = {"—": "---", "–": "--", "−": "-", "≠": r"$\neq$", "→": r"$\to$", "σ": r"$\sigma$", "×": r"$\times$",
+            "⚠": "", "…": r"\dots{}", "′": "'", "“": "``", "”": "''", "’": "'", "·": r"$\cdot$", "|": r"\textbar{}"}
+
+
+def tex_escape(s) -> str:
+    s = _TEX_RE.sub(lambda m: _TEX_ESC[m.group(0)], str(s))
+    for k, v in _UNICODE.items():
+        s = s.replace(k, v)
+    return s
+
+
+def latex_env():
+    env = _env(block_start_string="<%", block_end_string="%>", variable_start_string="<<",
+               variable_end_string=">>", comment_start_string="<#", comment_end_string="#>")
+    env.filters["tex"] = tex_escape
+    return env
+
+
+def render_latex(analyses: list, *, view: dict | None = None, stamp: str | None = None) -> str:
+    v = view or report_view(analyses, figures=False, stamp=stamp)
+    from .figures import OFFSET
+
+    return latex_env().get_template("report.tex.j2").render(**v, offset=OFFSET)

@@ -1,0 +1,18 @@
+"""Markdown report (``.md``): GitHub-flavoured tables, and math as ``$...$`` / ``$$...$$`` with
+``bmatrix`` (rendered by GitHub), for a pull-request comment or a wiki page."""
+
+from __future__ import annotations
+
+from .context import report_view
+from .html import _env
+
+
+def md_cell(s) -> str:
+    return str(s).replace("|", "\\|").replace("\n", " ")
+
+
+def render_markdown(analyses: list, *, view: dict | None = None, stamp: str | None = None) -> str:
+    v = view or report_view(analyses, figures=False, stamp=stamp)
+    env = _env()
+    env.filters["cell"] = md_cell
+    return env.get_template("report.md.j2").render(**v)

@@ -1,0 +1,68 @@
+"""Typeset LaTeX as SVG, offline, with ziamath (same drawing in the HTML and in the PDF).
+
+WeasyPrint does not render MathML and matplotlib's mathtext has no matrices, so equations are
+given to ziamath as LaTeX and embedded as inline SVG.  ziamath is set to SVG 1.1 output without
+``<symbol>`` reuse, so no element ids exist that could collide between equations on one page;
+the LaTeX source stays in the ``data-latex`` attribute beside the drawing so that an HTML diff
+shows what changed.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from html import escape
+
+import sympy as sp
+
+
+@lru_cache(maxsize=4096)
+def latex_svg(latex: str, inline: bool = False) -> str:
+    """The SVG drawing of one LaTeX formula (deterministic: same LaTeX, same bytes)."""
+    import ziamath as zm
+
+    zm.config.svg2 = False  # paths inline, no <symbol id=...> to collide across equations
+    zm.config.precision = 2
+    return zm.Latex(latex, inline=inline, size=14 if inline else 15).svg()
+
+
+def math_html(latex: str, inline: bool = False) -> str:
+    """``<span class="math" data-latex=...>SVG</span>``; the LaTeX source stays readable in the HTML."""
+    cls = "math inline" if inline else "math display"
+    return f'<span class="{cls}" data-latex="{escape(latex, quote=True)}">{latex_svg(latex, inline)}</span>'
+
+
+def symbol_names(model) -> dict:
+    """Print the state symbols as the paper does: ``z_{11}`` for ``z1_1`` (``z_{1,12}`` beyond 9 joints)."""
+    names = {}
+    for k, (q, dq) in enumerate(zip(model.q, model.dq), start=1):
+        sep = "" if model.n < 10 else ","
+        names[q] = f"z_{{1{sep}{k}}}"
+        names[dq] = f"z_{{2{sep}{k}}}"
+    return names
+
+
+def sym_latex(expr, model) -> str:
+    """sympy LaTeX of an expression or matrix of ``model`` (matrices as ``bmatrix``)."""
+    return sp.latex(expr, mat_str="bmatrix", mat_delim="", symbol_names=symbol_names(model))
+
+
+def entry_equations(model, name: str, M: sp.Matrix, symmetric: bool = False) -> list[str]:
+    """The nonzero entries of ``M`` as the paper lists them (eq. 35): ``W_{12} = W_{21} = ...``."""
+    out = []
+    rows, cols = M.shape
+    sep = "" if max(rows, cols) < 10 else ","
+    for i in range(rows):
+        for j in range(cols):
+            e = M[i, j]
+            if e == 0:
+                continue
+            if cols == 1:
+                lhs = f"{name}_{{{i + 1}}}"
+            elif symmetric and j < i and sp.expand(e - M[j, i]) == 0:
+                continue
+            elif symmetric and j > i and sp.expand(e - M[j, i]) == 0:
+                lhs = f"{name}_{{{i + 1}{sep}{j + 1}}} = {name}_{{{j + 1}{sep}{i + 1}}}"
+            else:
+                lhs = f"{name}_{{{i + 1}{sep}{j + 1}}}"
+            out.append(f"{lhs} = {sym_latex(e, model)}")
+    return out

@@ -1,0 +1,51 @@
+"""Regenerate the golden reports (``make golden``): both paper arms at the origin, one report.
+
+The version stamp is fixed (``GOLDEN_STAMP``) so that a library upgrade alone does not change the
+files; everything else is what ``armrank report scara two-link -o paper.<ext>`` writes.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+GOLDEN_STAMP = "armrank (golden reference; versions omitted)"
+FORMATS = ("html", "json", "md", "tex")
+
+
+def analyses():
+    from armrank.core.analysis import analyze
+    from armrank.core.presets import build_preset
+
+    return [analyze(build_preset(name)) for name in ("scara", "two-link")]
+
+
+def render(an, fmt: str) -> str:
+    if fmt == "json":
+        from armrank.reports.canonical import report_json
+
+        return report_json(an)
+    if fmt == "html":
+        from armrank.reports.html import render_html
+
+        return render_html(an, stamp=GOLDEN_STAMP)
+    if fmt == "md":
+        from armrank.reports.markdown import render_markdown
+
+        return render_markdown(an, stamp=GOLDEN_STAMP)
+    from armrank.reports.latex import render_latex
+
+    return render_latex(an, stamp=GOLDEN_STAMP)
+
+
+def main(out: str) -> None:
+    from armrank.reports.files import write_atomic
+
+    an = analyses()
+    for fmt in FORMATS:
+        p = write_atomic(Path(out) / f"paper.{fmt}", render(an, fmt))
+        print(f"wrote {p}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).parent))

@@ -1,0 +1,196 @@
+"""Reports: golden files, determinism, the PDF's text, the LaTeX build, and the fault paths.
+
+WeasyPrint renders take seconds, so the PDF is rendered once per session (fixture ``pdf``).
+"""
+
+import importlib.util
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import REPO, run_cli
+
+GOLDEN = Path(__file__).parent / "golden"
+sys.path.insert(0, str(GOLDEN))
+import make_golden  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def paper_list(paper):
+    return [paper["scara"], paper["two-link"]]
+
+
+@pytest.fixture(scope="session")
+def rendered(paper_list):
+    return {fmt: make_golden.render(paper_list, fmt) for fmt in make_golden.FORMATS}
+
+
+@pytest.mark.parametrize("fmt", make_golden.FORMATS)
+def test_golden(rendered, fmt):
+    """Regenerate with `make golden` (and review the diff) when a change is intended."""
+    expected = (GOLDEN / f"paper.{fmt}").read_text(encoding="utf-8")
+    assert rendered[fmt] == expected, f"paper.{fmt} differs from tests/golden; run `make golden` if intended"
+
+
+def test_render_twice_identical_bytes(paper_list, rendered):
+    for fmt in ("html", "json", "md", "tex"):
+        assert make_golden.render(paper_list, fmt) == rendered[fmt], fmt
+
+
+def test_html_keeps_latex_source_and_paper_sections(rendered):
+    h = rendered["html"]
+    for s in ("III. scara robotic arm", "IV. two-link robotic arm", "A. Linearization technique", "B. Linear technique",
+              "C. Modified linear technique", "D. Comparison of results", "Reproduction audit", "Warnings",
+              "Nomenclature of the scara arm", "Parameters of the two-link arm"):
+        assert s in h, s
+    # symbolic model as typeset math with its LaTeX source alongside
+    assert 'data-latex="W_{33} = m_{3}"' in h
+    assert 'data-latex="X_{2} = \\frac{g l_{2} m_{2} \\cos{\\left(z_{12} \\right)}}{2}"' in h
+    assert h.count("<svg") > 40 and "<math" not in h
+    # equation numbers of the paper beside the matrices
+    for eq in ("(31)", "(32)", "(33)", "(37)", "(38)", "(39)", "(42)", "(43)", "(44)", "(48)", "(54)", "(56)"):
+        assert f'<span class="eqno">{eq}</span>' in h, eq
+    assert "not applicable: the linear technique applies only to arms whose joints are all rotational" in h
+    assert "data:image/svg+xml;base64," in h  # the two figures per arm
+    assert h.count('<img alt=') == 4
+
+
+def test_numbers_in_reports_are_the_computed_ones(paper, rendered):
+    from armrank.reports.context import fmt
+
+    b = paper["scara"].techniques["modified_linear"].B0
+    w = paper["two-link"].techniques["reference"].B0
+    for x in (b[3, 0], b[3, 1], b[4, 1], w[2, 0], w[3, 1]):
+        s = fmt(x)
+        for f in ("html", "md", "tex"):
+            assert s in rendered[f], (f, s)
+    assert fmt(-0.0) == "0" and fmt(1 / 3) == "0.33333" and fmt(None) == "—"
+
+
+def test_markdown_and_latex_shape(rendered):
+    md, tex = rendered["md"], rendered["tex"]
+    assert md.startswith("# Controllability and observability of scara, two-link")
+    assert "| Linear technique | eqs. (8)-(17) | — | not applicable |" in md
+    assert "$$A_0 = \\begin{bmatrix}" in md
+    assert tex.startswith("% armrank report") and tex.rstrip().endswith("\\end{document}")
+    assert tex.count("\\begin{bmatrix}") == tex.count("\\end{bmatrix}") > 20
+    assert "\\tag*{(31)}" in tex
+    assert "_" not in "".join(l for l in tex.splitlines() if l.startswith("\\item ") and "$" not in l).replace("\\_", "")
+
+
+def test_accessibility_hook_renders_a_generic_table(paper):
+    """The top-level `accessibility` / `exact_linearization` values are shown when present, skipped when null."""
+    import copy
+
+    from armrank.reports.html import render_html
+    from armrank.reports.markdown import render_markdown
+
+    a = copy.copy(paper["two-link"])
+    assert "Accessibility" not in render_markdown([a])
+    a.extras = {**a.extras, "accessibility": {"full": True, "rank_per_depth": [2, 4]}}
+    md = render_markdown([a])
+    assert "### Accessibility" in md and "| `rank_per_depth` | [2, 4] |" in md and "| `full` | yes |" in md
+    assert "<h3>Accessibility</h3>" in render_html([a], stamp="x")
+
+
+def test_footer_has_version_stamp(paper):
+    from importlib.metadata import version
+
+    from armrank.reports.markdown import render_markdown
+
+    md = render_markdown([paper["two-link"]])
+    assert f"armrank {version('armrank')}" in md and f"sympy {version('sympy')}" in md
+
+
+@pytest.mark.skipif(shutil.which("pdflatex") is None, reason="no TeX installation")
+def test_latex_compiles_standalone(rendered, tmp_path):
+    (tmp_path / "paper.tex").write_text(rendered["tex"])
+    r = subprocess.run(["pdflatex", "-interaction=nonstopmode", "-halt-on-error", "paper.tex"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stdout[-2000:]
+    assert "Overfull \\hbox" not in r.stdout
+
+
+# --- PDF -----------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="session")
+def pdf(paper_list, tmp_path_factory):
+    from armrank.reports.render import render_report
+
+    out = tmp_path_factory.mktemp("pdf") / "paper.pdf"
+    os.environ.pop("SOURCE_DATE_EPOCH", None)
+    render_report(paper_list, str(out))
+    return out.read_bytes()
+
+
+def pdf_text(data: bytes) -> tuple[str, int, dict]:
+    from pypdf import PdfReader
+
+    r = PdfReader(io.BytesIO(data))
+    return "\n".join(p.extract_text() for p in r.pages), len(r.pages), dict(r.metadata or {})
+
+
+def test_pdf_text_has_sections_equations_and_entries(pdf, paper):
+    from armrank.reports.context import fmt
+
+    text, pages, meta = pdf_text(pdf)
+    assert 6 <= pages <= 30
+    for s in ("III. SCARA ROBOTIC ARM", "IV. TWO-LINK ROBOTIC ARM", "A. LINEARIZATION TECHNIQUE", "D. COMPARISON OF RESULTS",
+              "REPRODUCTION AUDIT", "WARNINGS", "Figure 1.", "Generated by armrank"):
+        assert s in text, s
+    for eq in ("(31)", "(33)", "(37)", "(38)", "(39)", "(42)", "(49)", "(55)", "(56)"):
+        assert eq in text, eq
+    b = paper["scara"].techniques["modified_linear"].B0
+    for x in (b[3, 0], b[3, 1], b[4, 1], paper["two-link"].techniques["linearization"].B0[2, 0]):
+        assert fmt(x) in text
+    assert "/CreationDate" not in meta and "/ModDate" not in meta
+    assert meta.get("/Producer", "").startswith("WeasyPrint")
+
+
+def test_pdf_twice_same_text(pdf, paper_list):
+    from armrank.reports.html import render_html
+    from armrank.reports.pdf import html_to_pdf
+
+    again = html_to_pdf(render_html(paper_list))
+    assert pdf_text(again)[0] == pdf_text(pdf)[0]
+    assert again == pdf  # byte-identical too (fixed metadata, fixed font timestamps)
+
+
+def test_pdf_without_weasyprint_writes_html_and_exits_2(tmp_path):
+    code = ("import sys; sys.modules['weasyprint'] = None\n"
+            "from armrank.tui.cli import main; sys.argv = ['armrank', 'report', 'two-link', '-o', sys.argv[1]]; main()")
+    r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "r.pdf")], capture_output=True, text=True, cwd=REPO,
+                       env={**os.environ, "PYTHONSAFEPATH": "1"}, timeout=300)
+    assert r.returncode == 2, r.stderr
+    assert "cannot write a PDF: WeasyPrint is not installed" in r.stderr and "wrote the HTML report" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "r.pdf").exists()
+    assert "IV. two-link robotic arm" not in (tmp_path / "r.html").read_text()  # one arm: section III
+    assert "III. two-link robotic arm" in (tmp_path / "r.html").read_text()
+    assert [p.name for p in tmp_path.iterdir()] == ["r.html"]  # no temporary file left behind
+
+
+def test_report_formats_from_suffix(tmp_path):
+    for ext in ("md", "tex"):
+        r = run_cli("report", "scara", "two-link", "-o", str(tmp_path / f"p.{ext}"))
+        assert r.returncode == 0, r.stderr
+    assert (tmp_path / "p.md").read_text().count("robotic arm\n") == 2
+    r = run_cli("report", "scara", "-o", str(tmp_path / "p.docx"))
+    assert r.returncode == 2 and "allowed: .html, .pdf, .json, .tex, .md" in r.stderr
+
+
+@pytest.mark.slow
+def test_six_link_pdf_stays_on_the_page(tmp_path):
+    """`armrank report hao --n 6 -o x.pdf`: every drawn box inside the page width."""
+    out = tmp_path / "hao6.pdf"
+    r = run_cli("report", "hao", "--n", "6", "-o", str(out), env={"SOURCE_DATE_EPOCH": "1700000000"})
+    assert r.returncode == 0, r.stderr
+    text, pages, meta = pdf_text(out.read_bytes())
+    assert "C0 = [B0 A0B0" in text and pages < 40
+    assert meta["/CreationDate"].startswith("D:20231114")
