@@ -121,21 +121,35 @@ def response_svg(a, prefix: str) -> str:
 def singular_values_svg(a, prefix: str) -> str:
     plt = _setup()
     fig, ax = plt.subplots(figsize=(6.6, 2.6))
+    drawn, tols = [], []
     for tid, r in a.techniques.items():
         if not r.applicable or r.controllability is None:
             continue
         s = np.asarray(r.controllability.singular_values, float)
         x = np.arange(1, len(s) + 1)
         pos = s > 0
+        drawn += list(s[pos])
+        tols.append((tid, r.controllability.tolerance))
         ax.semilogy(x[pos], s[pos], marker="o", ms=3.5, color=COLORS.get(tid, "C0"), ls=STYLES.get(tid, "--"),
                     label=f"{r.title} (rank {r.controllability.rank}/{r.controllability.required})")
-        ax.axhline(r.controllability.tolerance, color=COLORS.get(tid, "C0"), lw=0.7, alpha=0.6)
+    if drawn:
+        lo, hi = min(drawn) / 30, max(drawn) * 3
+        hidden = []
+        for tid, tol in tols:
+            if lo < tol < hi:
+                ax.axhline(tol, color=COLORS.get(tid, "C0"), lw=0.7, alpha=0.6)
+            else:
+                hidden.append(tol)
+        ax.set_ylim(lo, hi)
+        if hidden:
+            ax.text(0.01, 0.03, f"rank tolerances {min(hidden):.2g} .. {max(hidden):.2g} lie outside the range shown",
+                    transform=ax.transAxes, fontsize=7, color="#555")
+    ax.set_title("Singular values of C0 (thin lines: rank tolerance, when in range)", fontsize=8)
+    ax.set_ylabel("sigma_i (log scale)")
+    ax.legend(fontsize=7, frameon=False)
     from matplotlib.ticker import MaxNLocator
 
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("index i of the singular value of C0")
-    ax.set_ylabel("sigma_i (log scale)")
-    ax.set_title("Singular values of C0; thin lines: each technique's rank tolerance", fontsize=8)
-    ax.legend(fontsize=7, frameon=False)
     fig.tight_layout()
     return _svg(fig, prefix)

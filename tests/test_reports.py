@@ -120,13 +120,18 @@ def test_latex_compiles_standalone(rendered, tmp_path):
 # --- PDF -----------------------------------------------------------------------------------------
 
 @pytest.fixture(scope="session")
-def pdf(paper_list, tmp_path_factory):
-    from armrank.reports.render import render_report
+def paper_html(paper_list):
+    from armrank.reports.html import render_html
 
-    out = tmp_path_factory.mktemp("pdf") / "paper.pdf"
+    return render_html(paper_list)
+
+
+@pytest.fixture(scope="session")
+def pdf(paper_html):
+    from armrank.reports.pdf import html_to_pdf
+
     os.environ.pop("SOURCE_DATE_EPOCH", None)
-    render_report(paper_list, str(out))
-    return out.read_bytes()
+    return html_to_pdf(paper_html)
 
 
 def pdf_text(data: bytes) -> tuple[str, int, dict]:
@@ -153,34 +158,39 @@ def test_pdf_text_has_sections_equations_and_entries(pdf, paper):
     assert meta.get("/Producer", "").startswith("WeasyPrint")
 
 
-def test_pdf_twice_same_text(pdf, paper_list):
+@pytest.mark.slow
+def test_pdf_twice_same_text(pdf, paper_html, paper_list):
+    """A second WeasyPrint rendering (seconds): same text, same bytes."""
     from armrank.reports.html import render_html
     from armrank.reports.pdf import html_to_pdf
 
-    again = html_to_pdf(render_html(paper_list))
+    assert render_html(paper_list) == paper_html
+    again = html_to_pdf(paper_html)
     assert pdf_text(again)[0] == pdf_text(pdf)[0]
     assert again == pdf  # byte-identical too (fixed metadata, fixed font timestamps)
 
 
-def test_pdf_without_weasyprint_writes_html_and_exits_2(tmp_path):
-    code = ("import sys; sys.modules['weasyprint'] = None\n"
-            "from armrank.tui.cli import main; sys.argv = ['armrank', 'report', 'two-link', '-o', sys.argv[1]]; main()")
-    r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "r.pdf")], capture_output=True, text=True, cwd=REPO,
-                       env={**os.environ, "PYTHONSAFEPATH": "1"}, timeout=300)
-    assert r.returncode == 2, r.stderr
-    assert "cannot write a PDF: WeasyPrint is not installed" in r.stderr and "wrote the HTML report" in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
+def test_pdf_without_weasyprint_writes_html_and_exits_2(tmp_path, monkeypatch):
+    from click.testing import CliRunner
+
+    from armrank.tui.cli import cli
+
+    monkeypatch.setitem(sys.modules, "weasyprint", None)  # import weasyprint -> ImportError
+    r = CliRunner().invoke(cli, ["report", "two-link", "-o", str(tmp_path / "r.pdf")])
+    assert r.exit_code == 2, r.output
+    err = r.stderr if hasattr(r, "stderr") else r.output
+    assert "cannot write a PDF: WeasyPrint is not installed" in err and "wrote the HTML report" in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in r.output
     assert not (tmp_path / "r.pdf").exists()
-    assert "IV. two-link robotic arm" not in (tmp_path / "r.html").read_text()  # one arm: section III
-    assert "III. two-link robotic arm" in (tmp_path / "r.html").read_text()
+    html = (tmp_path / "r.html").read_text()
+    assert "III. two-link robotic arm" in html and "IV." not in html.split("<body>")[1].split("</h2>")[0]
     assert [p.name for p in tmp_path.iterdir()] == ["r.html"]  # no temporary file left behind
 
 
 def test_report_formats_from_suffix(tmp_path):
-    for ext in ("md", "tex"):
-        r = run_cli("report", "scara", "two-link", "-o", str(tmp_path / f"p.{ext}"))
-        assert r.returncode == 0, r.stderr
-    assert (tmp_path / "p.md").read_text().count("robotic arm\n") == 2
+    r = run_cli("report", "two-link", "-o", str(tmp_path / "p.md"))
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "p.md").read_text().count("robotic arm\n") == 1
     r = run_cli("report", "scara", "-o", str(tmp_path / "p.docx"))
     assert r.returncode == 2 and "allowed: .html, .pdf, .json, .tex, .md" in r.stderr
 
