@@ -40,8 +40,16 @@ def fmt_matrix(M, digits: int = DIGITS) -> list[list[str]]:
     return [[fmt(v, digits) for v in row] for row in M]
 
 
+def tex_num(s: str) -> str:
+    """``2.663e+05`` as ``2.663 \\cdot 10^{5}`` for LaTeX (plain numbers unchanged)."""
+    if "e" not in s or s in ("nan", "inf", "-inf"):
+        return s
+    mant, exp = s.split("e")
+    return f"{mant} \\cdot 10^{{{int(exp)}}}"
+
+
 def matrix_latex(rows: list[list[str]]) -> str:
-    body = r" \\ ".join(" & ".join(r) for r in rows)
+    body = r" \\ ".join(" & ".join(tex_num(x) for x in r) for r in rows)
     return r"\begin{bmatrix}" + body + r"\end{bmatrix}"
 
 
