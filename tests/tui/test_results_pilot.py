@@ -1,0 +1,158 @@
+"""Pilot tests: open a preset from the first screen, read the verdicts from the widgets, change
+what is actuated and the operating point, edit a parameter, export a file."""
+
+import pytest
+
+pytest.importorskip("textual")
+
+from tuihelp import make_app, sync, wait_analysis  # noqa: E402
+
+
+def _core(target, **kw):
+    from armrank.core.targets import build_analysis
+
+    return build_analysis(target, **kw)
+
+
+def _summary_cell(scr, row, tid):
+    from textual.widgets import DataTable
+
+    return str(scr.query_one("#summary-table", DataTable).get_cell(row, tid))
+
+
+@sync
+async def test_open_scara_and_read_verdicts():
+    from armrank.tui.widgets.verdicts import TechniqueColumn
+
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("enter")  # scara is the first preset
+        scr = await wait_analysis(pilot)
+        cols = {c.tid: c.verdict for c in scr.query(TechniqueColumn)}
+        # the SCARA has a prismatic joint: the linear technique does not apply (Remark 2)
+        assert cols == {"linearization": ("controllable", "observable"), "linear": ("n/a", "n/a"),
+                        "modified_linear": ("controllable", "observable"), "reference": ("controllable", "observable")}
+        assert _summary_cell(scr, "rank C0", "reference") == "6 / 6"
+        assert "yes" in _summary_cell(scr, "controllable", "reference")
+        assert _summary_cell(scr, "applicable", "linear") == "no"
+        # the numbers on the screen are the core's: max|B0 - ref| of the linearization
+        a = _core("scara")
+        lin = next(c for c in a.comparisons if c.technique == "linearization")
+        assert _summary_cell(scr, "max|B0-ref|", "linearization") == f"{lin.max_abs_diff_B0:.3g}"
+        assert lin.max_abs_diff_B0 > 1  # the dropped inertial coupling is visible, not rounding
+        # the audit tab lists the printed-vs-computed rows, with the known mismatch of eq. (37)
+        from textual.widgets import DataTable
+
+        audit = scr.query_one("#audit-table", DataTable)
+        assert audit.row_count == len(a.audit) >= 10
+        rows = [[str(c) for c in audit.get_row_at(i)] for i in range(audit.row_count)]
+        assert ["(37)", "modified linear", "B0"] in [r[:3] for r in rows if r[4] == "NO"]
+        await pilot.press("ctrl+q")
+    assert app.return_code == 0
+
+
+@sync
+async def test_two_link_io_change_turns_reference_uncontrollable():
+    """Two-link with no motor at all: nothing is controllable; the widgets must say so."""
+    from armrank.tui.widgets.verdicts import TechniqueColumn
+
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("down", "enter")
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.model.name == "two-link"
+        assert scr.query_one("#col-reference", TechniqueColumn).verdict == ("controllable", "observable")
+        await pilot.press("i")
+        await pilot.pause()
+        # the actuated list has focus: untick both joints, apply
+        await pilot.press("space", "down", "space", "ctrl+s")
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.io.actuated == []
+        want = _core("two-link", actuated="none").techniques["reference"]
+        assert want.controllability.rank == 0
+        assert scr.query_one("#col-reference", TechniqueColumn).verdict == ("uncontrollable", "observable")
+        assert _summary_cell(scr, "rank C0", "reference") == f"0 / {want.controllability.required}"
+
+
+@sync
+async def test_parameter_edit_reanalyses_without_rederiving():
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        kernels = scr.model.kernels
+        await pilot.press("6")
+        inp = scr.query_one("#param-" + str(scr.param_names.index("m3")))
+        inp.focus()
+        await pilot.pause()
+        inp.value = "abc"
+        await pilot.pause()
+        err = scr.query_one("#param-err-" + str(scr.param_names.index("m3")))
+        assert "m3: 'abc' is not a number" in str(err.render())
+        inp.value = "-1"
+        await pilot.pause()
+        assert "must be positive" in str(err.render()) and "> 0" in str(err.render())
+        inp.value = "0.6"
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        assert scr.last.derived is False  # the kernels were reused
+        assert scr.model.kernels is kernels
+        # the operating point input doubles with m3 (X3 = -m3 g): computed, shown
+        a = _core("scara", sets={"m3": "0.6"})
+        assert scr.analysis.point.u[2] == pytest.approx(a.point.u[2])
+        assert abs(a.point.u[2] - 2 * _core("scara").point.u[2]) < 1e-12
+
+
+@sync
+async def test_typed_operating_point():
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("down", "enter")
+        await wait_analysis(pilot)
+        await pilot.press("o")
+        await pilot.pause()
+        from textual.widgets import Input
+
+        inp = app.screen.query_one("#op-input", Input)
+        inp.focus()
+        inp.value = "q=1,x"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert "cannot read" in str(app.screen.query_one("#op-error").render())
+        inp.value = "q=pi/2,0"
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.point.q == pytest.approx([1.5707963267948966, 0.0])
+        assert scr.analysis.point.label == "q=1.5708,0"
+
+
+@sync
+async def test_export_json_and_html(tmp_path):
+    import json
+
+    app = make_app(export_dir=str(tmp_path))
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        for name in ("scara.json", "scara.html"):
+            await pilot.press("e")
+            await pilot.pause()
+            app.screen.query_one("#path-input").value = str(tmp_path / name)
+            await pilot.press("enter")
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+            assert app.last_export == str(tmp_path / name)
+        # an unknown format is a notification, not a file and not a traceback
+        await pilot.press("e")
+        await pilot.pause()
+        app.screen.query_one("#path-input").value = str(tmp_path / "scara.docx")
+        await pilot.press("enter")
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        assert any("unknown report format '.docx'" in n.message for n in app._notifications)
+        assert not (tmp_path / "scara.docx").exists()
+        assert scr is app.screen
+    d = json.loads((tmp_path / "scara.json").read_text())
+    a = d["analyses"][0] if "analyses" in d else d
+    assert a["techniques"]["linear"]["applicable"] is False
+    assert "<html" in (tmp_path / "scara.html").read_text().lower()

@@ -1,0 +1,39 @@
+"""SVG snapshots of the results screen of both paper arms and of the editor (pytest-textual-snapshot).
+
+Textual is pinned exactly in pyproject.toml, and NO_COLOR / TEXTUAL_THEME are cleared (tests/conftest.py):
+both change the rendering.  Update with ``pytest tests/tui --snapshot-update`` after checking the SVGs.
+"""
+
+import pytest
+
+pytest.importorskip("textual")
+pytest.importorskip("pytest_textual_snapshot")
+
+from tuihelp import make_app, wait_analysis  # noqa: E402
+
+
+def _open(keys):
+    async def run_before(pilot):
+        await pilot.press(*keys)
+        await wait_analysis(pilot)
+        await pilot.pause()
+
+    return run_before
+
+
+@pytest.mark.parametrize("size", [(80, 24), (160, 50)], ids=["80x24", "160x50"])
+def test_results_scara(snap_compare, size):
+    assert snap_compare(make_app(show_timings=False), terminal_size=size, run_before=_open(["enter"]))
+
+
+def test_results_two_link(snap_compare):
+    assert snap_compare(make_app(show_timings=False), terminal_size=(80, 24), run_before=_open(["down", "enter"]))
+
+
+def test_techniques_tab_scara(snap_compare):
+    async def run_before(pilot):
+        await _open(["enter"])(pilot)
+        await pilot.press("2")
+        await pilot.pause()
+
+    assert snap_compare(make_app(show_timings=False), terminal_size=(120, 40), run_before=run_before)

@@ -1,0 +1,139 @@
+"""The Textual app: ``armrank`` with no command (and ``make tui``) opens it.
+
+Screens: the preset list (first), the results of one arm, the arm editor; modal help, path
+prompt, operating point and inputs/outputs.  Keyboard first: every action has a key in the
+footer and an entry in the command palette (ctrl+p); ctrl+q quits from anywhere with status 0.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Iterable
+
+from textual import work
+from textual.app import App, SystemCommand
+from textual.binding import Binding
+from textual.screen import Screen
+
+from .session import Request
+
+
+class ArmrankApp(App[int]):
+    CSS_PATH = "app.tcss"
+    TITLE = "armrank"
+    SUB_TITLE = "controllability and observability of robotic arms"
+    ENABLE_COMMAND_PALETTE = True
+    BINDINGS = [
+        Binding("ctrl+q", "quit", "Quit", priority=True),
+        Binding("f1", "help", "Help", show=False),
+    ]
+
+    def __init__(self, *, first: str | None = None, export_dir: str | None = None, show_timings: bool = True, **kw):
+        super().__init__(**kw)
+        self.show_timings = show_timings  # off in snapshot tests: timings vary
+        self.first = first  # open this preset at start (tests, `armrank` scripts)
+        self.export_dir = export_dir or os.getcwd()
+        self.last_latency_ms = 0.0
+        self.last_export: str | None = None
+
+    def on_mount(self) -> None:
+        from .screens.presets import PresetScreen
+
+        self.push_screen(PresetScreen())
+        if self.first:
+            self.open_preset(self.first)
+
+    # ---- navigation ----------------------------------------------------------------------------
+    def open_preset(self, name: str, n: int | None = None) -> None:
+        from armrank.core.presets import all_presets
+
+        from .screens.results import ResultsScreen
+
+        p = {p.name: p for p in all_presets()}.get(name)
+        if p is None:
+            self.notify(f"no preset named {name!r}", severity="error")
+            return
+        self.push_screen(ResultsScreen(Request(preset=name, n=n if n is not None else p.default_n)))
+
+    def open_editor(self, spec: dict | None = None) -> None:
+        from .screens.editor import EditorScreen
+
+        self.push_screen(EditorScreen(spec))
+
+    def action_help(self) -> None:
+        from .screens.modals import HelpScreen
+
+        if not isinstance(self.screen, HelpScreen):
+            self.push_screen(HelpScreen())
+
+    # ---- export --------------------------------------------------------------------------------
+    def export(self, analyses: list, default_name: str = "armrank") -> None:
+        """Ask for a path, then write the report through the report engine (in a worker)."""
+        from .screens.modals import PathPrompt
+        from .session import report_formats
+
+        fmts = report_formats()
+        default = os.path.join(self.export_dir, f"{default_name}{fmts[min(1, len(fmts) - 1)]}")
+
+        def done(path: str | None) -> None:
+            if path:
+                self._export(analyses, path)
+
+        self.push_screen(PathPrompt("Export the analysis to", default, "the format comes from the suffix: " + " ".join(fmts)), done)
+
+    @work(thread=True, group="export")
+    def _export(self, analyses: list, path: str) -> None:
+        from armrank.core.errors import InputError
+
+        from .session import export
+
+        try:
+            out = export(analyses, path)
+        except InputError as e:
+            self.call_from_thread(self.notify, str(e), title="export failed", severity="error", timeout=8)
+            return
+        except Exception as e:  # noqa: BLE001 - a notification, never a traceback
+            self.call_from_thread(self.notify, f"{type(e).__name__}: {e}", title="export failed", severity="error", timeout=8)
+            return
+        self.last_export = out
+        self.call_from_thread(self.notify, f"wrote {out}", title="exported", timeout=6)
+
+    # ---- command palette -----------------------------------------------------------------------
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        from armrank.core.presets import all_presets
+
+        for p in all_presets():
+            yield SystemCommand(f"Analyse {p.name}", p.description, lambda name=p.name: self.open_preset(name))
+        yield SystemCommand("Build an arm", "open the arm editor (links, joints, motors, sensors, TOML)", self.open_editor)
+        yield SystemCommand("Help", "keys and screens", self.action_help)
+        from .screens.results import ResultsScreen
+
+        if isinstance(screen, ResultsScreen):
+            yield SystemCommand("Export the analysis", "PDF / HTML / JSON / LaTeX through the report engine", screen.action_export)
+            yield SystemCommand("Operating point", "origin, a typed configuration, or an equilibrium", screen.action_oppoint)
+            yield SystemCommand("Actuated joints and sensed outputs", "which joints have a motor, what is measured", screen.action_io)
+            yield SystemCommand("More digits", "show one more significant digit", lambda: screen.action_digits(1))
+            yield SystemCommand("Fewer digits", "show one fewer significant digit", lambda: screen.action_digits(-1))
+
+    # ---- no traceback on the screen ------------------------------------------------------------
+    def _fatal_error(self) -> None:
+        if os.environ.get("ARMRANK_DEBUG"):
+            return super()._fatal_error()
+        from rich.text import Text
+
+        err = self._exception
+        self.bell()
+        self._exit_renderables.append(Text(f"armrank: internal error: {type(err).__name__}: {err} "
+                                           "(run with ARMRANK_DEBUG=1 for the traceback)"))
+        self._close_messages_no_wait()
+
+
+def run_app() -> int:
+    """Run the terminal UI; the exit status (0 on ctrl+q)."""
+    app = ArmrankApp()
+    app.run()
+    code = app.return_code
+    if code == 1 and app._exception is not None:
+        return 3
+    return int(code or 0)

@@ -1,0 +1,191 @@
+"""Modal screens: help, a path prompt (export / save / load), the operating point, inputs and outputs."""
+
+from __future__ import annotations
+
+from textual import on, work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.screen import ModalScreen
+from textual.widgets import Button, Input, Label, OptionList, SelectionList, Static
+from textual.widgets.option_list import Option
+
+HELP = """\
+[b]armrank[/b] — controllability and observability of robotic arms, the techniques of
+Rubio et al. (IEEE Access 2022) side by side with an exact reference.
+
+[b]Everywhere[/b]
+  ctrl+q        quit (exit status 0)          ctrl+p   command palette
+  ? / f1        this help                      escape   back (or cancel a running analysis)
+
+[b]Arms[/b] (first screen)
+  up/down       choose a preset                enter    open and analyse it
+  n             build an arm in the editor
+
+[b]Results[/b]
+  1..6          tabs: summary, techniques, rank tests, audit, model, parameters
+  o             operating point: origin, a typed configuration q=..., an equilibrium
+  i             actuated joints and measured outputs
+  + / -         more / fewer significant digits          e   export (.json .html .pdf .tex)
+  r             analyse again                              escape   cancel / back
+  Parameters tab: type a value and press enter: re-analyses without re-deriving the model.
+
+[b]Editor[/b]
+  a add link    x remove    ctrl+up/down reorder    t rotational/prismatic    m motor on/off
+  ctrl+s save TOML    ctrl+o load TOML    f5 analyse
+  Every value is checked as you type; the allowed range is shown beside the field.
+"""
+
+
+class HelpScreen(ModalScreen[None]):
+    BINDINGS = [Binding("escape,q,question_mark,f1", "dismiss", "Close")]
+
+    def compose(self) -> ComposeResult:
+        with VerticalScroll(id="help-box", classes="modal-box"):
+            yield Static(HELP, id="help-text")
+            yield Button("Close", id="help-close")
+
+    @on(Button.Pressed, "#help-close")
+    def _close(self) -> None:
+        self.dismiss(None)
+
+    def action_dismiss(self) -> None:  # type: ignore[override]
+        self.dismiss(None)
+
+
+class PathPrompt(ModalScreen[str | None]):
+    """Ask for a file path; dismisses with the path, or None on escape."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def __init__(self, title: str, default: str, hint: str = "", **kw):
+        super().__init__(**kw)
+        self.title_text, self.default, self.hint = title, default, hint
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="path-box", classes="modal-box"):
+            yield Label(self.title_text, classes="modal-title")
+            yield Input(self.default, id="path-input", placeholder="path/to/file")
+            if self.hint:
+                yield Label(self.hint, classes="hint", markup=False)
+            with Horizontal(classes="buttons"):
+                yield Button("OK", id="path-ok", variant="primary")
+                yield Button("Cancel", id="path-cancel")
+
+    def on_mount(self) -> None:
+        self.query_one(Input).focus()
+
+    @on(Input.Submitted, "#path-input")
+    @on(Button.Pressed, "#path-ok")
+    def _ok(self) -> None:
+        self.dismiss(self.query_one("#path-input", Input).value)
+
+    @on(Button.Pressed, "#path-cancel")
+    def action_cancel(self) -> None:
+        self.dismiss(None)
+
+
+class OperatingPointScreen(ModalScreen[str | None]):
+    """Origin, a typed configuration, or an enumerated equilibrium; dismisses with the ``--at`` text."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def __init__(self, model, actuated: list[int], sensed: list[str], current: str, **kw):
+        super().__init__(**kw)
+        self.model, self.actuated, self.sensed, self.current = model, actuated, sensed, current
+
+    def compose(self) -> ComposeResult:
+        n = self.model.n if self.model is not None else 0
+        with Vertical(id="op-box", classes="modal-box"):
+            yield Label("Operating point", classes="modal-title")
+            yield OptionList(Option("origin  (q = 0)", id="origin"), id="op-list")
+            yield Label("finding equilibria…", id="op-eq-status", classes="hint", markup=False)
+            yield Label(f"or type a configuration (numbers or pi expressions, {n} values):", classes="hint")
+            cur = self.current if self.current.startswith("q=") else "q=" + ",".join(["0"] * n)
+            yield Input(cur, id="op-input", placeholder="q=v1,v2,...")
+            yield Label("", id="op-error", classes="error", markup=False)
+
+    def on_mount(self) -> None:
+        self.query_one("#op-list", OptionList).focus()
+        self._find()
+
+    @work(thread=True, exclusive=True, group="equilibria")
+    def _find(self) -> None:
+        from ..session import equilibria
+
+        try:
+            eqs = equilibria(self.model, self.actuated, self.sensed)
+            self.app.call_from_thread(self._show_equilibria, eqs.points, eqs.message)
+        except Exception as e:  # noqa: BLE001 - shown, never raised to the screen
+            self.app.call_from_thread(self._show_equilibria, [], f"equilibria: {type(e).__name__}: {e}")
+
+    def _show_equilibria(self, points, message: str) -> None:
+        ol = self.query_one("#op-list", OptionList)
+        for label, at in points:
+            ol.add_option(Option(label, id=at))
+        self.query_one("#op-eq-status", Label).update(message or f"{len(points)} equilibria found")
+
+    @on(OptionList.OptionSelected, "#op-list")
+    def _picked(self, event: OptionList.OptionSelected) -> None:
+        self.dismiss(event.option.id)
+
+    @on(Input.Submitted, "#op-input")
+    def _typed(self, event: Input.Submitted) -> None:
+        from armrank.core.errors import InputError
+        from armrank.core.oppoint import IO, parse_at
+
+        text = event.value.strip()
+        if not text.startswith("q="):
+            text = "q=" + text
+        try:
+            parse_at(text, self.model, IO(self.actuated, self.sensed))
+        except InputError as e:
+            self.query_one("#op-error", Label).update(str(e))
+            return
+        except Exception as e:  # noqa: BLE001
+            self.query_one("#op-error", Label).update(f"{type(e).__name__}: {e}")
+            return
+        self.dismiss(text)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)
+
+
+class IOScreen(ModalScreen[tuple[list[int], list[str]] | None]):
+    """Which joints have a motor and what is measured."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel"), Binding("ctrl+s", "apply", "Apply")]
+
+    def __init__(self, model, actuated: list[int], sensed: list[str], **kw):
+        super().__init__(**kw)
+        self.model, self.actuated, self.sensed = model, actuated, sensed
+
+    def compose(self) -> ComposeResult:
+        n = self.model.n
+        outs = [f"q{i + 1}" for i in range(n)] + [f"dq{i + 1}" for i in range(n)] + (["ee"] if self.model.ee is not None else [])
+        labels = self.model.joint_labels or [f"joint {i + 1}" for i in range(n)]
+        with Vertical(id="io-box", classes="modal-box"):
+            yield Label("Actuated joints and measured outputs (space toggles, ctrl+s applies)", classes="modal-title")
+            with Horizontal(id="io-lists"):
+                yield SelectionList[int](*[(f"{i + 1} {self.model.joint_types[i]} {labels[i]}", i, i in self.actuated) for i in range(n)],
+                                         id="io-actuated")
+                yield SelectionList[str](*[(o, o, o in self.sensed) for o in outs], id="io-sensed")
+            with Horizontal(classes="buttons"):
+                yield Button("Apply", id="io-ok", variant="primary")
+                yield Button("Cancel", id="io-cancel")
+
+    def on_mount(self) -> None:
+        self.query_one("#io-actuated").border_title = "actuated"
+        self.query_one("#io-sensed").border_title = "sensed"
+
+    @on(Button.Pressed, "#io-ok")
+    def action_apply(self) -> None:
+        act = sorted(self.query_one("#io-actuated", SelectionList).selected)
+        chosen = set(self.query_one("#io-sensed", SelectionList).selected)
+        n = self.model.n
+        sen = [o for o in [f"q{i + 1}" for i in range(n)] + [f"dq{i + 1}" for i in range(n)] + ["ee"] if o in chosen]
+        self.dismiss((act, sen))
+
+    @on(Button.Pressed, "#io-cancel")
+    def action_cancel(self) -> None:
+        self.dismiss(None)

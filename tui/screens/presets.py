@@ -1,0 +1,52 @@
+"""The first screen: the built-in arms by name, one line each; Enter opens and analyses one."""
+
+from __future__ import annotations
+
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.screen import Screen
+from textual.widgets import Footer, Header, Label, OptionList, Static
+from textual.widgets.option_list import Option
+
+
+class PresetScreen(Screen):
+    BINDINGS = [
+        Binding("enter", "open", "Analyse", show=True),
+        Binding("n", "new_arm", "Build an arm"),
+        Binding("question_mark,f1", "app.help", "Help"),
+    ]
+
+    def compose(self) -> ComposeResult:
+        from armrank.core.presets import all_presets
+
+        yield Header(icon="◆")
+        yield Static("Pick an arm and press [b]enter[/b] to analyse it, or [b]n[/b] to build one.", id="intro")
+        self.presets = all_presets()
+        w = max(len(p.name) for p in self.presets)
+        opts = [Option(f"[b]{p.name.ljust(w)}[/b]  {p.description}", id=p.name) for p in self.presets]
+        opts.append(Option(f"[b]{'(new)'.ljust(w)}[/b]  build an arm link by link in the editor", id="__editor__"))
+        yield OptionList(*opts, id="preset-list")
+        yield Label("", id="preset-hint", classes="hint")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#preset-list", OptionList).focus()
+
+    @on(OptionList.OptionSelected, "#preset-list")
+    def _selected(self, event: OptionList.OptionSelected) -> None:
+        self._open(event.option.id)
+
+    def action_open(self) -> None:
+        ol = self.query_one("#preset-list", OptionList)
+        if ol.highlighted is not None:
+            self._open(ol.get_option_at_index(ol.highlighted).id)
+
+    def _open(self, name: str | None) -> None:
+        if name == "__editor__":
+            self.action_new_arm()
+        elif name:
+            self.app.open_preset(name)
+
+    def action_new_arm(self) -> None:
+        self.app.open_editor()

@@ -1,0 +1,342 @@
+"""The results screen: the techniques side by side, rank tests, audit, the symbolic model, parameters.
+
+Derivation and analysis run in a thread worker.  A thread cannot be killed, so *cancel* discards
+the result of the run in flight (the screen says so) and leaves the screen usable at once.
+"""
+
+from __future__ import annotations
+
+import time
+
+from rich.text import Text
+from textual import on, work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, HorizontalScroll, ScrollableContainer, Vertical, VerticalScroll
+from textual.screen import Screen
+from textual.widgets import DataTable, Footer, Header, Input, Label, ProgressBar, Static, TabbedContent, TabPane
+from textual.worker import get_current_worker
+
+from ..session import Outcome, Request, check_param, run
+from ..widgets.matrix import DEFAULT_DIGITS, MAX_DIGITS, MIN_DIGITS, fmt, vector_text
+from ..widgets.verdicts import TechniqueColumn, all_warnings, fill_summary, order, rank_text, short
+
+TABS = ("summary", "techniques", "ranks", "audit", "model", "params")
+
+
+class ResultsScreen(Screen):
+    BINDINGS = [
+        Binding("escape", "back", "Back"),
+        Binding("o", "oppoint", "Point"),
+        Binding("i", "io", "I/O"),
+        Binding("e", "export", "Export"),
+        Binding("plus,equals_sign", "digits(1)", "+digits", show=False),
+        Binding("minus", "digits(-1)", "-digits", show=False),
+        Binding("r", "rerun", "Re-run", show=False),
+        Binding("question_mark,f1", "app.help", "Help"),
+    ] + [Binding(str(k + 1), f"tab('{t}')", t, show=False) for k, t in enumerate(TABS)]
+
+    def __init__(self, request: Request, model=None, **kw):
+        super().__init__(**kw)
+        self.request = request
+        self.model = model  # base model (derived once), reused for every re-analysis
+        self.analysis = None
+        self.digits = DEFAULT_DIGITS
+        self.generation = 0
+        self.running = False
+        self.last: Outcome | None = None
+
+    # ---- layout -------------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        yield Header(icon="◆")
+        yield Static("", id="context")
+        with Horizontal(id="progress-row"):
+            yield ProgressBar(total=4, show_eta=False, id="progress")
+            yield Label("", id="status", markup=False)
+        with TabbedContent(id="tabs", initial="summary"):
+            with TabPane("Summary", id="summary"):
+                with VerticalScroll():
+                    yield DataTable(id="summary-table", cursor_type="none", zebra_stripes=True)
+                    yield Static("", id="warnings")
+            with TabPane("Techniques", id="techniques"):
+                yield HorizontalScroll(id="columns")
+            with TabPane("Rank tests", id="ranks"):
+                yield ScrollableContainer(Static("", id="ranks-text"))
+            with TabPane("Audit", id="audit"):
+                with VerticalScroll():
+                    yield Static("", id="audit-intro")
+                    yield DataTable(id="audit-table", cursor_type="row")
+            with TabPane("Model W V X", id="model"):
+                yield ScrollableContainer(Static("", id="model-text"))
+            with TabPane("Parameters", id="params"):
+                yield VerticalScroll(Static("", id="params-intro"), Vertical(id="params-form"))
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#progress-row").display = False
+        self.title = "armrank"
+        self.sub_title = self.request.label
+        self.start()
+
+    # ---- running ------------------------------------------------------------------------------
+    def start(self) -> None:
+        """(Re-)analyse the request in a worker; a run already in flight is superseded."""
+        self.generation += 1
+        self.running = True
+        row = self.query_one("#progress-row")
+        row.display = True
+        self.query_one("#progress", ProgressBar).update(progress=0)
+        self._status("starting…")
+        self._t_start = time.perf_counter()
+        self._work(self.generation, self.request, self.model)
+
+    @work(thread=True, exclusive=True, group="analysis")
+    def _work(self, gen: int, req: Request, model) -> None:
+        worker = get_current_worker()
+
+        def progress(step: int, total: int, text: str) -> None:
+            if not worker.is_cancelled:
+                self.app.call_from_thread(self._progress, gen, step, text)
+
+        try:
+            out = run(req, model, progress, cancelled=lambda: worker.is_cancelled)
+        except Exception as e:  # noqa: BLE001 - every error becomes a message on the screen
+            self.app.call_from_thread(self._failed, gen, e)
+            return
+        if out is not None and not worker.is_cancelled:
+            self.app.call_from_thread(self._finished, gen, out)
+
+    def _progress(self, gen: int, step: int, text: str) -> None:
+        if gen == self.generation and self.running:
+            self.query_one("#progress", ProgressBar).update(progress=step)
+            self._status(text + "…  (escape cancels)")
+
+    def _finished(self, gen: int, out: Outcome) -> None:
+        if gen != self.generation:
+            return  # a cancelled or superseded run: its result is discarded
+        self.running = False
+        self.model = out.model
+        self.last = out
+        self.analysis = out.analysis
+        ms = (time.perf_counter() - self._t_start) * 1000
+        self.query_one("#progress-row").display = False
+        self.app.last_latency_ms = ms
+        self.show()
+
+    def _failed(self, gen: int, e: Exception) -> None:
+        if gen != self.generation:
+            return
+        from armrank.core.errors import ComputationError, InputError
+
+        self.running = False
+        self.query_one("#progress-row").display = False
+        msg = str(e) if isinstance(e, InputError) else f"computation failed: {e}" if isinstance(e, ComputationError) \
+            else f"{type(e).__name__}: {e}"
+        self.app.notify(msg, title="analysis failed", severity="error", timeout=8)
+        self.query_one("#context", Static).update(Text("analysis failed: " + msg, style="bold red"))
+
+    def _status(self, text: str) -> None:
+        self.query_one("#status", Label).update(text)
+
+    def action_back(self) -> None:
+        if self.running:
+            self.generation += 1  # the worker's result will not be shown
+            self.running = False
+            self.workers.cancel_group(self, "analysis")
+            self.query_one("#progress-row").display = False
+            self.app.notify("analysis cancelled; the computation in flight finishes in the background and its result is discarded",
+                            title="cancelled", timeout=4)
+            if self.analysis is None:
+                self.app.pop_screen()
+            return
+        self.app.pop_screen()
+
+    def action_rerun(self) -> None:
+        self.start()
+
+    # ---- showing ------------------------------------------------------------------------------
+    def show(self) -> None:
+        a = self.analysis
+        if a is None:
+            return
+        m, p = a.model, a.point
+        act = ", ".join(str(j + 1) for j in a.io.actuated) or "none"
+        ctx = Text()
+        ctx.append(f"{m.name}", style="bold")
+        ctx.append(f" [{m.kind}] {'-'.join(m.joint_types)}   actuated {act}   sensed {', '.join(a.io.sensed) or 'none'}\n")
+        ctx.append(f"at {p.label}: u0 = {vector_text(p.u, self.digits)}  ")
+        ctx.append("equilibrium" if p.equilibrium else "NOT an equilibrium", style="" if p.equilibrium else "bold yellow")
+        if self.last is not None and self.app.show_timings:
+            ctx.append(f"   ({self.app.last_latency_ms:.0f} ms)", style="dim")
+        self.query_one("#context", Static).update(ctx)
+        self.sub_title = f"{m.name} at {p.label}"
+        fill_summary(self.query_one("#summary-table", DataTable), a)
+        ws = all_warnings(a)
+        wt = Text()
+        if ws:
+            wt.append(f"warnings ({len(ws)})\n", style="bold yellow")
+            for w in ws:
+                wt.append("• " + w + "\n")
+        self.query_one("#warnings", Static).update(wt)
+        self._show_columns(a)
+        rt = Text()
+        for tid in order(a):
+            rt.append_text(rank_text(a, tid, self.digits))
+        self.query_one("#ranks-text", Static).update(rt)
+        self._show_audit(a)
+        self._show_model(a)
+        self._show_params(a)
+
+    def _show_columns(self, a) -> None:
+        box = self.query_one("#columns", HorizontalScroll)
+        have = {c.tid for c in box.query(TechniqueColumn)}
+        if have != set(order(a)):
+            box.remove_children()
+            box.mount_all([TechniqueColumn(tid) for tid in order(a)])
+            self.call_after_refresh(self._fill_columns)
+        else:
+            self._fill_columns()
+
+    def _fill_columns(self) -> None:
+        if self.analysis is None:
+            return
+        for col in self.query(TechniqueColumn):
+            col.show(self.analysis, self.digits)
+
+    def _show_audit(self, a) -> None:
+        table = self.query_one("#audit-table", DataTable)
+        table.clear(columns=True)
+        intro = self.query_one("#audit-intro", Static)
+        if not a.audit:
+            intro.update("No printed values to compare: the audit covers the paper's presets (scara, two-link).")
+            table.display = False
+            return
+        table.display = True
+        bad = sum(1 for r in a.audit if not r.matches)
+        intro.update(Text(f"printed (core/paper_reference.py) vs computed: {len(a.audit) - bad} of {len(a.audit)} match",
+                          style="bold" if not bad else "bold yellow"))
+        table.add_columns("eq.", "technique", "matrix", "max|diff|", "match", "note")
+        for r in a.audit:
+            table.add_row(r.equation, short(r.technique), r.matrix,
+                          "—" if r.max_abs_diff is None else fmt(r.max_abs_diff, 3),
+                          Text("yes", style="green") if r.matches else Text("NO", style="bold red"), r.note)
+
+    def _show_model(self, a) -> None:
+        import sympy as sp
+
+        m = a.model
+        t = Text()
+        t.append(f"{m.name}: {m.source}\n", style="bold")
+        t.append(f"W(z1) z2' + V(z1, z2) z2 + X(z1) = u   (eq. 1)   joints: " +
+                 ", ".join(f"z1_{i + 1} = {lab}" for i, lab in enumerate(m.joint_labels or [f"q{i + 1}" for i in range(m.n)])) + "\n\n")
+        for name in ("W", "V", "X"):
+            t.append(f"{name} =\n", style="bold")
+            try:
+                t.append(sp.pretty(getattr(m, name), use_unicode=True, wrap_line=False) + "\n\n")
+            except Exception:  # noqa: BLE001 - pretty printing is cosmetic; fall back to str
+                t.append(str(getattr(m, name)) + "\n\n")
+        if m.friction is not None:
+            t.append("F =\n", style="bold")
+            t.append(sp.pretty(m.friction, use_unicode=True, wrap_line=False) + "\n\n")
+        if m.notes:
+            t.append("notes\n", style="bold")
+            for n in m.notes:
+                t.append("• " + n + "\n")
+        self.query_one("#model-text", Static).update(t)
+
+    def _show_params(self, a) -> None:
+        form = self.query_one("#params-form", Vertical)
+        m = a.model
+        self.query_one("#params-intro", Static).update(
+            "Type a value and press enter: the arm is re-analysed with the compiled kernels, without re-deriving W, V, X.")
+        if form.children:
+            for k, s in enumerate(m.param_symbols):
+                for inp in form.query(f"#param-{k}").results(Input):
+                    if inp.value != f"{m.params[s]:g}" and not inp.has_focus:
+                        inp.value = f"{m.params[s]:g}"
+            return
+        rows = []
+        self.param_names = [s.name for s in m.param_symbols]
+        for k, s in enumerate(m.param_symbols):
+            desc = m.param_info.get(s.name, "")
+            rows.append(Horizontal(Label(f"{s.name}", classes="param-name"),
+                                   Input(f"{m.params[s]:g}", id=f"param-{k}", classes="param-input"),
+                                   Label(desc, classes="param-desc", markup=False),
+                                   Label("", id=f"param-err-{k}", classes="error param-err", markup=False), classes="param-row"))
+        form.mount_all(rows)
+
+    # ---- actions ------------------------------------------------------------------------------
+    @on(Input.Changed, ".param-input")
+    def _param_changed(self, event: Input.Changed) -> None:
+        from armrank.core.errors import InputError
+
+        k = int(event.input.id.removeprefix("param-"))
+        name = self.param_names[k]
+        err = self.query_one(f"#param-err-{k}", Label)
+        try:
+            check_param(name, event.value)
+            err.update("")
+            event.input.remove_class("-bad")
+        except InputError as e:
+            err.update(str(e))
+            event.input.add_class("-bad")
+
+    @on(Input.Submitted, ".param-input")
+    def _param_submitted(self, event: Input.Submitted) -> None:
+        from armrank.core.errors import InputError
+
+        name = self.param_names[int(event.input.id.removeprefix("param-"))]
+        try:
+            v = check_param(name, event.value)
+        except InputError as e:
+            self.app.notify(str(e), severity="error", title="not applied")
+            return
+        self.request.values = {**self.request.values, name: v}
+        self.start()
+
+    def action_tab(self, tab: str) -> None:
+        self.query_one("#tabs", TabbedContent).active = tab
+
+    def action_digits(self, d: int) -> None:
+        self.digits = max(MIN_DIGITS, min(MAX_DIGITS, self.digits + d))
+        self.app.notify(f"{self.digits} significant digits", timeout=1.5)
+        self.show()
+
+    def _need_model(self) -> bool:
+        if self.analysis is None:
+            self.app.notify("no analysis yet", severity="warning")
+            return False
+        return True
+
+    def action_oppoint(self) -> None:
+        if not self._need_model():
+            return
+        from .modals import OperatingPointScreen
+
+        a = self.analysis
+
+        def done(at: str | None) -> None:
+            if at:
+                self.request.at = at
+                self.start()
+
+        self.app.push_screen(OperatingPointScreen(a.model, list(a.io.actuated), list(a.io.sensed), self.request.at), done)
+
+    def action_io(self) -> None:
+        if not self._need_model():
+            return
+        from .modals import IOScreen
+
+        a = self.analysis
+
+        def done(res) -> None:
+            if res is not None:
+                self.request.actuated, self.request.sensed = res
+                self.start()
+
+        self.app.push_screen(IOScreen(a.model, list(a.io.actuated), list(a.io.sensed)), done)
+
+    def action_export(self) -> None:
+        if not self._need_model():
+            return
+        self.app.export([self.analysis], default_name=self.analysis.model.name)

@@ -1,0 +1,147 @@
+"""Verdict badges, the comparison table and one column per technique."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.containers import VerticalScroll
+from textual.widgets import DataTable, Static
+
+from .matrix import fmt, matrix_text, vector_text
+
+SHORT = {"linearization": "linearization", "linear": "linear", "modified_linear": "modified linear",
+         "reference": "reference (exact)"}
+
+
+def short(tid: str) -> str:
+    return SHORT.get(tid, tid.replace("_", " "))
+
+
+def order(analysis) -> list[str]:
+    """The techniques in the paper's order, then any later columns the core adds."""
+    from armrank.core.analysis import ORDER
+
+    return [t for t in ORDER if t in analysis.techniques] + [t for t in analysis.techniques if t not in ORDER]
+
+
+def badge(ok: bool | None, yes: str, no: str) -> Text:
+    """A verdict badge that reads without colour too (NO_COLOR): a mark and a word."""
+    if ok is None:
+        return Text(" – n/a ", style="bold yellow")
+    return Text(f" ✔ {yes} " if ok else f" ✘ {no} ", style="bold #ffffff on #1e7b34" if ok else "bold #ffffff on #a4161a")
+
+
+def verdict_pair(r) -> tuple[str, str]:
+    """("controllable"|"uncontrollable"|"n/a", "observable"|"unobservable"|"n/a") of a technique."""
+    if not r.applicable:
+        return "n/a", "n/a"
+    return ("controllable" if r.controllability.full else "uncontrollable",
+            "observable" if r.observability.full else "unobservable")
+
+
+def fill_summary(table: DataTable, a) -> None:
+    """The comparison of results at the operating point (the paper's III.D / IV.D), one column per technique."""
+    table.clear(columns=True)
+    tids = order(a)
+    table.add_column("", key="row")
+    for tid in tids:
+        table.add_column(short(tid), key=tid)
+    comps = {c.technique: c for c in a.comparisons}
+    rows: dict[str, list] = {k: [] for k in ("applicable", "rank C0", "controllable", "rank O0", "observable",
+                                              "decided by", "max|A0-ref|", "max|B0-ref|")}
+    for tid in tids:
+        r = a.techniques[tid]
+        rows["applicable"].append(Text("yes") if r.applicable else Text("no", style="bold yellow"))
+        if not r.applicable:
+            for k in list(rows)[1:]:
+                rows[k].append(Text("—", style="dim"))
+            continue
+        c, o = r.controllability, r.observability
+        rows["rank C0"].append(Text(f"{c.rank} / {c.required}"))
+        rows["controllable"].append(badge(c.full, "yes", "no"))
+        rows["rank O0"].append(Text(f"{o.rank} / {o.required}"))
+        rows["observable"].append(badge(o.full, "yes", "no"))
+        rows["decided by"].append(Text(c.method if c.method == o.method else f"{c.method}/{o.method}"))
+        cp = comps.get(tid)
+        for k, attr in (("max|A0-ref|", "max_abs_diff_A0"), ("max|B0-ref|", "max_abs_diff_B0")):
+            v = getattr(cp, attr) if cp else None
+            rows[k].append(Text("(ref)", style="dim") if cp is None else Text("—", style="dim") if v is None
+                           else Text(fmt(v, 3), style="dim" if v == 0 else ""))
+    for k, cells in rows.items():
+        table.add_row(Text(k, style="bold"), *cells, key=k)
+
+
+def all_warnings(a) -> list[str]:
+    out = list(a.warnings)
+    for tid in order(a):
+        r = a.techniques[tid]
+        out += [f"[{short(tid)}] {w}" for w in r.warnings]
+        if r.applicable:
+            out += [f"[{short(tid)}] {w}" for w in r.controllability.warnings + r.observability.warnings]
+    return out
+
+
+class TechniqueColumn(VerticalScroll):
+    """One technique: applicability, verdict badges, ranks, ``A0``, ``B0``, ``D0`` and warnings."""
+
+    DEFAULT_CSS = ""
+
+    def __init__(self, tid: str, **kw):
+        super().__init__(id=f"col-{tid}", classes="technique", **kw)
+        self.tid = tid
+        self.verdict: tuple[str, str] = ("", "")
+
+    def compose(self) -> ComposeResult:
+        yield Static(short(self.tid), classes="col-title")
+        yield Static("", id=f"verdict-{self.tid}", classes="col-verdict")
+        yield Static("", id=f"body-{self.tid}", classes="col-body")
+
+    def show(self, a, digits: int) -> None:
+        r = a.techniques[self.tid]
+        self.verdict = verdict_pair(r)
+        v = Text()
+        v.append(f"{r.equations}\n", style="italic")
+        if not r.applicable:
+            v.append(" – not applicable ", style="bold yellow")
+            v.append("\n" + r.reason)
+        else:
+            c, o = r.controllability, r.observability
+            v.append_text(badge(c.full, "controllable", "uncontrollable"))
+            v.append(f"  rank C0 {c.rank}/{c.required}\n")
+            v.append_text(badge(o.full, "observable", "unobservable"))
+            v.append(f"  rank O0 {o.rank}/{o.required}")
+        self.query_one(f"#verdict-{self.tid}", Static).update(v)
+        b = Text()
+        width = 0
+        if r.applicable:
+            for name in ("A0", "B0", "D0"):
+                mt = matrix_text(getattr(r, name), digits, label=name)
+                width = max(width, max(len(line) for line in mt.plain.splitlines()))
+                b.append_text(mt)
+                b.append("\n")
+        self.styles.width = max(34, min(72, width + 4))
+        ws = list(r.warnings) + (r.controllability.warnings + r.observability.warnings if r.applicable else [])
+        if ws:
+            b.append("warnings\n", style="bold yellow")
+            for w in ws:
+                b.append("• " + w + "\n")
+        self.query_one(f"#body-{self.tid}", Static).update(b)
+
+
+def rank_text(a, tid: str, digits: int) -> Text:
+    """``C0``, ``O0`` of one technique with singular values, tolerance and gap (eqs. 6-7)."""
+    r = a.techniques[tid]
+    t = Text()
+    t.append(short(tid) + "\n", style="bold underline")
+    if not r.applicable:
+        t.append("not applicable: " + r.reason + "\n", style="yellow")
+        return t
+    for name, rt in (("C0", r.controllability), ("O0", r.observability)):
+        t.append_text(badge(rt.full, f"{rt.kind}: rank {rt.rank}/{rt.required}", f"{rt.kind}: rank {rt.rank}/{rt.required}"))
+        t.append(f"  decided by {rt.method}\n")
+        t.append("singular values ", style="bold")
+        t.append(vector_text(rt.singular_values, digits) + "\n")
+        t.append(f"tolerance {fmt(rt.tolerance, 3)}   gap σr/σr+1 {'—' if rt.gap is None else fmt(rt.gap, 3)}\n")
+        t.append_text(matrix_text(rt.matrix, digits, label=f"{name} ({rt.matrix.shape[0]}x{rt.matrix.shape[1]})"))
+        t.append("\n\n")
+    return t
