@@ -47,6 +47,23 @@ class Outcome:
     derived: bool  # whether this run derived (or compiled) the model
 
 
+_MODELS: dict[str, Any] = {}  # geometry key -> derived model (motors and sensors do not change W, V, X)
+_MODELS_MAX = 8
+
+
+def geometry_key(spec: dict) -> str:
+    import json
+
+    d = {k: v for k, v in spec.items() if k != "sensed"}
+    d["links"] = [{k: v for k, v in link.items() if k != "actuated"} for link in spec.get("links", [])]
+    return json.dumps(d, sort_keys=True, default=str)
+
+
+def cached_model(req: Request):
+    """A model already derived for this geometry, or None."""
+    return _MODELS.get(geometry_key(req.spec)) if req.spec is not None else None
+
+
 def build_model(req: Request):
     """The symbolic model for a request (derivation happens here)."""
     if req.preset:
@@ -55,7 +72,12 @@ def build_model(req: Request):
         return build_preset(req.preset, req.n)
     from .speccompat import model_from_dict
 
-    return model_from_dict(req.spec or {})
+    key = geometry_key(req.spec or {})
+    if key not in _MODELS:
+        if len(_MODELS) >= _MODELS_MAX:
+            _MODELS.pop(next(iter(_MODELS)))
+        _MODELS[key] = model_from_dict(req.spec or {})
+    return _MODELS[key]
 
 
 def reparam(model, values: dict[str, float]):

@@ -37,3 +37,13 @@ def test_techniques_tab_scara(snap_compare):
         await pilot.pause()
 
     assert snap_compare(make_app(show_timings=False), terminal_size=(120, 40), run_before=run_before)
+
+
+def test_editor_three_links(snap_compare):
+    async def run_before(pilot):
+        await pilot.press("n")
+        await pilot.pause()
+        await pilot.press("a", "a", "t", "m")  # R-R-P, the prismatic joint without a motor
+        await pilot.pause()
+
+    assert snap_compare(make_app(show_timings=False), terminal_size=(80, 24), run_before=run_before)

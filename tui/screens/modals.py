@@ -31,7 +31,7 @@ Rubio et al. (IEEE Access 2022) side by side with an exact reference.
   Parameters tab: type a value and press enter: re-analyses without re-deriving the model.
 
 [b]Editor[/b]
-  a add link    x remove    ctrl+up/down reorder    t rotational/prismatic    m motor on/off
+  a add link   x remove   [ ] or ctrl+up/down reorder   t rotational/prismatic   m motor
   ctrl+s save TOML    ctrl+o load TOML    f5 analyse
   Every value is checked as you type; the allowed range is shown beside the field.
 """

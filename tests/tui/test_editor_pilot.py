@@ -1,0 +1,112 @@
+"""Pilot tests of the arm editor: build a three-link R-R-P arm from scratch, bad values refused
+inline with the allowed range, TOML save and load."""
+
+import pytest
+
+pytest.importorskip("textual")
+
+from tuihelp import make_app, sync  # noqa: E402
+
+
+async def _editor(pilot):
+    from armrank.tui.screens.editor import EditorScreen
+
+    await pilot.press("n")
+    await pilot.pause()
+    assert isinstance(pilot.app.screen, EditorScreen)
+    return pilot.app.screen
+
+
+async def _type(pilot, widget_id, text):
+    scr = pilot.app.screen
+    inp = scr.query_one(widget_id)
+    inp.focus()
+    await pilot.pause()
+    await pilot.press("ctrl+a", "ctrl+k", *text)
+    await pilot.pause()
+    return inp
+
+
+@sync
+async def test_build_rrp_and_bad_values_inline():
+    app = make_app()
+    async with app.run_test(size=(80, 24)) as pilot:
+        scr = await _editor(pilot)
+        await pilot.press("a", "a", "t")
+        assert [link["joint"] for link in scr.spec["links"]] == ["R", "R", "P"]
+        assert scr.spec["sensed"] == ["q1", "q2", "q3"]
+        # a mass of zero is refused, with the allowed range, and the spec keeps the last good value
+        inp = await _type(pilot, "#in-link-mass", "0")
+        assert inp.has_class("-bad")
+        err = str(scr.query_one("#err-link").render())
+        assert err == "links[2].mass: 0 must be positive (allowed: > 0 [kg])"
+        assert scr.spec["links"][2]["mass"] == 1.0
+        # a centre of mass outside the link names the link's length
+        await _type(pilot, "#in-link-mass", "2.5")
+        assert scr.spec["links"][2]["mass"] == 2.5 and not inp.has_class("-bad")
+        await _type(pilot, "#in-link-com", "0.7")
+        assert "links[2].com: 0.7 is not within the link (allowed: 0 .. 0.5" in str(scr.query_one("#err-link").render())
+        # analysing is refused while a field is red
+        await pilot.press("f5")
+        await pilot.pause()
+        assert app.screen is scr
+        assert "fix the field(s) marked in red first: link-com" in str(scr.query_one("#editor-status").render())
+        await _type(pilot, "#in-link-com", "0.2")
+        assert scr.errors == {} and scr.spec["links"][2]["com"] == 0.2
+        # shrinking the length below the centre of mass flags the centre of mass
+        await _type(pilot, "#in-link-length", "0.1")
+        assert scr.errors["link-com"].startswith("links[2].com: 0.2 is not within the link (allowed: 0 .. 0.1")
+        await _type(pilot, "#in-link-length", "0.4")
+        assert scr.errors == {}
+        # a negative gravity and an empty name are refused too
+        await _type(pilot, "#in-gravity", "-1")
+        assert scr.errors["gravity"] == "gravity: -1 is negative (allowed: >= 0)"
+        await _type(pilot, "#in-gravity", "9.81")
+        # reorder and motors
+        scr.query_one("#links-table").focus()
+        await pilot.press("m", "left_square_bracket")
+        assert [(l["joint"], l["actuated"]) for l in scr.spec["links"]] == [("R", True), ("P", False), ("R", True)]
+        assert scr.cursor == 1
+        await pilot.press("right_square_bracket", "x")
+        assert [l["joint"] for l in scr.spec["links"]] == ["R", "R"]
+        assert scr.spec["sensed"] == ["q1", "q2"]
+
+
+@sync
+async def test_save_and_load_toml(tmp_path):
+    import tomllib
+
+    app = make_app()
+    path = tmp_path / "rrp.toml"
+    async with app.run_test(size=(100, 30)) as pilot:
+        scr = await _editor(pilot)
+        await pilot.press("a", "a", "t", "m")
+        await pilot.press("ctrl+s")
+        await pilot.pause()
+        app.screen.query_one("#path-input").value = str(path)
+        await pilot.press("enter")
+        await pilot.pause()
+        d = tomllib.loads(path.read_text())
+        assert [l["joint"] for l in d["links"]] == ["R", "R", "P"]
+        assert [l["actuated"] for l in d["links"]] == [True, True, False]
+        # load into a fresh editor
+        await pilot.press("escape")
+        scr2 = await _editor(pilot)
+        assert len(scr2.spec["links"]) == 1
+        scr2.query_one("#links-table").focus()
+        await pilot.press("ctrl+o")
+        await pilot.pause()
+        app.screen.query_one("#path-input").value = str(path)
+        await pilot.press("enter")
+        await pilot.pause()
+        assert [l["joint"] for l in scr2.spec["links"]] == ["R", "R", "P"]
+        # a file that is not TOML is a notification, not a traceback
+        bad = tmp_path / "bad.toml"
+        bad.write_text("links = [")
+        await pilot.press("ctrl+o")
+        await pilot.pause()
+        app.screen.query_one("#path-input").value = str(bad)
+        await pilot.press("enter")
+        await pilot.pause()
+        assert any("is not valid TOML" in n.message for n in app._notifications)
+        assert app.screen is scr2

@@ -1,0 +1,115 @@
+"""The real app in a real terminal: start ``armrank`` in tmux, send keys, read the pane.
+
+Skips (with the reason) where tmux is not installed.  Also usable as a script that prints the
+captures: ``python tests/tui/test_tmux.py [WIDTHxHEIGHT ...]``.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+TMUX = shutil.which("tmux")
+ARMRANK = os.path.join(os.path.dirname(sys.executable), "armrank")
+
+
+class Pane:
+    def __init__(self, width: int, height: int, cmd: str | None = None):
+        self.name = f"armrank-test-{os.getpid()}-{width}x{height}"
+        env = f"cd {os.getcwd()} && env -u NO_COLOR -u TEXTUAL_THEME TERM=xterm-256color PYTHONSAFEPATH=1"
+        cmd = cmd or f"{env} {ARMRANK}; echo ARMRANK-EXIT=$?; sleep 60"
+        subprocess.run([TMUX, "new-session", "-d", "-s", self.name, "-x", str(width), "-y", str(height), cmd], check=True)
+
+    def capture(self) -> str:
+        return subprocess.run([TMUX, "capture-pane", "-p", "-t", self.name], capture_output=True, text=True).stdout
+
+    def keys(self, *keys: str) -> None:
+        subprocess.run([TMUX, "send-keys", "-t", self.name, *keys], check=True)
+
+    def wait_for(self, *texts: str, timeout: float = 60.0) -> str:
+        end = time.monotonic() + timeout
+        out = ""
+        while time.monotonic() < end:
+            out = self.capture()
+            if all(t in out for t in texts):
+                return out
+            time.sleep(0.2)
+        raise AssertionError(f"{texts} not on the screen after {timeout} s:\n{out}")
+
+    def literal(self, text: str) -> None:
+        subprocess.run([TMUX, "send-keys", "-t", self.name, "-l", "--", text], check=True)
+
+    def close(self) -> None:
+        subprocess.run([TMUX, "kill-session", "-t", self.name], capture_output=True)
+
+
+def scara_results(width: int, height: int) -> tuple[str, float, float]:
+    """Open the SCARA; returns the capture, the start-up time and the time to the results."""
+    p = Pane(width, height)
+    try:
+        t0 = time.monotonic()
+        p.wait_for("Pick an arm", "scara")
+        t1 = time.monotonic()
+        p.keys("Enter")
+        out = p.wait_for("reference (exact)", "max|B0-ref|", "warnings")
+        t2 = time.monotonic()
+        time.sleep(0.3)
+        out = p.capture()
+        p.keys("C-q")
+        p.wait_for("ARMRANK-EXIT=0", timeout=20)
+        return out, t1 - t0, t2 - t1
+    finally:
+        p.close()
+
+
+@pytest.mark.skipif(TMUX is None, reason="tmux is not installed (apt-get install tmux)")
+@pytest.mark.skipif(not os.path.exists(ARMRANK), reason=f"no armrank script beside {sys.executable}")
+def test_scara_in_tmux_80x24():
+    out, startup, latency = scara_results(80, 24)
+    lines = out.splitlines()
+    assert "scara [verbatim] R-R-P   actuated 1, 2, 3   sensed q1, q2, q3" in out
+    header = next(line for line in lines if "linearization" in line and "reference (exact)" in line)
+    assert header.split() == ["linearization", "linear", "modified", "linear", "reference", "(exact)"]
+    applicable = next(line for line in lines if line.strip().startswith("applicable"))
+    assert applicable.split() == ["applicable", "yes", "no", "yes", "yes"]
+    rank = next(line for line in lines if line.strip().startswith("rank C0"))
+    assert rank.split() == ["rank", "C0", "6", "/", "6", "—", "6", "/", "6", "6", "/", "6"]
+    assert "Traceback" not in out
+    assert all(len(line) <= 80 for line in lines)
+
+
+@pytest.mark.skipif(TMUX is None, reason="tmux is not installed (apt-get install tmux)")
+@pytest.mark.skipif(not os.path.exists(ARMRANK), reason=f"no armrank script beside {sys.executable}")
+def test_editor_bad_value_in_tmux():
+    p = Pane(80, 24)
+    try:
+        p.wait_for("Pick an arm")
+        p.keys("n")
+        p.wait_for("links", "sensed")
+        p.keys("a", "a", "t")
+        out = p.wait_for("R-R-P")
+        assert "3 link(s) R-R-P; motors on 1, 2, 3" in out
+        p.keys("Tab", "Tab", "C-a", "C-k")  # links table -> sensed list -> mass of link 3
+        p.wait_for("links[2].mass: '' is not a number")
+        p.literal("-2")
+        out = p.wait_for("links[2].mass: -2 must be positive (allowed: > 0 [kg])")
+        assert "Traceback" not in out
+        p.keys("C-q")
+        p.wait_for("ARMRANK-EXIT=0", timeout=20)
+    finally:
+        p.close()
+
+
+if __name__ == "__main__":
+    if TMUX is None:
+        sys.exit("tmux is not installed")
+    for size in sys.argv[1:] or ["80x24", "132x40"]:
+        w, h = map(int, size.split("x"))
+        out, startup, latency = scara_results(w, h)
+        print(f"--- SCARA results at {w}x{h} (start-up {startup:.2f} s, open+analyse {latency:.2f} s) ---")
+        print(out.rstrip("\n"))
