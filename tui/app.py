@@ -113,8 +113,8 @@ class ArmrankApp(App[int]):
             yield SystemCommand("Export the analysis", "PDF / HTML / JSON / LaTeX through the report engine", screen.action_export)
             yield SystemCommand("Operating point", "origin, a typed configuration, or an equilibrium", screen.action_oppoint)
             yield SystemCommand("Actuated joints and sensed outputs", "which joints have a motor, what is measured", screen.action_io)
-            yield SystemCommand("More digits", "show one more significant digit", lambda: screen.action_digits(1))
-            yield SystemCommand("Fewer digits", "show one fewer significant digit", lambda: screen.action_digits(-1))
+            yield SystemCommand("More digits", "show one more significant digit", lambda: self.call_later(screen.action_digits, 1))
+            yield SystemCommand("Fewer digits", "show one fewer significant digit", lambda: self.call_later(screen.action_digits, -1))
 
     # ---- no traceback on the screen ------------------------------------------------------------
     def _fatal_error(self) -> None:

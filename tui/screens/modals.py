@@ -27,7 +27,7 @@ Rubio et al. (IEEE Access 2022) side by side with an exact reference.
   o             operating point: origin, a typed configuration q=..., an equilibrium
   i             actuated joints and measured outputs
   + / -         more / fewer significant digits          e   export (.json .html .pdf .tex)
-  r             analyse again                              escape   cancel / back
+  r             analyse again          n   number of links (hao)          escape   cancel / back
   Parameters tab: type a value and press enter: re-analyses without re-deriving the model.
 
 [b]Editor[/b]

@@ -30,6 +30,7 @@ class ResultsScreen(Screen):
         Binding("o", "oppoint", "Point"),
         Binding("i", "io", "I/O"),
         Binding("e", "export", "Export"),
+        Binding("n", "links", "Links n", show=False),
         Binding("plus,equals_sign", "digits(1)", "+digits", show=False),
         Binding("minus", "digits(-1)", "-digits", show=False),
         Binding("r", "rerun", "Re-run", show=False),
@@ -111,7 +112,7 @@ class ResultsScreen(Screen):
             self.query_one("#progress", ProgressBar).update(progress=step)
             self._status(text + "…  (escape cancels)")
 
-    def _finished(self, gen: int, out: Outcome) -> None:
+    async def _finished(self, gen: int, out: Outcome) -> None:
         if gen != self.generation:
             return  # a cancelled or superseded run: its result is discarded
         self.running = False
@@ -121,7 +122,7 @@ class ResultsScreen(Screen):
         ms = (time.perf_counter() - self._t_start) * 1000
         self.query_one("#progress-row").display = False
         self.app.last_latency_ms = ms
-        self.show()
+        await self.show()
 
     def _failed(self, gen: int, e: Exception) -> None:
         if gen != self.generation:
@@ -155,7 +156,7 @@ class ResultsScreen(Screen):
         self.start()
 
     # ---- showing ------------------------------------------------------------------------------
-    def show(self) -> None:
+    async def show(self) -> None:
         a = self.analysis
         if a is None:
             return
@@ -185,7 +186,7 @@ class ResultsScreen(Screen):
         self.query_one("#ranks-text", Static).update(rt)
         self._show_audit(a)
         self._show_model(a)
-        self._show_params(a)
+        await self._show_params(a)
 
     def _show_columns(self, a) -> None:
         box = self.query_one("#columns", HorizontalScroll)
@@ -244,11 +245,13 @@ class ResultsScreen(Screen):
                 t.append("• " + n + "\n")
         self.query_one("#model-text", Static).update(t)
 
-    def _show_params(self, a) -> None:
+    async def _show_params(self, a) -> None:
         form = self.query_one("#params-form", Vertical)
         m = a.model
         self.query_one("#params-intro", Static).update(
             "Type a value and press enter: the arm is re-analysed with the compiled kernels, without re-deriving W, V, X.")
+        if form.children and getattr(self, "param_names", None) != [s.name for s in m.param_symbols]:
+            await form.remove_children()
         if form.children:
             for k, s in enumerate(m.param_symbols):
                 for inp in form.query(f"#param-{k}").results(Input):
@@ -297,10 +300,10 @@ class ResultsScreen(Screen):
     def action_tab(self, tab: str) -> None:
         self.query_one("#tabs", TabbedContent).active = tab
 
-    def action_digits(self, d: int) -> None:
+    async def action_digits(self, d: int) -> None:
         self.digits = max(MIN_DIGITS, min(MAX_DIGITS, self.digits + d))
         self.app.notify(f"{self.digits} significant digits", timeout=1.5)
-        self.show()
+        await self.show()
 
     def _need_model(self) -> bool:
         if self.analysis is None:
@@ -335,6 +338,40 @@ class ResultsScreen(Screen):
                 self.start()
 
         self.app.push_screen(IOScreen(a.model, list(a.io.actuated), list(a.io.sensed)), done)
+
+    def action_links(self) -> None:
+        """Change the number of links of a preset that takes it (re-derives the model)."""
+        from armrank.core.presets import MAX_N, all_presets
+
+        from .modals import PathPrompt
+
+        p = {p.name: p for p in all_presets()}.get(self.request.preset or "")
+        if p is None or not p.takes_n:
+            self.app.notify("this arm has a fixed number of links" + ("; add or remove links in the editor" if self.request.spec else ""),
+                            severity="warning")
+            return
+
+        def done(text: str | None) -> None:
+            if text is None:
+                return
+            from armrank.core.errors import InputError
+            from armrank.core.presets import check_n
+
+            try:
+                n = int(text.strip())
+                check_n(n, p)
+            except ValueError:
+                self.app.notify(f"n: {text.strip()!r} is not a whole number (allowed: 1..{MAX_N})", severity="error")
+                return
+            except InputError as e:
+                self.app.notify(str(e), severity="error")
+                return
+            self.request.n, self.request.values, self.request.at = n, {}, "origin"
+            self.request.actuated = self.request.sensed = None
+            self.model = None
+            self.start()
+
+        self.app.push_screen(PathPrompt(f"Number of links of {p.name} (1..{MAX_N})", str(self.request.n or p.default_n)), done)
 
     def action_export(self) -> None:
         if not self._need_model():

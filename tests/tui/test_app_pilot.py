@@ -1,0 +1,105 @@
+"""Pilot tests of the app as a whole: quit, help, command palette, cancel, NO_COLOR, n links."""
+
+import pytest
+
+pytest.importorskip("textual")
+
+from tuihelp import make_app, sync, wait_analysis  # noqa: E402
+
+
+@sync
+async def test_ctrl_q_quits_with_status_0_from_a_modal():
+    app = make_app()
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("question_mark")
+        await pilot.pause()
+        from armrank.tui.screens.modals import HelpScreen
+
+        assert isinstance(app.screen, HelpScreen)
+        assert "ctrl+q" in str(app.screen.query_one("#help-text").render())
+        await pilot.press("ctrl+q")
+    assert app.return_code == 0
+
+
+@sync
+async def test_command_palette_opens_a_preset():
+    from armrank.tui.screens.results import ResultsScreen
+
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("ctrl+p")
+        await pilot.pause(0.3)
+        await pilot.press(*"Analyse two-link")
+        await pilot.pause(0.5)
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        assert isinstance(scr, ResultsScreen) and scr.analysis.model.name == "two-link"
+
+
+@sync
+async def test_cancel_discards_the_running_analysis():
+    from armrank.tui.screens.presets import PresetScreen
+
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        from armrank.tui.screens.results import ResultsScreen
+
+        await pilot.press("enter")  # open the SCARA and cancel while it derives
+        while not (isinstance(app.screen, ResultsScreen) and app.screen.running):
+            await pilot.pause(0.01)
+        assert app.screen.analysis is None
+        await pilot.press("escape")
+        await pilot.pause()
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        assert isinstance(app.screen, PresetScreen)  # nothing to show: back to the list
+        assert any("analysis cancelled" in n.message and "discarded" in n.message for n in app._notifications)
+
+
+@sync
+async def test_stays_responsive_while_analysing():
+    from armrank.tui.screens.results import ResultsScreen
+
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("enter")
+        scr = app.screen
+        assert isinstance(scr, ResultsScreen)
+        await pilot.press("3")  # switch tab while the worker runs
+        assert scr.query_one("#tabs").active == "ranks"
+        await wait_analysis(pilot)
+        assert "controllability: rank 6/6" in str(scr.query_one("#ranks-text").render())
+
+
+@sync
+async def test_hao_number_of_links():
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("down", "down", "enter")
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.model.n == 3
+        await pilot.press("n")
+        await pilot.pause()
+        app.screen.query_one("#path-input").value = "99"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert any("99 links is out of range (allowed: 1..30)" in n.message for n in app._notifications)
+        await pilot.press("n")
+        await pilot.pause()
+        app.screen.query_one("#path-input").value = "2"
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.model.n == 2
+        assert scr.query_one("#col-reference").verdict == ("controllable", "observable")
+        assert len(scr.param_names) == len(scr.analysis.model.params)
+
+
+def test_no_color_is_honoured(monkeypatch):
+    monkeypatch.setenv("NO_COLOR", "1")
+    app = make_app()
+    assert app.no_color
+    from armrank.tui.widgets.verdicts import badge
+
+    # without colour the badge still reads: a mark and a word
+    assert badge(True, "controllable", "uncontrollable").plain.strip() == "✔ controllable"
+    assert badge(False, "controllable", "uncontrollable").plain.strip() == "✘ uncontrollable"
