@@ -15,7 +15,10 @@ from conftest import REPO
 def test_ctrl_c_during_long_derivation_exits_130():
     env = dict(os.environ, PYTHONSAFEPATH="1")
     p = subprocess.Popen([sys.executable, "-c", "from armrank.tui.cli import main; main()", "analyze", "hao", "--n", "30"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO, env=env)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO, env=env,
+                         # a job started in the background of a non-interactive shell (CI runners do this)
+                         # inherits SIGINT ignored, and Python keeps it ignored: give the child the default
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(2.5)  # imports done, symbolic work under way
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)

@@ -45,8 +45,12 @@ async def test_cancel_discards_the_running_analysis():
         from armrank.tui.screens.results import ResultsScreen
 
         await pilot.press("enter")  # open the SCARA and cancel while it derives
-        while not (isinstance(app.screen, ResultsScreen) and app.screen.running):
+        for _ in range(500):
+            if isinstance(app.screen, ResultsScreen) and app.screen.running:
+                break
             await pilot.pause(0.01)
+        else:
+            raise AssertionError("the analysis never started")
         assert app.screen.analysis is None
         await pilot.press("escape")
         await pilot.pause()
