@@ -95,6 +95,11 @@ def nonlinear_extras(a: "Analysis", lie_depth: int | None = None, lel_check: boo
     from .exact_linearization import exact_linearization
 
     depth = DEFAULT_DEPTH if lie_depth is None else lie_depth
+    if not getattr(a.model, "symbolic", True):  # a numeric chain (core/numeric.py, URDF) has no symbolic W, V, X
+        why = "needs the symbolic model (Lie brackets and the symbolic end-effector map); this arm was built numerically"
+        a.extras["accessibility"] = {"computed": False, "reason": why}
+        a.extras["exact_linearization"] = {"computed": False, "reason": why}
+        return
     for key, fn in (("accessibility", lambda: accessibility(a.model, a.point, a.io, depth)),
                     ("exact_linearization", lambda: exact_linearization(a.model, a.point, a.io, check=lel_check))):
         try:

@@ -108,7 +108,7 @@ class ArmView:
     techniques: list[TechniqueView]
     comparison: list[dict]
     warnings: list[str]
-    extras: list[tuple[str, object]]  # accessibility / exact_linearization, when present
+    extras: list[ExtraView]  # accessibility / exact_linearization, when present
     figures: dict[str, str]
 
 
@@ -228,27 +228,74 @@ def comparison_rows(d: dict) -> list[dict]:
     return rows
 
 
-def _extras(d: dict) -> list[tuple[str, object]]:
-    """Top-level analyses beyond the linear tests (``accessibility``, ``exact_linearization``),
-    rendered generically when another part of armrank fills them in; skipped when null."""
-    return [(k, d[k]) for k in ("accessibility", "exact_linearization") if d.get(k) is not None]
+@dataclass
+class ExtraView:
+    """A section beyond the linear tests: a few labelled facts and, optionally, one table."""
+
+    title: str
+    facts: list[tuple[str, str]]
+    headers: list[str] = field(default_factory=list)
+    rows: list[list[str]] = field(default_factory=list)
 
 
-def flatten(obj, prefix: str = "") -> list[tuple[str, str]]:
-    """A nested JSON value as ``(path, text)`` rows for a generic table."""
-    if isinstance(obj, dict):
-        out = []
-        for k in sorted(obj):
-            out += flatten(obj[k], f"{prefix}.{k}" if prefix else str(k))
-        return out or [(prefix, "{}")]
-    if isinstance(obj, list) and obj and all(isinstance(v, dict) for v in obj):
-        out = []
-        for i, v in enumerate(obj):
-            out += flatten(v, f"{prefix}[{i}]")
-        return out
-    if isinstance(obj, list):
-        return [(prefix, "[" + ", ".join(fmt(v) if not isinstance(v, list) else str(v) for v in obj) + "]")]
-    return [(prefix, fmt(obj))]
+def _extras(d: dict) -> list[ExtraView]:
+    """The nonlinear tests (``accessibility``, ``exact_linearization``) as report sections."""
+    out = []
+    acc, lel = d.get("accessibility"), d.get("exact_linearization")
+    if acc is not None:
+        out.append(_accessibility_view(acc))
+    if lel is not None:
+        out.append(_lel_view(lel))
+    return out
+
+
+def _accessibility_view(acc: dict) -> ExtraView:
+    title = "Nonlinear accessibility and observability (Lie algebra rank conditions)"
+    if not acc.get("computed"):
+        return ExtraView(title, [("computed", "no"), ("reason", fmt(acc.get("reason")))])
+    c, o = acc.get("controllability") or {}, acc.get("observability") or {}
+    facts = [("drift and inputs", f"{acc.get('drift', '—')}; " + ", ".join(acc.get("inputs") or [])),
+             ("outputs", ", ".join(acc.get("outputs") or []) or "—"),
+             ("accessibility", f"{c.get('verdict', '—')}: rank {c.get('rank', '—')} of {c.get('required', '—')} "
+                               f"({c.get('stopped') or ''})"),
+             ("observability", f"{o.get('verdict', '—')}: rank {o.get('rank', '—')} of {o.get('required', '—')} "
+                               f"({o.get('stopped') or ''})")]
+    by_depth: dict[int, list[str]] = {}
+    for col, part in ((0, c), (1, o)):
+        for r in part.get("rank_per_depth") or []:
+            row = by_depth.setdefault(int(r["depth"]), ["—", "—", "—"])
+            row[col] = f"{r['rank']} ({r['vectors']} vectors)"
+            row[2] = r.get("how") or row[2]
+    rows = [[str(k), *v] for k, v in sorted(by_depth.items())]
+    return ExtraView(title, facts, ["depth", "rank of the accessibility distribution", "rank of the observation space", "how"], rows)
+
+
+def _lel_view(e: dict) -> ExtraView:
+    title = "Exact linearization of the end effector (Kreutz 1987, theorem LEL)"
+    if not e.get("computed"):
+        return ExtraView(title, [("computed", "no"), ("reason", fmt(e.get("reason")))])
+    facts = [("output y = h(q)", ", ".join(e.get("output_expr") or []) or fmt(e.get("output"))),
+             ("verdict", ("holds: " if e.get("lel") else "does not hold: ") + fmt(e.get("reason"))),
+             ("rank J(q0)", f"{e.get('jacobian_rank')} of m = {e.get('output_dim')} (singular values "
+                            + ", ".join(fmt(x) for x in e.get("jacobian_singular_values") or [])
+                            + f"; tolerance {fmt(e.get('jacobian_tolerance'), 3)})")]
+    sc = e.get("singular_configurations") or {}
+    if sc.get("listed"):
+        facts.append(("singular configurations", "; ".join(sc.get("equations") or []) + " — solutions: "
+                      + ", ".join(sc.get("solutions") or []) or "none"))
+    elif sc:
+        facts.append(("singular configurations", fmt(sc.get("reason"))))
+    fb = e.get("feedback") or {}
+    if fb:
+        facts.append(("linearizing feedback", f"tau = {fb.get('tau', '')}; {fb.get('xi', '')}"))
+    ck = e.get("closed_loop_check") or {}
+    if ck.get("ran"):
+        facts.append(("closed-loop check", f"{'passed' if ck.get('ok') else 'FAILED'}: max |y'' - u| = "
+                      f"{fmt(ck.get('max_abs_residual_y_ddot_minus_u'), 3)}, max |y - y_ref| = {fmt(ck.get('max_abs_error_y'), 3)} "
+                      f"over {fmt(ck.get('t_final'))} s ({ck.get('integrator', '')})"))
+    elif ck:
+        facts.append(("closed-loop check", "not run: " + fmt(ck.get("reason"))))
+    return ExtraView(title, facts)
 
 
 def arm_view(a, index: int, figures: bool = True) -> ArmView:

@@ -9,7 +9,7 @@ from importlib import resources
 import jinja2
 from markupsafe import Markup
 
-from .context import flatten, fmt, report_view
+from .context import fmt, report_view
 
 
 def template_text(name: str) -> str:
@@ -26,7 +26,6 @@ def _env(**kw) -> jinja2.Environment:
         **kw,
     )
     env.filters["fmt"] = fmt
-    env.filters["flatten"] = flatten
     env.filters["data_uri"] = lambda svg: "data:image/svg+xml;base64," + base64.b64encode(svg.encode("utf-8")).decode("ascii")
     return env
 

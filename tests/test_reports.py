@@ -84,19 +84,21 @@ def test_markdown_and_latex_shape(rendered):
     assert "_" not in "".join(l for l in tex.splitlines() if l.startswith("\\item ") and "$" not in l).replace("\\_", "")
 
 
-def test_accessibility_hook_renders_a_generic_table(paper):
-    """The top-level `accessibility` / `exact_linearization` values are shown when present, skipped when null."""
-    import copy
-
+def test_nonlinear_sections_show_the_computed_ranks(paper):
+    """The accessibility and LEL sections carry the ranks per depth and the reasons, in every format."""
     from armrank.reports.html import render_html
     from armrank.reports.markdown import render_markdown
 
-    a = copy.copy(paper["two-link"])
-    assert "Accessibility" not in render_markdown([a])
-    a.extras = {**a.extras, "accessibility": {"full": True, "rank_per_depth": [2, 4]}}
+    a = paper["two-link"]
     md = render_markdown([a])
-    assert "### Accessibility" in md and "| `rank_per_depth` | [2, 4] |" in md and "| `full` | yes |" in md
-    assert "<h3>Accessibility</h3>" in render_html([a], stamp="x")
+    acc = a.extras["accessibility"]["controllability"]
+    assert "### Nonlinear accessibility and observability" in md
+    for r in acc["rank_per_depth"]:
+        assert f"| {r['depth']} | {r['rank']} ({r['vectors']} vectors) |" in md
+    assert f"| accessibility | {acc['verdict']}: rank {acc['rank']} of 4" in md
+    # the verbatim two-link has no end-effector map: the LEL section says so instead of inventing one
+    assert "| reason | the verbatim model 'two-link' has no end-effector kinematics h(q) |" in md
+    assert "<h3>Exact linearization of the end effector (Kreutz 1987, theorem LEL)</h3>" in render_html([a], stamp="x")
 
 
 def test_footer_has_version_stamp(paper):
