@@ -331,7 +331,7 @@ class _Tracker:
             "computed_to": self.computed_to,
             "not_computed": self.not_computed,
             "stopped": self.stopped,
-            "verdict": ("accessible" if self.full else "not accessible") if acc
+            "verdict": ("accessible" if self.full else "not shown accessible") if acc
             else ("locally observable" if self.full else "not shown observable"),
         }
 

@@ -158,3 +158,28 @@ def analyze(model: ArmModel, point: OperatingPoint | None = None, io: IO | None 
 
     a.audit = audit(a)
     return a
+
+
+def nonlinear_summary(a: "Analysis") -> list[tuple[str, str, bool | None]]:
+    """One line per nonlinear test beside the paper's linear ones: ``(test, text, verdict)``.
+
+    ``verdict`` is True/False for a decided test and None when it was not computed or does not apply.
+    """
+    out: list[tuple[str, str, bool | None]] = []
+    acc = a.extras.get("accessibility")
+    if acc is not None:
+        if not acc.get("computed"):
+            out.append(("accessibility (Lie)", f"not computed: {acc.get('reason')}", None))
+        else:
+            for key, label in (("controllability", "accessibility (Lie)"), ("observability", "observability (Lie)")):
+                p = acc[key]
+                where = f"at depth {p['full_at_depth']}" if p["full"] else f"up to depth {p['computed_to']} (deeper brackets may add rank)"
+                out.append((label, f"{p['verdict']}: rank {p['rank']} / {p['required']} {where}", bool(p["full"])))
+    lel = a.extras.get("exact_linearization")
+    if lel is not None:
+        if not lel.get("computed"):
+            out.append(("LEL (end effector)", f"not computed: {lel.get('reason')}", None))
+        else:
+            out.append(("LEL (end effector)", ("holds: " if lel["lel"] else "does not hold: ") + str(lel.get("reason")),
+                        bool(lel["lel"])))
+    return out

@@ -68,7 +68,7 @@ def test_horizontal_two_link_straight_needs_depth_six():
     assert ranks(r["controllability"]) == [1, 2, 2, 2, 3, 4]
     assert r["controllability"]["full_at_depth"] == 6
     short = accessibility(m, p, io, depth=4)["controllability"]
-    assert not short["full"] and short["not_computed"] is None and short["verdict"] == "not accessible"
+    assert not short["full"] and short["not_computed"] is None and short["verdict"] == "not shown accessible"
 
 
 def test_pendubot_upright():

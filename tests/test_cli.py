@@ -92,3 +92,13 @@ def test_report_json_and_html(tmp_path):
 def test_unwritable_output_is_clear(tmp_path):
     r = run_cli("report", "scara", "-o", str(tmp_path / "missing" / "x.json"))
     assert r.returncode == 2 and "does not exist" in r.stderr
+
+
+def test_table_view_shows_the_nonlinear_tests():
+    """Accessibility and theorem LEL sit beside the linear techniques in the table view (issue 4)."""
+    r = run_cli("analyze", "planar-chain", "--n", "2", "--actuated", "1", "--sensed", "ee", "--at", "q=0.3,pi/2",
+                "--set", "plane=horizontal", "--no-matrices")
+    assert r.returncode == 0, r.stderr
+    text = " ".join(r.stdout.split())
+    assert "accessibility (Lie) │ accessible: rank 4 / 4 at depth 4" in text
+    assert "LEL (end effector) │ does not hold: theorem LEL is for tau in R^n" in text

@@ -114,6 +114,22 @@ def check_param(name: str, text: str) -> float:
     return v
 
 
+def default_actuated(req: Request, n: int) -> list[int]:
+    """The arm's own motors when the user has not chosen: a preset's (pendubot: joint 1), a spec's per-link
+    ``actuated`` flags, else every joint (0-based)."""
+    if req.preset:
+        from armrank.core.presets import get_preset
+
+        act = get_preset(req.preset).default_actuated
+        if act is not None:
+            return [j - 1 for j in act if j <= n]
+    elif req.spec:
+        flags = [bool(link.get("actuated", True)) for link in req.spec.get("links", [])]
+        if len(flags) == n:
+            return [j for j, f in enumerate(flags) if f]
+    return list(range(n))
+
+
 def run(req: Request, model=None, progress: Progress = _noop, cancelled: Callable[[], bool] = lambda: False) -> Outcome | None:
     """Build (unless ``model`` is given), then analyse.  Returns None when cancelled between stages."""
     from armrank.core.analysis import analyze
@@ -135,7 +151,7 @@ def run(req: Request, model=None, progress: Progress = _noop, cancelled: Callabl
         return None
     m = reparam(model, req.values)
     progress(2, total, f"operating point {req.at}")
-    io = IO(sorted(req.actuated) if req.actuated is not None else list(range(m.n)),
+    io = IO(sorted(req.actuated) if req.actuated is not None else default_actuated(req, m.n),
             list(req.sensed) if req.sensed is not None else [f"q{i + 1}" for i in range(m.n)])
     point = parse_at(req.at or "origin", m, io)
     if cancelled():

@@ -89,6 +89,16 @@ def render(a, console: Console, matrices: bool = True) -> None:
                 cells.append(matrix_text(getattr(r, name)) if r.applicable else Text(r.reason, style="yellow"))
             tab.add_row(name, *cells)
         console.print(tab)
+    from armrank.core.analysis import nonlinear_summary
+
+    nl = nonlinear_summary(a)
+    if nl:
+        tab = Table(show_header=True, title="nonlinear tests (beside the linear ones)")
+        tab.add_column("test", style="bold")
+        tab.add_column("result")
+        for name, text, ok in nl:
+            tab.add_row(name, Text(text, style="" if ok is None else "green" if ok else "red"))
+        console.print(tab)
     warns = list(a.warnings)
     for tid in ORDER:
         r = a.techniques[tid]

@@ -36,8 +36,23 @@ async def test_command_palette_opens_a_preset():
         assert isinstance(scr, ResultsScreen) and scr.analysis.model.name == "two-link"
 
 
+def test_cancel_discards_the_running_analysis(monkeypatch):
+    import time
+
+    from armrank.tui import session
+
+    build = session.build_model
+
+    def slow_build(req):  # a derivation long enough to cancel, whatever the machine's speed
+        time.sleep(1.0)
+        return build(req)
+
+    monkeypatch.setattr(session, "build_model", slow_build)
+    _cancel()
+
+
 @sync
-async def test_cancel_discards_the_running_analysis():
+async def _cancel():
     from armrank.tui.screens.presets import PresetScreen
 
     app = make_app()
@@ -87,7 +102,7 @@ async def test_hao_number_of_links():
         app.screen.query_one("#path-input").value = "99"
         await pilot.press("enter")
         await pilot.pause()
-        assert any("99 links is out of range (allowed: 1..30)" in n.message for n in app._notifications)
+        assert any("99 links is out of range (allowed: 1..30)" in n.message for n in app._notifications), [n.message for n in app._notifications]
         await pilot.press("n")
         await pilot.pause()
         app.screen.query_one("#path-input").value = "2"

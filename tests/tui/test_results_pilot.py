@@ -156,3 +156,15 @@ async def test_export_json_and_html(tmp_path):
     a = d["analyses"][0] if "analyses" in d else d
     assert a["techniques"]["linear"]["applicable"] is False
     assert "<html" in (tmp_path / "scara.html").read_text().lower()
+
+
+@sync
+async def test_pendubot_opens_with_its_own_motor():
+    """A preset's default actuation (pendubot: joint 1 only) is what the TUI analyses, as the CLI does."""
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press(*["down"] * 6, "enter")
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.model.name == "pendubot"
+        assert list(scr.analysis.io.actuated) == [0]
+        assert scr.analysis.techniques["reference"].B0.shape == (4, 1)

@@ -174,6 +174,14 @@ class ResultsScreen(Screen):
         fill_summary(self.query_one("#summary-table", DataTable), a)
         ws = all_warnings(a)
         wt = Text()
+        from armrank.core.analysis import nonlinear_summary
+
+        nl = nonlinear_summary(a)
+        if nl:
+            wt.append("nonlinear tests\n", style="bold")
+            for name, text, ok in nl:
+                wt.append(f"• {name}: ")
+                wt.append(text + "\n", style="" if ok is None else "green" if ok else "red")
         if ws:
             wt.append(f"warnings ({len(ws)})\n", style="bold yellow")
             for w in ws:
@@ -359,11 +367,12 @@ class ResultsScreen(Screen):
 
             try:
                 n = int(text.strip())
-                check_n(n, p)
             except ValueError:
                 self.app.notify(f"n: {text.strip()!r} is not a whole number (allowed: 1..{MAX_N})", severity="error")
                 return
-            except InputError as e:
+            try:
+                check_n(n, p)
+            except InputError as e:  # an InputError is also a ValueError: checked on its own
                 self.app.notify(str(e), severity="error")
                 return
             self.request.n, self.request.values, self.request.at = n, {}, "origin"
