@@ -27,6 +27,7 @@ from .model import ArmModel
 from .oppoint import IO, OperatingPoint
 
 MAX_MINORS = 28
+MAX_SYMBOLIC_N = 4  # trigsimp of the minors (planar chain, measured): 0.5 s at n = 3, 4 s at n = 4, 120 s at n = 6
 RTOL, ATOL = 1e-10, 1e-12
 
 
@@ -90,6 +91,10 @@ def singular_configurations(model: ArmModel) -> dict:
         out["reason"] = "every configuration is singular for this output"
         return out
     count = comb(n, m)
+    if n > MAX_SYMBOLIC_N:
+        out["reason"] = (f"not listed: the symbolic simplification of the {count} minors is limited to n <= "
+                         f"{MAX_SYMBOLIC_N} joints (its cost grows steeply); the rank at the point is still decided numerically")
+        return out
     if count > MAX_MINORS:
         out["reason"] = f"{count} minors of size {m} (cap {MAX_MINORS}); not listed"
         return out

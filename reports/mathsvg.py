@@ -12,7 +12,11 @@ from __future__ import annotations
 from functools import lru_cache
 from html import escape
 
+import re
+
 import sympy as sp
+
+LINE_CHARS = 80  # visible characters of one display line on an A4 page at the report's size
 
 
 @lru_cache(maxsize=4096)
@@ -64,5 +68,33 @@ def entry_equations(model, name: str, M: sp.Matrix, symmetric: bool = False) -> 
                 lhs = f"{name}_{{{i + 1}{sep}{j + 1}}} = {name}_{{{j + 1}{sep}{i + 1}}}"
             else:
                 lhs = f"{name}_{{{i + 1}{sep}{j + 1}}}"
-            out.append(f"{lhs} = {sym_latex(e, model)}")
+            out += _wrapped(lhs, e, model)
     return out
+
+
+def _visible(latex: str) -> int:
+    """A rough count of the characters a formula shows (commands and braces draw nothing)."""
+    t = re.sub(r"\\(left|right)\b", "", latex)
+    t = re.sub(r"\\(cos|sin)\b", "sin", t)
+    t = re.sub(r"\\[A-Za-z]+", "x", t)
+    t = re.sub(r"_\{[^{}]*\}", "x", t)  # a subscript draws small
+    return len(re.sub(r"[{}\s]", "", t))
+
+
+def _wrapped(lhs: str, e, model) -> list[str]:
+    """``lhs = e`` as one line, or, when too long for the page, broken after whole terms of the sum
+    (continuation lines start with the operator, indented), so no formula has to shrink to fit."""
+    whole = f"{lhs} = {sym_latex(e, model)}"
+    if _visible(whole) <= LINE_CHARS or not isinstance(e, sp.Add):
+        return [whole]
+    lines, cur = [], f"{lhs} = "
+    for k, t in enumerate(e.as_ordered_terms()):
+        tl = sym_latex(t, model)
+        piece = tl if k == 0 else (f" - {tl[1:].lstrip()}" if tl.startswith("-") else f" + {tl}")
+        if k > 0 and _visible(cur + piece) > LINE_CHARS:
+            lines.append(cur)
+            cur = r"\qquad" + piece
+        else:
+            cur += piece
+    lines.append(cur)
+    return lines

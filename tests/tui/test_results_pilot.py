@@ -127,14 +127,14 @@ async def test_typed_operating_point():
 
 
 @sync
-async def test_export_json_and_html(tmp_path):
+async def test_export_json_html_and_pdf(tmp_path):
     import json
 
     app = make_app(export_dir=str(tmp_path))
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.press("enter")
         scr = await wait_analysis(pilot)
-        for name in ("scara.json", "scara.html"):
+        for name in ("scara.json", "scara.html", "scara.pdf"):
             await pilot.press("e")
             await pilot.pause()
             app.screen.query_one("#path-input").value = str(tmp_path / name)
@@ -156,6 +156,10 @@ async def test_export_json_and_html(tmp_path):
     a = d["analyses"][0] if "analyses" in d else d
     assert a["techniques"]["linear"]["applicable"] is False
     assert "<html" in (tmp_path / "scara.html").read_text().lower()
+    from pypdf import PdfReader
+
+    text = "".join(p.extract_text() for p in PdfReader(tmp_path / "scara.pdf").pages)
+    assert "III. SCARA ROBOTIC ARM" in text.upper() and "COMPARISON OF RESULTS" in text.upper()
 
 
 @sync
