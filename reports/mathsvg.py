@@ -16,7 +16,7 @@ import re
 
 import sympy as sp
 
-LINE_CHARS = 80  # visible characters of one display line on an A4 page at the report's size
+LINE_CHARS = 68  # visible characters of one display line on an A4 page at the report's size
 
 
 @lru_cache(maxsize=4096)
