@@ -206,3 +206,29 @@ def test_six_link_pdf_stays_on_the_page(tmp_path):
     text, pages, meta = pdf_text(out.read_bytes())
     assert "C0 = [B0 A0B0" in text and pages < 40
     assert meta["/CreationDate"].startswith("D:20231114")
+
+
+def test_long_model_entries_break_after_whole_terms():
+    """A 4-link chain's V entries are longer than a line: they wrap after whole terms, and the
+    lines joined again are the entry itself (nothing dropped, nothing shrunk to fit)."""
+    import sympy as sp
+
+    from armrank.core.targets import load_model
+    from armrank.reports.mathsvg import LINE_CHARS, _visible, entry_equations, sym_latex
+
+    m = load_model("planar-chain", n=4)
+    lines = entry_equations(m, "V", m.V)
+    assert any(line.startswith(r"\qquad") for line in lines)
+    e = m.V[0, 0]
+    first = next(k for k, line in enumerate(lines) if line.startswith("V_{11} = "))
+    block = [lines[first]] + [line for line in lines[first + 1:first + 40]][: next(
+        (k for k, line in enumerate(lines[first + 1:]) if not line.startswith(r"\qquad")), 0)]
+    joined = " ".join([block[0].split(" = ", 1)[1]] + [b[len(r"\qquad"):] for b in block[1:]])
+    assert len(block) > 1
+    terms = [sym_latex(t, m) for t in e.as_ordered_terms()]
+    for t in terms:
+        assert t.lstrip("-").strip() in joined
+    for line in block:
+        pieces = line.count(" + ") + line.count(" - ")
+        assert _visible(line) <= LINE_CHARS or pieces <= 1
+    assert sp.Add(*e.as_ordered_terms()) == e
