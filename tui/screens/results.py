@@ -166,7 +166,8 @@ class ResultsScreen(Screen):
         ctx.append(f"{m.name}", style="bold")
         ctx.append(f" [{m.kind}] {'-'.join(m.joint_types)}   actuated {act}   sensed {', '.join(a.io.sensed) or 'none'}\n")
         ctx.append(f"at {p.label}: u0 = {vector_text(p.u, self.digits)}  ")
-        ctx.append("equilibrium" if p.equilibrium else "NOT an equilibrium", style="" if p.equilibrium else "bold yellow")
+        ctx.append("free equilibrium (u0 = 0)" if p.free_equilibrium else "held by u0" if p.equilibrium
+                   else "NOT an equilibrium", style="" if p.equilibrium else "bold yellow")
         if self.last is not None and self.app.show_timings:
             ctx.append(f"   ({self.app.last_latency_ms:.0f} ms)", style="dim")
         self.query_one("#context", Static).update(ctx)
