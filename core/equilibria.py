@@ -217,7 +217,7 @@ def _enumerate(model: ArmModel, sep):
     else:
         msg = (f"{count} free equilibria (X(q) = 0, motors off)"
                + (f"; the first {CAP} are listed" if count > CAP else "")
-               + f", each link direction at a root of its gravity torque (down: potential minimum, up: maximum).")
+               + ", each link direction at a root of its gravity torque (down: potential minimum, up: maximum).")
         count_out = count
     return pts, count_out, isolated, [_form_name(T.row(k)) for k in free], msg
 

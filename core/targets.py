@@ -20,7 +20,8 @@ def parse_sets(items: tuple[str, ...] | list[str]) -> dict[str, str]:
     return out
 
 
-def _float(field: str, text: str) -> float:
+def parse_float(field: str, text: str) -> float:
+    """A finite real number typed by the user; ``InputError`` naming ``field`` otherwise."""
     import math
 
     try:
@@ -66,7 +67,7 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
 
     p = get_preset(target)
     if p.spec is not None:
-        from .spec import apply_sets, model_from_spec, with_links
+        from .spec import apply_sets, model_from_spec
 
         nn = check_n(n, p)
         spec = p.spec(nn) if p.takes_n else p.spec()
@@ -83,7 +84,7 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
                 near = difflib.get_close_matches(k, sorted(names), n=1)
                 hint = f"; did you mean {near[0]!r}?" if near else ""
                 raise InputError(f"--set {k}", f"unknown parameter of {target!r}{hint}", ", ".join(sorted(names)))
-            x = _float(f"--set {k}", v)
+            x = parse_float(f"--set {k}", v)
             if k != "g" and x <= 0:
                 raise InputError(f"--set {k}", f"{x:g} must be positive", "> 0")
             vals[k] = x
@@ -116,7 +117,7 @@ def _apply_params(model, sets: dict[str, str], target: str):
             near = difflib.get_close_matches(k, sorted(names), n=1)
             hint = f"; did you mean {near[0]!r}?" if near else ""
             raise InputError(f"--set {k}", f"unknown parameter of {target!r}{hint}", ", ".join(sorted(names)))
-        x = _float(f"--set {k}", v)
+        x = parse_float(f"--set {k}", v)
         if x < 0 or (x == 0 and k.startswith(("m", "l"))):
             raise InputError(f"--set {k}", f"{x:g} is out of range", "> 0 for masses and lengths, >= 0 otherwise")
         vals[k] = x

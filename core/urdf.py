@@ -232,7 +232,7 @@ def planar_chain_urdf(n: int, m: float = 0.3, l: float = 0.3, damping: float = 0
     """URDF text of :func:`~armrank.core.numeric.planar_chain`: uniform rods in the x-z plane, joints
     about y, hanging down at q = 0, a fixed ``tip`` link at the end of the last rod."""
     J = m * l * l / 12
-    parts = [f'<?xml version="1.0"?>', f'<robot name="{name}">', '  <link name="base"/>']
+    parts = ['<?xml version="1.0"?>', f'<robot name="{name}">', '  <link name="base"/>']
     for i in range(1, n + 1):
         parts.append(
             f'  <link name="link{i}"><inertial><origin xyz="0 0 {-l / 2!r}" rpy="0 0 0"/><mass value="{m!r}"/>'

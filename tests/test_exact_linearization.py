@@ -1,7 +1,6 @@
 """Theorem LEL (Kreutz 1987, eqs. 21-23) for the end effector of the eq. (9) chain."""
 
 import numpy as np
-import pytest
 
 from armrank.core import exact_linearization as el
 from armrank.core.oppoint import IO, operating_point

@@ -3,9 +3,7 @@
 WeasyPrint renders take seconds, so the PDF is rendered once per session (fixture ``pdf``).
 """
 
-import importlib.util
 import io
-import json
 import os
 import shutil
 import subprocess
@@ -14,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO, run_cli
+from conftest import run_cli
 
 GOLDEN = Path(__file__).parent / "golden"
 sys.path.insert(0, str(GOLDEN))

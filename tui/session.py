@@ -7,7 +7,6 @@ The symbolic model is derived once per arm; a numeric parameter edit goes throug
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -84,31 +83,15 @@ def reparam(model, values: dict[str, float]):
     """``model`` with some parameter values replaced, sharing its compiled kernels."""
     if not values:
         return model
-    try:
-        return model.with_params(values)
-    except TypeError:  # older core: with_params copies the cached kernels into __init__
-        known = {s.name for s in model.params}
-        unknown = set(values) - known
-        if unknown:
-            raise KeyError(f"unknown parameter(s) {sorted(unknown)}") from None
-        new = {s: float(values.get(s.name, v)) for s, v in model.params.items()}
-        clone = dataclasses.replace(model, params=new)
-        clone.__dict__["kernels"] = model.kernels
-        return clone
+    return model.with_params(values)
 
 
 def check_param(name: str, text: str) -> float:
     """A parameter value typed by the user; raises ``InputError`` naming the parameter."""
-    import math
-
     from armrank.core.errors import InputError
+    from armrank.core.targets import parse_float
 
-    try:
-        v = float(text)
-    except ValueError:
-        raise InputError(name, f"{text.strip()!r} is not a number", "a finite real number") from None
-    if not math.isfinite(v):
-        raise InputError(name, f"{text.strip()!r} is not finite", "a finite real number")
+    v = parse_float(name, text.strip())
     if name != "g" and v <= 0:
         raise InputError(name, f"{v:g} must be positive", "> 0")
     return v

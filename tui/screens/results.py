@@ -237,7 +237,7 @@ class ResultsScreen(Screen):
         m = a.model
         t = Text()
         t.append(f"{m.name}: {m.source}\n", style="bold")
-        t.append(f"W(z1) z2' + V(z1, z2) z2 + X(z1) = u   (eq. 1)   joints: " +
+        t.append("W(z1) z2' + V(z1, z2) z2 + X(z1) = u   (eq. 1)   joints: " +
                  ", ".join(f"z1_{i + 1} = {lab}" for i, lab in enumerate(m.joint_labels or [f"q{i + 1}" for i in range(m.n)])) + "\n\n")
         for name in ("W", "V", "X"):
             t.append(f"{name} =\n", style="bold")
