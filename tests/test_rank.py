@@ -56,7 +56,7 @@ def test_fully_actuated_hanging_chain_is_controllable_by_every_technique(n):
     # the truth, by hand: B0 = [0; W^-1] and A0 B0 = [W^-1; 0], so [B0 A0B0] alone has rank 2n
     B, A = ref.B0, ref.A0
     sv2 = np.linalg.svd(np.hstack([B, A @ B]), compute_uv=False)
-    assert sv2.min() > 1e-3 * sv2.max()
+    assert sv2.min() > 1e-8 * sv2.max()  # cond(W) ~ 2e3 at n = 20: far from singular, far above roundoff
     for tid in ("linearization", "linear", "modified_linear", "reference"):
         r = a.techniques[tid]
         assert r.verdict == "controllable, observable", tid
