@@ -110,7 +110,7 @@ def _num(v: Any, path: str, unit: str, *, lo: float | None = None, lo_open: bool
     if not math.isfinite(x):
         raise InputError(path, f"{v!r} is not finite", allowed or f"a finite real number [{unit}]")
     if lo is not None and (x <= lo if lo_open else x < lo):
-        what = "negative" if lo == 0 and not lo_open else ("not positive" if lo == 0 else f"below {lo:g}")
+        what = ("negative" if x < 0 else "not positive") if lo == 0 else f"below {lo:g}"
         raise InputError(path, f"{x:g} is {what}", allowed or f"{'>' if lo_open else '>='} {lo:g} {unit}")
     return x
 
@@ -156,7 +156,7 @@ def _link(d: Any, i: int, kind: str) -> LinkSpec:
         if k not in d:
             raise InputError(f"{path}.{k}", "missing field", _describe(k, kind))
     joint = _choice(d["joint"], f"{path}.joint", JOINTS)
-    mass = _num(d["mass"], f"{path}.mass", "kg", lo=0.0)
+    mass = _num(d["mass"], f"{path}.mass", "kg", lo=0.0, lo_open=True)  # a massless link makes W singular
     lk = LinkSpec(joint=joint, mass=mass)
     lk.friction = _num(d.get("friction", 0.0), f"{path}.friction", "N m s/rad" if joint == "R" else "N s/m", lo=0.0)
     lk.actuated = _bool(d.get("actuated", True), f"{path}.actuated")

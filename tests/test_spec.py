@@ -68,7 +68,7 @@ def test_validation_messages():
     e = _err(d)
     assert (e.field, str(e).split(": ")[1].split(" (")[0]) == ("links.2.mass", "missing field")
     e = _err(_links(mass=-1))
-    assert e.field == "links.2.mass" and "negative" in str(e) and e.allowed == ">= 0 kg"
+    assert e.field == "links.2.mass" and "negative" in str(e) and e.allowed == "> 0 kg"
     e = _err(_links(com=0.7))
     assert e.field == "links.2.com" and "beyond the link" in str(e) and "0 <= com <= 0.5 m" in e.allowed
     e = _err(_links(joint="X"))
@@ -113,7 +113,7 @@ def _write(tmp_path, text, name="arm.toml"):
 BAD = [
     (GOOD.replace("plane =", "plaen ="), "arm.toml: plaen: unknown key; did you mean 'plane'?", "allowed: name, description, kind"),
     (GOOD.replace("mass = 1.0\nlength = 0.5\n[[links]]", "length = 0.5\n[[links]]", 1), "arm.toml: links.1.mass: missing field", "allowed: mass in kg"),
-    (GOOD.replace("mass = 1.0", "mass = -1.0", 1), "arm.toml: links.1.mass: -1 is negative", "allowed: >= 0 kg"),
+    (GOOD.replace("mass = 1.0", "mass = -1.0", 1), "arm.toml: links.1.mass: -1 is negative", "allowed: > 0 kg"),
     (GOOD.replace("length = 0.5\n[[links]]", "length = 0.5\ncom = 0.9\n[[links]]", 1), "arm.toml: links.1.com: centre of mass at 0.9 m is beyond the link", "allowed: 0 <= com <= 0.5 m"),
     (GOOD.replace('joint = "R"', 'joint = "Q"', 1), "arm.toml: links.1.joint: 'Q' is not allowed", "allowed: R, P"),
     (GOOD.replace('kind = "planar"', 'kind = planar'), "arm.toml: TOML syntax error", "line 3, column 8"),

@@ -2,25 +2,18 @@
 
 The editor edits a dict; this module checks one field as it is typed (``check_field``), the
 whole dict before analysis (``check_spec``), reads and writes TOML, and turns the dict into a
-model.  When ``armrank.core.spec`` is present its validator and derivation are used; the local
-checks below only mirror the schema so the editor works without it.
+model, all through ``armrank.core.spec``: one validator for spec files, ``--set`` and the editor.
 """
 
 from __future__ import annotations
 
 import copy
-import json
-import math
 import tomllib
 
 from armrank.core.errors import InputError
+from armrank.core.spec import ANGLES, KINDS, PLANES, ZEROS, model_from_spec, spec_from_dict, spec_to_toml
 
-CHOICES = {
-    "kind": ("planar", "dh"),
-    "plane": ("vertical", "horizontal"),
-    "angles": ("relative", "absolute"),
-    "zero": ("horizontal", "down", "up"),
-}
+CHOICES = {"kind": KINDS, "plane": PLANES, "angles": ANGLES, "zero": ZEROS}  # the spec's own choices
 LINK_FIELDS = ("mass", "length", "com", "inertia", "friction")
 UNITS = {"mass": "kg", "length": "m", "com": "m", "inertia": "kg m^2", "friction": "N m s/rad"}
 ALLOWED = {"mass": "> 0", "length": "> 0", "com": "0 .. length", "inertia": ">= 0", "friction": ">= 0",
@@ -39,109 +32,59 @@ def outputs(spec: dict) -> list[str]:
     return [f"q{i + 1}" for i in range(n)] + [f"dq{i + 1}" for i in range(n)] + ["ee"]
 
 
-def _number(path: str, text, allowed: str) -> float:
+def _typed(text) -> object:
+    """What the user typed, as the TOML value it stands for: a number when it reads as one."""
+    if not isinstance(text, str):
+        return text
+    t = text.strip()
     try:
-        v = float(text)
-    except (TypeError, ValueError):
-        raise InputError(path, f"{str(text).strip()!r} is not a number", allowed) from None
-    if not math.isfinite(v):
-        raise InputError(path, f"{str(text).strip()!r} is not finite", allowed)
-    return v
+        return float(t)
+    except ValueError:
+        return t
+
+
+def core_path(path: str) -> str:
+    """The editor's ``links[i].mass`` (0-based, as in the table) as the spec path ``links.<i+1>.mass``."""
+    if path.startswith("links["):
+        i = int(path[6:path.index("]")])
+        return f"links.{i + 1}.{path.split('.', 1)[1]}"
+    return path
 
 
 def check_field(spec: dict, path: str, text) -> object:
-    """The value of one field typed as ``text``; raises ``InputError(path, message, allowed)``.
-
-    ``path`` is ``name``, ``gravity`` or ``links[i].<field>`` (0-based i, as in the TOML array).
-    """
-    if path == "name":
-        s = str(text).strip()
-        if not s:
-            raise InputError(path, "is empty", ALLOWED["name"])
-        return s
-    if path == "gravity":
-        v = _number(path, text, ALLOWED["gravity"])
-        if v < 0:
-            raise InputError(path, f"{v:g} is negative", ALLOWED["gravity"])
-        return v
+    """The value of one field typed as ``text``, checked by the spec validator (``core/spec.py``,
+    the one the CLI uses) on the whole spec with that value in place; raises the validator's
+    ``InputError`` when it is about this field.  ``path`` is ``name``, ``gravity`` or
+    ``links[i].<field>`` (0-based i)."""
+    value = _typed(text)
+    trial = copy.deepcopy(spec)
     if path.startswith("links["):
         i = int(path[6:path.index("]")])
-        field = path.split(".", 1)[1]
-        link = spec["links"][i]
-        allowed = f"{ALLOWED[field]} [{UNITS[field]}]"
-        if field == "com":
-            allowed = f"0 .. {link.get('length', 0):g} (the link's length) [m]"
-        v = _number(path, text, allowed)
-        if field in ("mass", "length") and v <= 0:
-            raise InputError(path, f"{v:g} must be positive", allowed)
-        if field in ("inertia", "friction") and v < 0:
-            raise InputError(path, f"{v:g} is negative", allowed)
-        if field == "com" and not 0 <= v <= float(link.get("length", 0)):
-            raise InputError(path, f"{v:g} is not within the link", allowed)
-        return v
-    raise InputError(path, "is not a field of the spec", "name, gravity, links[i].<mass|length|com|inertia|friction>")
+        trial["links"][i][path.split(".", 1)[1]] = value
+    else:
+        trial[path] = value
+    where = core_path(path)
+    try:
+        spec_from_dict(trial)
+    except InputError as e:
+        if e.field == where or e.field.startswith(where + "."):
+            raise
+    return value
 
 
 def check_spec(spec: dict) -> None:
-    """Check the whole spec (the shared validator when present); raises the first ``InputError``."""
-    shared = _shared()
-    if shared is not None:
-        shared.spec_from_dict(copy.deepcopy(spec))
-        return
-    if not spec.get("links"):
-        raise InputError("links", "the arm has no link", "at least one link")
-    for key, allowed in CHOICES.items():
-        if spec.get(key) not in allowed:
-            raise InputError(key, f"{spec.get(key)!r} is not allowed", " | ".join(allowed))
-    check_field(spec, "name", spec.get("name", ""))
-    check_field(spec, "gravity", spec.get("gravity", ""))
-    for i, link in enumerate(spec["links"]):
-        if link.get("joint") not in ("R", "P"):
-            raise InputError(f"links[{i}].joint", f"{link.get('joint')!r} is not a joint type", "R | P")
-        for f in LINK_FIELDS:
-            check_field(spec, f"links[{i}].{f}", link.get(f))
-    outs = outputs(spec)
-    for s in spec.get("sensed", []):
-        if s not in outs:
-            raise InputError("sensed", f"{s!r} is not an output of this arm", ", ".join(outs))
-
-
-def _shared():
-    try:
-        from armrank.core import spec as shared
-    except ImportError:
-        return None
-    return shared if hasattr(shared, "spec_from_dict") else None
+    """Check the whole spec with the shared validator; raises its first ``InputError``."""
+    spec_from_dict(copy.deepcopy(spec))
 
 
 def model_from_dict(spec: dict):
-    """Derive the model of a spec dict (needs ``armrank.core.spec``)."""
-    shared = _shared()
-    if shared is None:
-        raise InputError("spec", "deriving an arm from a spec is not available in this build (armrank.core.spec is missing)",
-                         "a preset")
-    return shared.model_from_spec(shared.spec_from_dict(copy.deepcopy(spec)))
+    """Derive the model of a spec dict."""
+    return model_from_spec(spec_from_dict(copy.deepcopy(spec)))
 
 
 def to_toml(spec: dict) -> str:
-    """TOML text of a spec (the shared writer when present)."""
-    shared = _shared()
-    if shared is not None and hasattr(shared, "spec_to_toml"):
-        return shared.spec_to_toml(shared.spec_from_dict(copy.deepcopy(spec)))
-
-    def val(v) -> str:
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, (int, float)):
-            return repr(float(v))
-        if isinstance(v, list):
-            return "[" + ", ".join(val(x) for x in v) + "]"
-        return json.dumps(str(v))
-
-    lines = [f"{k} = {val(v)}" for k, v in spec.items() if k != "links"]
-    for link in spec.get("links", []):
-        lines += ["", "[[links]]"] + [f"{k} = {val(v)}" for k, v in link.items()]
-    return "\n".join(lines) + "\n"
+    """TOML text of a spec."""
+    return spec_to_toml(spec_from_dict(copy.deepcopy(spec)))
 
 
 def from_toml(path: str) -> dict:

@@ -39,13 +39,13 @@ async def test_build_rrp_and_bad_values_inline():
         inp = await _type(pilot, "#in-link-mass", "0")
         assert inp.has_class("-bad")
         err = str(scr.query_one("#err-link").render())
-        assert err == "links[2].mass: 0 must be positive (allowed: > 0 [kg])"
+        assert err == "links.3.mass: 0 is not positive (allowed: > 0 kg)"  # the CLI's validator, 1-based links
         assert scr.spec["links"][2]["mass"] == 1.0
         # a centre of mass outside the link names the link's length
         await _type(pilot, "#in-link-mass", "2.5")
         assert scr.spec["links"][2]["mass"] == 2.5 and not inp.has_class("-bad")
         await _type(pilot, "#in-link-com", "0.7")
-        assert "links[2].com: 0.7 is not within the link (allowed: 0 .. 0.5" in str(scr.query_one("#err-link").render())
+        assert "links.3.com: centre of mass at 0.7 m is beyond the link (length 0.5 m) (allowed: 0 <= com <= 0.5 m" in str(scr.query_one("#err-link").render())
         # analysing is refused while a field is red
         await pilot.press("f5")
         await pilot.pause()
@@ -55,12 +55,12 @@ async def test_build_rrp_and_bad_values_inline():
         assert scr.errors == {} and scr.spec["links"][2]["com"] == 0.2
         # shrinking the length below the centre of mass flags the centre of mass
         await _type(pilot, "#in-link-length", "0.1")
-        assert scr.errors["link-com"].startswith("links[2].com: 0.2 is not within the link (allowed: 0 .. 0.1")
+        assert scr.errors["link-com"].startswith("links.3.com: centre of mass at 0.2 m is beyond the link (length 0.1 m)")
         await _type(pilot, "#in-link-length", "0.4")
         assert scr.errors == {}
         # a negative gravity and an empty name are refused too
         await _type(pilot, "#in-gravity", "-1")
-        assert scr.errors["gravity"] == "gravity: -1 is negative (allowed: >= 0)"
+        assert scr.errors["gravity"] == "gravity: -1 is negative (allowed: >= 0 m/s^2)"
         await _type(pilot, "#in-gravity", "9.81")
         # reorder and motors
         scr.query_one("#links-table").focus()

@@ -95,9 +95,9 @@ def test_editor_bad_value_in_tmux():
         out = p.wait_for("R-R-P")
         assert "3 link(s) R-R-P; motors on 1, 2, 3" in out
         p.keys("Tab", "Tab", "C-a", "C-k")  # links table -> sensed list -> mass of link 3
-        p.wait_for("links[2].mass: '' is not a number")
+        p.wait_for("links.3.mass: '' is not a number")
         p.literal("-2")
-        out = p.wait_for("links[2].mass: -2 must be positive (allowed: > 0 [kg])")
+        out = p.wait_for("links.3.mass: -2 is negative (allowed: > 0 kg)")
         assert "Traceback" not in out
         p.keys("C-q")
         p.wait_for("ARMRANK-EXIT=0", timeout=20)
