@@ -17,7 +17,7 @@ for ``k = 1..depth`` (depth ``k`` contains ``D0 .. D0 A0^(k-1)``, eq. 7).
 
 How it is computed, exactly (no finite differences):
 
-- depths 1-2 for any ``n`` from derivatives at ``z0`` alone: ``[f, g_j](z0) = -A0 g_j(z0)`` (the
+- depths 1-2 for any ``n`` (and any model, numeric URDF chains too) from derivatives at ``z0`` alone: ``[f, g_j](z0) = -A0 g_j(z0)`` (the
   exact Jacobian ``A0`` of the reference) and ``[g_i, g_j] = 0``; ``dL_f h = dh A0``;
 - deeper levels by **truncated Taylor jets**: the Taylor coefficients of ``W``, ``V z2 + F z2 + X``
   and ``h`` at ``z0`` come from symbolic derivatives of the model (cheap: no inverse), ``W^-1`` is the
@@ -403,7 +403,10 @@ def accessibility(model: ArmModel, point: OperatingPoint, io: IO, depth: int = D
     check = None
     reason = None
     if depth > 2 and (not acc.full or not obs.full):
-        check, reason = _jet_levels(model, point, io, depth, acc, obs, num_acc, num_obs)
+        if getattr(model, "symbolic", True):
+            check, reason = _jet_levels(model, point, io, depth, acc, obs, num_acc, num_obs)
+        else:  # URDF chains: no symbolic W, X, h to take Taylor jets of
+            reason = "numeric model (URDF): depths above 2 need the symbolic W, X and h(q) for their Taylor jets"
     acc.finish(depth, reason)
     obs.finish(depth, reason)
     return {

@@ -30,8 +30,35 @@ MAX_MINORS = 28
 RTOL, ATOL = 1e-10, 1e-12
 
 
+FD_STEP = 1e-6  # numeric models: central difference of J(q) along q' (error ~ step^2)
+
+
+def _is_symbolic(model) -> bool:
+    return getattr(model, "symbolic", True)
+
+
+def _numeric_kinematics(model):
+    """``h(q)``, ``J(q)`` (exact, complex step) and ``J'(q, q') q'`` (central difference of ``J``
+    along ``q'``) of a numeric chain (URDF), which has no symbolic ``h``."""
+
+    def hq(q):
+        return np.asarray(model.ee_position(np.asarray(q, float)), float)
+
+    def Jq(q):
+        return np.asarray(model.ee_jacobian(np.asarray(q, float)), float)
+
+    def Jdq(q, v):
+        q, v = np.asarray(q, float), np.asarray(v, float)
+        s = FD_STEP / max(1.0, float(np.abs(v).max()))
+        return (Jq(q + s * v) - Jq(q - s * v)) @ v / (2 * s)
+
+    return hq, Jq, Jdq
+
+
 def _kinematics(model: ArmModel):
     """Numeric kernels ``J(q)`` and ``J'(q, q') q'`` with the parameter values substituted."""
+    if not _is_symbolic(model):
+        return _numeric_kinematics(model)
     import sympy as sp
 
     h = model.numeric(model.ee)
@@ -58,9 +85,22 @@ def _kinematics(model: ArmModel):
 def linearizing_feedback(model: ArmModel):
     """``tau(q, q', u)`` of eqs. (21)-(22) for the model's end effector (all joints actuated)."""
     hq, Jq, Jdq = _kinematics(model)
-    k = model.kernels
-    p = np.array([model.params[s] for s in model.param_symbols], dtype=float)
     n = model.n
+    if not _is_symbolic(model):
+        def bias(q, dq):
+            return np.asarray(model.bias(q, dq), float)
+
+        def mass(q):
+            return np.asarray(model.mass_matrix(q), float)
+    else:
+        k = model.kernels
+        p = np.array([model.params[s] for s in model.param_symbols], dtype=float)
+
+        def bias(q, dq):
+            return np.asarray(k.h(np.asarray(q, float), np.asarray(dq, float), p), dtype=float).reshape(n)
+
+        def mass(q):
+            return np.asarray(k.W(np.asarray(q, float), p), dtype=float)
 
     def tau(q, dq, u):
         J = Jq(q)
@@ -69,15 +109,17 @@ def linearizing_feedback(model: ArmModel):
             xi = np.linalg.solve(J, rhs)  # eq. (23)
         else:
             xi = J.T @ np.linalg.solve(J @ J.T, rhs)  # minimum-norm solution of (22)
-        W = np.asarray(k.W(np.asarray(q, float), p), dtype=float)
-        hvec = np.asarray(k.h(np.asarray(q, float), np.asarray(dq, float), p), dtype=float).reshape(n)
-        return W @ xi + hvec  # eq. (21)
+        return mass(q) @ xi + bias(q, dq)  # eq. (21)
 
     return tau, hq, Jq, Jdq
 
 
 def singular_configurations(model: ArmModel) -> dict:
     """Where ``J = dh/dq`` loses rank: every ``m x m`` minor zero (symbolic, simplified)."""
+    if not _is_symbolic(model):
+        return {"condition": f"rank J < {model.ee.shape[0]} iff every minor of J = dh/dq of that size vanishes", "equations": [],
+                "solutions": None, "listed": False,
+                "reason": "numeric model (URDF): no symbolic h(q), so the minors are not listed; `armrank sweep --metric lel` maps them"}
     import sympy as sp
     from itertools import combinations
 
@@ -200,7 +242,7 @@ def exact_linearization(model: ArmModel, point: OperatingPoint, io: IO, check: b
     out = {
         "computed": True,
         "output": "ee",
-        "output_expr": [str(e) for e in model.ee],
+        "output_expr": [str(e) for e in model.ee] if _is_symbolic(model) else [f"tip {a}" for a in model.ee.labels],
         "output_dim": m,
         "n": n,
         "jacobian": J0,

@@ -110,6 +110,7 @@ class ArmView:
     warnings: list[str]
     extras: list[tuple[str, object]]  # accessibility / exact_linearization, when present
     figures: dict[str, str]
+    model_intro: str = "The nonzero terms"  # numeric chains: the terms evaluated at the operating point
 
 
 ROMAN = ["III", "IV", "V", "VI", "VII", "VIII", "IX", "X", "XI", "XII"]
@@ -140,18 +141,42 @@ def nomenclature(n: int, m: int, p: int) -> list[tuple[str, str]]:
 _UNIT = re.compile(r"^(.*?)\s*\[([^\]]*)\]\s*$")
 
 
+def is_symbolic(model) -> bool:
+    """Symbolic models (presets, specs) carry sympy ``W, V, X``; numeric chains (URDF) do not."""
+    return getattr(model, "symbolic", True)
+
+
+def _name_latex(name: str) -> str:
+    """``m3`` as ``m_{3}`` (numeric models' plain parameter names)."""
+    mt = re.fullmatch(r"([A-Za-z]+)(\d+)", name)
+    return f"{mt.group(1)}_{{{mt.group(2)}}}" if mt else name
+
+
 def parameters(model) -> list[dict]:
     """Tables 2/3 style: symbol, value, unit, description (units from ``model.param_info``)."""
     from .mathsvg import sym_latex
 
     rows = []
-    for s in model.param_symbols:
+    keys = model.param_symbols if is_symbolic(model) else list(model.params)
+    for s in keys:
         info = model.param_info.get(s.name, "")
         mt = _UNIT.match(info)
         desc, unit = (mt.group(1), mt.group(2)) if mt else (info, "")
-        rows.append({"name": s.name, "latex": sym_latex(s, model), "value": fmt(model.params[s], 6),
-                     "unit": unit, "description": desc})
+        rows.append({"name": s.name, "latex": sym_latex(s, model) if is_symbolic(model) else _name_latex(s.name),
+                     "value": fmt(model.params[s], 6), "unit": unit, "description": desc})
     return rows
+
+
+def numeric_model_equations(a, digits: int = DIGITS) -> dict[str, list[str]]:
+    """A numeric chain has no symbolic terms: ``W``, ``X`` (and ``F``) at the operating point, eq. (1)
+    with ``z_2 = 0`` (``V(z_1, 0) z_2 = 0`` there)."""
+    ev = a.model.eval(a.point.q)
+    out = {"W": [r"W(q_0) = " + matrix_latex(fmt_matrix(ev.W, digits))],
+           "X": [r"X(q_0) = " + matrix_latex(fmt_matrix(np.asarray(ev.X).reshape(-1, 1), digits))]}
+    F = np.asarray(ev.F, float)
+    if np.any(F != 0):
+        out["F"] = [r"F = " + matrix_latex(fmt_matrix(F, digits))]
+    return out
 
 
 def _blocks(M: np.ndarray, size: int, axis: int, names: list[str], eq: str, what: str) -> list[MatrixView]:
@@ -265,13 +290,16 @@ def arm_view(a, index: int, figures: bool = True) -> ArmView:
             for k in ("controllability", "observability"):
                 if t.get(k):
                     warnings += [f"{t['title']}, {k}: {w}" for w in t[k]["warnings"]]
-    eqs = {
-        "W": entry_equations(m, "W", m.W, symmetric=True),
-        "V": entry_equations(m, "V", m.V),
-        "X": entry_equations(m, "X", m.X),
-    }
-    if m.friction is not None and any(e != 0 for e in m.friction):
-        eqs["F"] = entry_equations(m, "F", m.friction)
+    if is_symbolic(m):
+        eqs = {
+            "W": entry_equations(m, "W", m.W, symmetric=True),
+            "V": entry_equations(m, "V", m.V),
+            "X": entry_equations(m, "X", m.X),
+        }
+        if m.friction is not None and any(e != 0 for e in m.friction):
+            eqs["F"] = entry_equations(m, "F", m.friction)
+    else:
+        eqs = numeric_model_equations(a)
     figs = {}
     if figures:
         from .figures import response_svg, singular_values_svg
@@ -288,6 +316,8 @@ def arm_view(a, index: int, figures: bool = True) -> ArmView:
         warnings=warnings,
         extras=_extras(d),
         figures=figs,
+        model_intro="The nonzero terms" if is_symbolic(m) else
+        "A numeric model (no symbolic terms): W and X evaluated at the operating point q0, where z2 = 0 and so V(z1, 0) z2 = 0",
     )
 
 
