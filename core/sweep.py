@@ -17,9 +17,9 @@ end-effector Jacobian ``J(q)`` (where theorem LEL of Kreutz loses rank).
 
 An under-actuated arm can be held only on its equilibria (``X(q) = u`` with ``u`` zero on the
 passive joints).  With ``hold="equilibria"`` (the default) armrank solves, at each point, the
-passive joints that are not on a grid axis for ``X_passive(q) = 0`` (Newton from the ``at``
-point); a point that still is not an equilibrium is recorded with ``equilibrium = false`` and
-no verdicts.  ``hold="any"`` evaluates it anyway (the linearization of a moving arm).
+passive joints that are not on a grid axis for ``X_passive(q) = 0``, following the branch of
+equilibria through the ``at`` point (continuation, :func:`follow_branch`); a point that still is
+not an equilibrium is recorded with ``equilibrium = false`` and no verdicts.  ``hold="any"`` evaluates it anyway (the linearization of a moving arm).
 
 The grid is cut into chunks; each worker builds the model once (a per-process cache keyed by the
 model's recipe) and evaluates whole chunks.  Local runs use a process pool; ``scheduler=`` sends
@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 import numpy as np
@@ -55,9 +55,14 @@ class Recipe:
     tip: str | None = None
 
     def build(self):
-        from .targets import load_model
+        return self.resolve()[0]
 
-        return load_model(self.target, self.n, dict(self.sets), base=self.base, tip=self.tip)
+    def resolve(self):
+        """``(model, default_actuated, default_sensed)`` as :func:`~armrank.core.targets.resolve` gives them
+        (an under-actuated preset such as ``pendubot`` brings its own actuation)."""
+        from .targets import resolve
+
+        return resolve(self.target, self.n, dict(self.sets), base=self.base, tip=self.tip)
 
 
 @dataclass
@@ -195,16 +200,20 @@ def parse_over(text: str, model) -> Axis:
 
 
 # --- evaluation of one chunk ----------------------------------------------------------------
-_MODELS: dict[Any, Any] = {}  # per-process cache: recipe -> model (built once per worker)
+_MODELS: dict[Any, Any] = {}  # per-process cache: recipe -> (model, default actuated, default sensed), built once per worker
+
+
+def _resolved(recipe: Recipe):
+    r = _MODELS.get(recipe)
+    if r is None:
+        r = _MODELS[recipe] = recipe.resolve()
+    return r
 
 
 def _model_for(recipe: Recipe | None, model=None):
     if model is not None:
         return model
-    m = _MODELS.get(recipe)
-    if m is None:
-        m = _MODELS[recipe] = recipe.build()
-    return m
+    return _resolved(recipe)[0]
 
 
 def _pbh_margin(A: np.ndarray, M: np.ndarray, observe: bool) -> float:
@@ -261,6 +270,33 @@ def _solve_passive(model, q: np.ndarray, free: list[int]) -> tuple[np.ndarray, b
     return q, False
 
 
+CONT_STEP = 0.1  # rad or m: largest move of the grid coordinates per continuation step
+
+
+def follow_branch(model, q_start: np.ndarray, q_target: np.ndarray, free: list[int]) -> tuple[np.ndarray, bool]:
+    """The equilibrium on the branch through ``q_start`` whose non-free coordinates are ``q_target``'s.
+
+    Natural-parameter continuation: solve ``X_free = 0`` at the start (the ``--at`` point), then move
+    the other coordinates to their grid values in steps of at most ``CONT_STEP``, re-solving from the
+    previous solution each time.  Each point depends only on the start and its own coordinates (not
+    on the chunking), and a 1-D sweep stays on one family: the Pendubot from hanging down keeps link 2
+    hanging (``q1 + q2 = 0``) over the whole circle of ``q1`` instead of jumping to the nearest zero.
+    """
+    q, ok = _solve_passive(model, np.asarray(q_start, float), free)
+    if not ok:
+        return q, False
+    fixed = [j for j in range(len(q)) if j not in free]
+    start = q[fixed].copy()
+    delta = np.asarray(q_target, float)[fixed] - start
+    steps = max(1, math.ceil(float(np.abs(delta).max(initial=0.0)) / CONT_STEP))
+    for k in range(1, steps + 1):
+        q[fixed] = start + delta * (k / steps)
+        q, ok = _solve_passive(model, q, free)
+        if not ok:
+            return q, False
+    return q, True
+
+
 def _wrap(q: np.ndarray, types: list[str]) -> np.ndarray:
     out = q.copy()
     for i, t in enumerate(types):
@@ -298,12 +334,12 @@ def evaluate_chunk(recipe: Recipe | None, axes: list[Axis], opts: SweepOptions, 
         m = base_model.with_params(pvals) if pvals else base_model
         rec: dict = {"index": [int(i) for i in idx]}
         solved = False
-        if passive and opts.hold == "equilibria":
-            X = m.eval(q).X
-            scale = max(1.0, float(np.abs(X).max()))
-            if np.abs(X[passive]).max() > 1e-9 * scale and free:
-                q, solved = _solve_passive(m, q, free)
-                q = _wrap(q, base_model.joint_types) if solved else q
+        if passive and free and opts.hold == "equilibria":
+            qs, ok = follow_branch(m, q_base, q, free)
+            if ok:
+                qs = _wrap(qs, base_model.joint_types)
+                solved = bool(np.abs(qs - q).max() > 1e-12)
+                q = qs
         pt = operating_point(m, q, io, "sweep point")
         rec.update(q=q, u=pt.u, equilibrium=bool(pt.equilibrium), solved_passive=bool(solved))
         if has_ee and "lel" in opts.metrics:
@@ -386,6 +422,12 @@ def run_sweep(
     if not overs:
         raise InputError("--over", "a sweep needs at least one axis", "NAME=start:stop:count")
     m0 = _model_for(recipe, model)
+    if recipe is not None and model is None:  # the target's own actuation / outputs when not given
+        _, act0, sens0 = _resolved(recipe)
+        if opts.actuated is None and act0 is not None:
+            opts = replace(opts, actuated=",".join(str(j + 1) for j in act0) or "none")
+        if opts.sensed is None and sens0:
+            opts = replace(opts, sensed=",".join(sens0))
     axes = [parse_over(o, m0) for o in overs]
     names = [a.name for a in axes]
     if len(set(names)) != len(names):
@@ -483,3 +525,25 @@ def _run_dask(recipe, axes, opts, parts, scheduler, take) -> None:
     finally:
         if own:
             client.close()
+
+
+def result_from_dict(d: dict) -> SweepResult:
+    """A :class:`SweepResult` back from its canonical JSON (``armrank.sweep/1``), e.g. to report it."""
+    if not isinstance(d, dict) or d.get("schema") != SCHEMA:
+        raise InputError("TARGET", f"not an armrank sweep (schema {d.get('schema') if isinstance(d, dict) else None!r})", SCHEMA)
+    try:
+        t = d.get("target")
+        recipe = None if t is None else Recipe(t["target"], t.get("n"), tuple(sorted((t.get("sets") or {}).items())),
+                                                 t.get("base"), t.get("tip"))
+        axes = []
+        for a in d["axes"]:
+            m = re.fullmatch(r"q(\d+)", a["name"])
+            axes.append(Axis(a["name"], a["kind"], np.asarray(a["values"], float), int(m.group(1)) - 1 if a["kind"] == "q" and m else None))
+        opts = SweepOptions(at=d["at"], techniques=tuple(d["techniques"]), metrics=tuple(d["metrics"]), hold=d["hold"])
+        res = SweepResult(recipe, d["arm"]["name"], int(d["arm"]["n"]), axes, opts, [j - 1 for j in d["actuated"]],
+                          list(d["sensed"]), list(d["points"]), interrupted=not d.get("complete", True), notes=list(d.get("notes", [])))
+    except (KeyError, TypeError, ValueError) as e:
+        raise InputError("TARGET", f"the sweep file is malformed ({type(e).__name__}: {e})", SCHEMA) from None
+    if len(res.points) != int(np.prod(res.shape)):
+        raise InputError("TARGET", f"the sweep file has {len(res.points)} points for a grid of shape {list(res.shape)}")
+    return res

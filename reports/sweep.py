@@ -16,6 +16,7 @@ from .canonical import plain
 from .files import write_atomic
 
 FLOOR = 1e-16  # margins below this are drawn at the floor of the colour scale
+DECADES = 6  # colour range of a map: the largest value and DECADES decades below it
 
 
 def sweep_json(result) -> str:
@@ -87,8 +88,8 @@ TITLES = {
 }
 
 
-def plot_sweep(result, path: str, key: str, technique: str | None = None) -> str:
-    """Draw one metric over the grid (first two axes; further axes at their first value)."""
+def figure_bytes(result, key: str, technique: str | None = None, fmt: str = "png") -> bytes:
+    """One metric over the grid (first two axes; further axes at their first value), as PNG or SVG bytes."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -104,20 +105,26 @@ def plot_sweep(result, path: str, key: str, technique: str | None = None) -> str
         extra = "; " + ", ".join(f"{a.name} = {a.values[0]:g}" for a in axes[2:])
     missing = int(np.isnan(G).sum())
     title = TITLES.get(key, key) + (f" — {technique}" if technique else "")
-    sub = f"{result.model_name}, actuated {','.join(map(str, [j + 1 for j in result.actuated]))}, sensed {','.join(result.sensed)}{extra}"
+    sub = f"{result.model_name}, actuated {','.join(map(str, [j + 1 for j in result.actuated])) or 'none'}, sensed {','.join(result.sensed)}{extra}"
     if missing:
         sub += f"; {missing} blank point(s): not an equilibrium or not evaluated"
+    plt.rcParams["svg.hashsalt"] = "armrank"
     fig, ax = plt.subplots(figsize=(7.2, 5.6) if G.ndim == 2 else (7.2, 4.2), dpi=110)
     vals = G[np.isfinite(G)]
     positive = vals[vals > 0]
     if G.ndim == 2:
         x, y = axes[1].values, axes[0].values
         vmax = float(positive.max()) if positive.size else 1.0
-        vmin = max(FLOOR, min(float(positive.min()) if positive.size else FLOOR, vmax * 1e-6))
+        # at most DECADES decades below the largest value: a lost rank (0 or round-off) and a margin
+        # DECADES decades down share the bottom colour, and the structure above stays visible
+        vmin = max(FLOOR, vmax * 10.0 ** -DECADES, float(positive.min()) if positive.size else FLOOR)
+        clipped = bool((vals < vmin).any())
         data = np.ma.masked_invalid(np.clip(G, vmin, None))
         cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
         mesh = ax.pcolormesh(x, y, data, shading="nearest", norm=LogNorm(vmin=vmin, vmax=vmax), cmap=cmap)
-        fig.colorbar(mesh, ax=ax, label=key + " (log scale)")
+        mesh.set_rasterized(True)  # an SVG of a 181 x 181 grid stays small
+        fig.colorbar(mesh, ax=ax, extend="min" if clipped else "neither",
+                     label=key + " (log scale" + (f"; below {vmin:.0e} at the bottom colour)" if clipped else ")"))
         ax.set_xlabel(axes[1].name)
         ax.set_ylabel(axes[0].name)
     else:
@@ -132,10 +139,15 @@ def plot_sweep(result, path: str, key: str, technique: str | None = None) -> str
     import io
 
     buf = io.BytesIO()
-    fmt = os.path.splitext(path)[1].lower().lstrip(".") or "png"
     fig.savefig(buf, format=fmt, metadata={"Software": None} if fmt == "png" else {"Date": None})
     plt.close(fig)
-    return str(write_atomic(path, buf.getvalue()))
+    return buf.getvalue()
+
+
+def plot_sweep(result, path: str, key: str, technique: str | None = None) -> str:
+    """Draw one metric over the grid into ``path`` (.png or .svg)."""
+    fmt = os.path.splitext(path)[1].lower().lstrip(".") or "png"
+    return str(write_atomic(path, figure_bytes(result, key, technique, fmt)))
 
 
 def write_figures(result, prefix: str, technique: str = "reference", margin: str = "pbh") -> list[str]:
@@ -146,3 +158,130 @@ def write_figures(result, prefix: str, technique: str = "reference", margin: str
     if suffix.lower() not in (".png", ".svg"):
         raise InputError("--plot", f"unknown figure format {suffix or '(no suffix)'!r}", ".png, .svg")
     return [plot_sweep(result, f"{root}-{slug}{suffix}", key, tech) for slug, key, tech in figure_list(result, technique, margin)]
+
+
+# --- the HTML / PDF report of a sweep ---------------------------------------------------------
+REL_TOL = 1e-9  # a margin below REL_TOL x (its largest value on the grid) counts as a lost rank
+MARGIN_TEXT = {
+    "pbh": "PBH: min over the eigenvalues s of A0 of the smallest singular value of [A0 - sI, B0] or [A0 - sI; D0]",
+    "staircase": "the smallest singular value of the staircase blocks that decided the rank",
+    "sigma_min": "the smallest of the 2n singular values of C0 or O0 (eqs. 6-7)",
+}
+
+
+def _at(result, flat: int) -> str:
+    idx = np.unravel_index(int(flat), result.shape)
+    return ", ".join(f"{a.name} = {a.values[i]:.4g}" for a, i in zip(result.axes, idx))
+
+
+def _min_at(result, G: np.ndarray) -> tuple[str, str]:
+    if not np.isfinite(G).any():
+        return "—", "—"
+    flat = int(np.nanargmin(G))
+    return f"{float(G.flat[flat]):.3g}", _at(result, flat)
+
+
+def lost_rank(result, G: np.ndarray, tol: float) -> str:
+    """Where ``G < tol``: whole grid lines of a 2-axis map (``q2 = 0, 3.142``), else the point count."""
+    low = np.isfinite(G) & (G < tol)
+    if not low.any():
+        return "nowhere on the grid"
+    axes = result.axes
+    G2, low2 = G, low
+    while G2.ndim > 2:
+        G2, low2 = G2[..., 0], low2[..., 0]
+    parts = []
+    if G2.ndim == 2:
+        fin = np.isfinite(G2)
+        for k, other in ((1, 0), (0, 1)):
+            full = [i for i in range(G2.shape[k]) if fin.take(i, axis=k).any() and (low2.take(i, axis=k) | ~fin.take(i, axis=k)).all()]
+            if full:
+                vals = ", ".join(f"{axes[k].values[i]:.4g}" for i in full[:12]) + (" ..." if len(full) > 12 else "")
+                parts.append(f"along the whole line(s) {axes[k].name} = {vals}")
+    elif G2.ndim == 1:
+        vals = [f"{axes[0].values[i]:.4g}" for i in np.flatnonzero(low2)]
+        parts.append(f"at {axes[0].name} = " + ", ".join(vals[:12]) + (" ..." if len(vals) > 12 else ""))
+    n = int(low.sum())
+    if not parts and n <= 8:
+        parts = ["(" + _at(result, f) + ")" for f in np.flatnonzero(low)]
+    return f"at {n} grid point(s)" + (": " + "; ".join(parts) if parts else "")
+
+
+def sweep_view(result, technique: str = "reference", margin: str = "pbh") -> dict:
+    """What the sweep template shows: the grid, verdict counts, smallest margins, figures (PNG inline)."""
+    import base64
+
+    d = result.as_dict()
+    axes = [{"name": a.name, "kind": "joint coordinate" if a.kind == "q" else "parameter", "lo": f"{a.values.min():.6g}",
+             "hi": f"{a.values.max():.6g}", "count": len(a.values)} for a in result.axes]
+    eq = result.grid("equilibrium")
+    verdicts = []
+    for tid in result.options.techniques:
+        row = {"technique": tid, "evaluated": int(np.isfinite(result.grid("ctrb_full" if "controllability" in result.options.metrics
+                                                                      else "obsv_full", tid)).sum())}
+        for prefix, key in (("ctrb", "controllable"), ("obsv", "observable")):
+            full = result.grid(f"{prefix}_full", tid)
+            row[key] = int(np.nansum(full)) if np.isfinite(full).any() else "—"
+            row[f"{prefix}_min"], row[f"{prefix}_at"] = _min_at(result, result.grid(f"{prefix}_{margin}", tid))
+        verdicts.append(row)
+    lel = None
+    L = result.grid("lel_sigma_min")
+    if np.isfinite(L).any():
+        tol = REL_TOL * max(1.0, float(np.nanmax(L)))
+        lo, at = _min_at(result, L)
+        lel = {"evaluated": int(np.isfinite(L).sum()), "singular": int((L < tol).sum()), "tol": f"{tol:.0e}",
+               "min": lo, "at": at, "max": f"{float(np.nanmax(L)):.3g}"}
+    figures = []
+    for _slug, key, tech in figure_list(result, technique, margin):
+        G = result.grid(key, tech)
+        tol = REL_TOL * max(1.0, float(np.nanmax(G))) if np.isfinite(G).any() else 0.0
+        png = figure_bytes(result, key, tech, "png")
+        title = TITLES.get(key, key) + (f" — {tech}" if tech else "")
+        figures.append({"title": title, "uri": "data:image/png;base64," + base64.b64encode(png).decode("ascii"),
+                        "caption": f"{title[0].upper() + title[1:]}. Below {tol:.0e} (rank lost): {lost_rank(result, G, tol)}."})
+    return {
+        "title": f"Sweep of {result.model_name} over " + " × ".join(a.name for a in result.axes),
+        "s": {
+            "arm": result.model_name, "n": result.n,
+            "target": (d["target"] or {}).get("target", result.model_name),
+            "actuated": ", ".join(str(j + 1) for j in result.actuated) or "none",
+            "sensed": ", ".join(result.sensed) or "none",
+            "at": result.options.at, "hold": result.options.hold,
+            "techniques": ", ".join(result.options.techniques),
+            "done": result.done, "total": len(result.points), "complete": d["complete"],
+            "notes": result.notes, "axes": axes,
+            "equilibria": int(np.nansum(eq)) if np.isfinite(eq).any() else None,
+            "verdicts": verdicts, "lel": lel, "margin_text": MARGIN_TEXT.get(margin, margin), "figures": figures,
+        },
+    }
+
+
+def render_sweep_html(result, technique: str = "reference", margin: str = "pbh", created: str | None = None) -> str:
+    from .html import html_env, template_text
+    from .versions import stamp
+
+    v = sweep_view(result, technique, margin)
+    return html_env().get_template("sweep.html.j2").render(**v, css=template_text("report.css"), created=created, stamp=stamp())
+
+
+def write_sweep_report(result, path: str, technique: str = "reference", margin: str = "pbh", timestamp: bool = False) -> str:
+    """The sweep as an HTML or PDF report (figures inline); a PDF that cannot be made raises
+    :class:`~armrank.reports.pdf.PdfUnavailable` after writing the HTML beside it."""
+    from armrank.core.errors import InputError
+
+    from .pdf import PdfUnavailable, created_date, html_to_pdf
+
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix not in (".html", ".pdf"):
+        raise InputError("--report", f"unknown sweep report format {suffix or '(no suffix)'!r}", ".html, .pdf")
+    created = created_date(timestamp) if suffix == ".pdf" else None
+    html = render_sweep_html(result, technique, margin, created)
+    if suffix == ".html":
+        return str(write_atomic(path, html))
+    try:
+        pdf = html_to_pdf(html)
+    except PdfUnavailable as e:
+        fallback = os.path.splitext(path)[0] + ".html"
+        write_atomic(fallback, html)
+        raise PdfUnavailable(f"{e}; wrote the HTML report {fallback} instead") from None
+    return str(write_atomic(path, pdf))

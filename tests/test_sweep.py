@@ -168,3 +168,80 @@ def test_cli_sweep_writes_grid_and_figures(p2, tmp_path):
                          (["--over", "q1=0:1:2", "--plot", "x.pdf"], "--plot"), (["--over", "q1=0:1:2", "--tip", "nope"], "--tip")]:
         r = run(cli, ["sweep", p2] + extra + (["-o", str(out)] if "-o" not in extra else []))
         assert r.exit_code == 2 and field in r.output and "Traceback" not in r.output, (extra, r.output)
+
+
+def test_pendubot_preset_follows_its_family_of_equilibria():
+    """`pendubot` drives joint 1 only (its preset default): each point solves q2 for X2 = 0 on the branch
+    through the start, over the whole circle of q1; linear controllability is lost at q1 = +-pi/2."""
+    for at, branch in (("origin", 0.0), ("q=0,pi", math.pi)):
+        res = run_sweep(Recipe("pendubot"), ["q1=-pi:pi:13"], SweepOptions(sensed="q1", at=at, techniques=("reference",)))
+        assert res.actuated == [0] and any("held only on its equilibria" in s for s in res.notes)
+        q1 = np.linspace(-math.pi, math.pi, 13)
+        for p, want_q1 in zip(res.points, q1):
+            assert p["equilibrium"] and p["q"][0] == pytest.approx(want_q1)
+            # link 2 stays on one branch (hanging: q1 + q2 = 0; upright: q1 + q2 = pi), also for |q1| > pi/2
+            assert abs(math.remainder(p["q"][0] + p["q"][1] - branch, 2 * math.pi)) < 1e-9, (at, p["q"])
+        full = res.grid("ctrb_full", "reference")
+        pbh = res.grid("ctrb_pbh", "reference")
+        horizontal = np.isclose(np.abs(q1), math.pi / 2)
+        assert horizontal.sum() == 2
+        assert np.all(full[horizontal] == 0) and np.all(full[~horizontal] == 1), at
+        assert pbh[horizontal].max() < 1e-9 < 1e-3 < pbh[~horizontal].min()
+    # the margin at a family point is the direct analysis' (same model, same point)
+    from armrank.core.targets import build_analysis
+
+    p = res.points[4]  # q1 = -pi/3 on the upright branch
+    a = build_analysis("pendubot", sensed="q1", at="q=" + ",".join(repr(float(x)) for x in p["q"]))
+    ref = a.techniques["reference"]
+    assert a.point.equilibrium and ref.controllability.full
+    assert p["techniques"]["reference"]["ctrb_pbh"] == pytest.approx(_pbh_margin(ref.A0, ref.B0, False), rel=1e-9)
+
+
+def test_sweep_report_shows_the_singular_lines(p2, tmp_path):
+    from armrank.core.sweep import result_from_dict
+    from armrank.reports.sweep import sweep_json, write_sweep_report
+
+    res = run_sweep(Recipe(p2, sets=(("g", "0"),)), ["q1=-pi:pi:5", "q2=-pi:pi:9"], SweepOptions(sensed="ee", techniques=("reference",)))
+    html = open(write_sweep_report(res, str(tmp_path / "s.html"))).read()
+    assert html.count('src="data:image/png;base64,') == 3  # LEL, observability, controllability maps
+    # the 2R Jacobian is singular on the lines q2 = 0, +-pi; without gravity the tip is blind there too
+    assert html.count("along the whole line(s) q2 = -3.142, 0, 3.142") == 2
+    assert "rank-deficient at 15 point(s)" in html and "Sweep of planar_chain over q1 × q2" in html
+    back = result_from_dict(json.loads(sweep_json(res)))
+    assert sweep_json(back) == sweep_json(res)
+    with pytest.raises(InputError, match="not an armrank sweep"):
+        result_from_dict({"schema": "armrank.analysis/1"})
+
+
+def test_cli_sweep_report_and_report_of_a_grid(p2, tmp_path):
+    from click.testing import CliRunner
+    from pypdf import PdfReader
+
+    from armrank.tui.cli import cli
+
+    run = CliRunner().invoke
+    grid = tmp_path / "g.json"
+    r = run(cli, ["sweep", p2, "--over", "q1=0,1", "--over", "q2=-pi:pi:5", "--sensed", "ee", "--technique", "reference",
+                  "-o", str(grid), "--report", str(tmp_path / "g.pdf")])
+    assert r.exit_code == 0, r.output
+    text = "".join(pg.extract_text() for pg in PdfReader(str(tmp_path / "g.pdf")).pages)
+    assert "Sweep of planar_chain" in text and "q2 = -3.142, 0, 3.142" in text
+    r = run(cli, ["report", str(grid), "-o", str(tmp_path / "g.html")])
+    assert r.exit_code == 0 and "wrote" in r.output, r.output
+    assert "along the whole line(s) q2 = -3.142, 0, 3.142" in (tmp_path / "g.html").read_text()
+    r = run(cli, ["sweep", p2, "--over", "q1=0,1", "-o", str(grid), "--report", str(tmp_path / "g.docx")])
+    assert r.exit_code == 2 and "--report" in r.output and "Traceback" not in r.output
+
+
+@pytest.mark.slow
+def test_181_by_181_map_of_the_2r_arm(p2):
+    """The issue's grid: q1 x q2 at 2 degrees, end effector measured, two local workers."""
+    res = run_sweep(Recipe(p2), ["q1=-pi:pi:181", "q2=-pi:pi:181"], SweepOptions(sensed="ee", techniques=("reference",)), workers=2)
+    assert res.done == 181 * 181
+    lel = res.grid("lel_sigma_min")
+    q2 = np.linspace(-math.pi, math.pi, 181)
+    singular = np.isclose(np.sin(q2), 0, atol=1e-12)
+    assert singular.sum() == 3 and lel[:, singular].max() < 1e-12 and lel[:, ~singular].min() > 1e-3
+    obs = res.grid("obsv_full", "reference")
+    lost = np.argwhere(obs == 0)  # with gravity only the stretched horizontal arm is blind: q1 = +-pi/2 on those lines
+    assert len(lost) == 6 and set(np.round(np.abs(np.linspace(-math.pi, math.pi, 181)[lost[:, 0]]), 6)) == {round(math.pi / 2, 6)}

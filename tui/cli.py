@@ -135,13 +135,18 @@ def report(targets, n, actuated, sensed, at, sets, output, base, tip, timestamp)
     """Write a report of one or more TARGETS to a file (.html, .pdf, .json, .tex, .md).
 
     Several targets make one report, in order: `armrank report scara two-link -o paper.pdf`
-    mirrors sections III and IV of the paper."""
+    mirrors sections III and IV of the paper.  A sweep grid (`armrank sweep ... -o grid.json`) as the
+    only target gives the sweep's report (.html or .pdf) with its maps."""
     _check_n(n)
     from armrank.core.errors import InputError
     from armrank.core.targets import build_analysis, parse_sets
 
     from armrank.reports.render import FORMATS, render_report
 
+    sweep_file = _sweep_file(targets[0]) if len(targets) == 1 else None
+    if sweep_file is not None:
+        click.echo(f"wrote {_sweep_report(sweep_file, output, None, 'pbh', timestamp)}")
+        return
     suffix = os.path.splitext(output)[1].lower()
     if suffix not in FORMATS:
         raise InputError("-o", f"unknown report format {suffix or '(no suffix)'!r}", ", ".join(FORMATS))
@@ -155,6 +160,35 @@ def report(targets, n, actuated, sensed, at, sets, output, base, tip, timestamp)
     except PdfUnavailable as e:
         _fail(Exit.BAD_INPUT, f"cannot write a PDF: {e}")
     click.echo(f"wrote {path}")
+
+
+def _sweep_file(target: str):
+    """A sweep result when TARGET is a sweep JSON (``armrank.sweep/1``), else None."""
+    if not target.lower().endswith(".json") or not os.path.isfile(target):
+        return None
+    import json
+
+    from armrank.core.errors import InputError
+    from armrank.core.sweep import result_from_dict
+
+    try:
+        with open(target, encoding="utf-8") as f:
+            d = json.load(f)
+    except (OSError, ValueError) as e:
+        raise InputError("TARGET", f"cannot read {target!r}: {e}") from None
+    return result_from_dict(d)
+
+
+def _sweep_report(res, path: str, technique: str | None, margin: str, timestamp: bool = False) -> str:
+    from armrank.reports.pdf import PdfUnavailable
+    from armrank.reports.sweep import write_sweep_report
+
+    techs = res.options.techniques
+    tech = technique if technique in techs else ("reference" if "reference" in techs else techs[0])
+    try:
+        return write_sweep_report(res, path, tech, margin, timestamp=timestamp)
+    except PdfUnavailable as e:
+        _fail(Exit.BAD_INPUT, f"cannot write a PDF: {e}")
 
 
 @cli.command()
@@ -182,9 +216,10 @@ def report(targets, n, actuated, sensed, at, sets, output, base, tip, timestamp)
               type=click.Choice(["linearization", "linear", "modified_linear", "reference"]), help="technique whose margins are drawn")
 @click.option("--margin", type=click.Choice(["pbh", "staircase", "sigma_min"]), default="pbh", show_default=True,
               help="margin drawn: PBH (min over eigenvalues), the staircase's smallest block singular value, or sigma_min of C0/O0")
+@click.option("--report", "report_path", default=None, metavar="FILE.html|.pdf", help="also write a report with the maps / line plots")
 @guarded
 def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, techniques, hold, workers, scheduler, output,
-          plot, plot_technique, margin) -> None:
+          plot, plot_technique, margin, report_path) -> None:
     """Evaluate verdicts and margins of TARGET over a grid of configurations and parameters."""
     _check_n(n)
     from armrank.core.errors import InputError
@@ -196,6 +231,8 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
         raise InputError("-o", f"unknown sweep output format {out_suffix or '(no suffix)'!r}", ".json, .parquet")
     if plot is not None and os.path.splitext(plot)[1].lower() not in (".png", ".svg"):
         raise InputError("--plot", f"unknown figure format {os.path.splitext(plot)[1] or '(no suffix)'!r}", ".png, .svg")
+    if report_path is not None and os.path.splitext(report_path)[1].lower() not in (".html", ".pdf"):
+        raise InputError("--report", f"unknown sweep report format {os.path.splitext(report_path)[1] or '(no suffix)'!r}", ".html, .pdf")
     mets = METRICS if "all" in metrics else tuple(dict.fromkeys(metrics))
     techs = TECHNIQUE_IDS if "all" in techniques else tuple(t for t in TECHNIQUE_IDS if t in techniques)
     if plot is not None and plot_technique not in techs:
@@ -222,6 +259,8 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
     if plot is not None and res.done:
         for f in write_figures(res, plot, plot_technique, margin):
             click.echo(f"wrote {f}")
+    if report_path is not None and res.done:
+        click.echo(f"wrote {_sweep_report(res, report_path, plot_technique, margin)}")
     if res.interrupted:
         click.echo(f"armrank: interrupted; kept {res.done} of {total} points", err=True)
         sys.exit(int(Exit.INTERRUPTED))
