@@ -166,6 +166,10 @@ def test_packaged_panda_end_to_end():
     W = m.eval(q).W
     assert np.allclose(W, W.T) and np.linalg.eigvalsh(W).min() > 0
     assert not a.point.equilibrium  # joints 2, 4, 6, 7 carry gravity without a motor
+    acc = a.extras["accessibility"]  # numeric chain: the exact depths 1-2, and why not deeper
+    assert acc["computed"] and acc["controllability"]["computed_to"] == 2
+    assert "numeric model (URDF)" in str(acc["controllability"]["not_computed"])
+    assert a.extras["exact_linearization"]["theorem_applies"] is False  # passive joints: no feedback (21)
 
 
 def _pin_reference(path: str, q: np.ndarray, io: IO, lock: tuple[str, ...] = ()):
@@ -176,8 +180,7 @@ def _pin_reference(path: str, q: np.ndarray, io: IO, lock: tuple[str, ...] = ())
     return pin, model, data
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("case", ["panda", "chain6"])
+@pytest.mark.parametrize("case", ["panda", "chain6"])  # ~2 s each with Pinocchio; skipped without it
 def test_reference_linearization_agrees_with_pinocchio(case, tmp_path):
     if case == "panda":
         path, lock, tip = _panda(), ("panda_finger_joint1", "panda_finger_joint2"), "panda_hand_tcp"
@@ -200,3 +203,40 @@ def test_reference_linearization_agrees_with_pinocchio(case, tmp_path):
     assert np.abs(ref.B0[n:] - Minv[:, io.actuated]).max() < 1e-8
     dq, u = np.linspace(-0.5, 0.5, n), np.linspace(1.0, -1.0, n)
     assert np.abs(pin.aba(model, data, q, dq, u - F @ dq) - m.accel(q, dq, u)).max() < 1e-8
+
+
+def test_packaged_panda_report_and_nonlinear_tests(tmp_path):
+    """CLI report of the packaged robot (HTML and JSON): the numeric model's W(q0) and X(q0), the
+    accessibility test to depth 2 and theorem LEL with its closed-loop check, all on a URDF chain."""
+    from click.testing import CliRunner
+
+    from armrank.tui.cli import cli
+
+    path = _panda()
+    q = "q=0.1,-0.5,0.2,-2.0,0.1,1.5,0.7"
+    run = CliRunner().invoke
+    for suffix in ("json", "html"):
+        r = run(cli, ["report", path, "--tip", "panda_hand_tcp", "--sensed", "ee", "--at", q, "-o", str(tmp_path / f"p.{suffix}")])
+        assert r.exit_code == 0, r.output
+    d = json.loads((tmp_path / "p.json").read_text())
+    d = d["analyses"][0] if "analyses" in d else d
+    acc, lel = d["accessibility"], d["exact_linearization"]
+    assert acc["computed"] and acc["controllability"]["full"] and acc["controllability"]["full_at_depth"] == 2  # fully actuated
+    assert lel["lel"] and lel["jacobian_rank"] == 3 and lel["closed_loop_check"]["ok"]
+    assert lel["closed_loop_check"]["max_abs_error_y"] < 1e-8  # y'' = u under the feedback (21)-(22)
+    assert lel["singular_configurations"]["listed"] is False
+    html = (tmp_path / "p.html").read_text()
+    assert "numeric model (no symbolic terms)" in html and "W(q_0) =" in html
+
+
+def test_cli_tui_checks_its_target(tmp_path):
+    from click.testing import CliRunner
+
+    from armrank.tui.cli import cli
+
+    p = _write(tmp_path, planar_chain_urdf(2))
+    run = CliRunner().invoke
+    for args, field in [([str(tmp_path / "none.urdf")], "TARGET"), ([p, "--tip", "nope"], "--tip"),
+                        ([str(tmp_path)], "TARGET"), (["scara", "--tip", "x"], "TARGET")]:
+        r = run(cli, ["tui"] + args)
+        assert r.exit_code == 2 and field in r.output and "Traceback" not in r.output, (args, r.output)

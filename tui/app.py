@@ -28,10 +28,12 @@ class ArmrankApp(App[int]):
         Binding("f1", "help", "Help", show=False),
     ]
 
-    def __init__(self, *, first: str | None = None, export_dir: str | None = None, show_timings: bool = True, **kw):
+    def __init__(self, *, first: str | None = None, export_dir: str | None = None, show_timings: bool = True,
+                 target: str | None = None, base: str | None = None, tip: str | None = None, **kw):
         super().__init__(**kw)
         self.show_timings = show_timings  # off in snapshot tests: timings vary
         self.first = first  # open this preset at start (tests, `armrank` scripts)
+        self.target = (target, base, tip) if target else None  # open this file at start (`armrank tui robot.urdf`)
         self.export_dir = export_dir or os.getcwd()
         self.last_latency_ms = 0.0
         self.last_export: str | None = None
@@ -42,6 +44,8 @@ class ArmrankApp(App[int]):
         self.push_screen(PresetScreen())
         if self.first:
             self.open_preset(self.first)
+        elif self.target:
+            self.open_target(*self.target)
 
     # ---- navigation ----------------------------------------------------------------------------
     def open_preset(self, name: str, n: int | None = None) -> None:
@@ -54,6 +58,28 @@ class ArmrankApp(App[int]):
             self.notify(f"no preset named {name!r}", severity="error")
             return
         self.push_screen(ResultsScreen(Request(preset=name, n=n if n is not None else p.default_n)))
+
+    def open_target(self, path: str, base: str | None = None, tip: str | None = None) -> None:
+        """Open a URDF file (chain ``base -> tip``) or a TOML spec file; errors are notifications."""
+        from .screens.results import ResultsScreen
+
+        path = os.path.expanduser(path.strip())
+        if not os.path.isfile(path):
+            self.notify(f"TARGET: file {path!r} not found", severity="error")
+            return
+        if not path.lower().endswith((".urdf", ".toml")):
+            self.notify(f"TARGET: {os.path.basename(path)!r} is neither a URDF nor a TOML spec (allowed: .urdf, .toml)", severity="error")
+            return
+        self.push_screen(ResultsScreen(Request(target=path, base=base, tip=tip)))
+
+    def action_open_file(self) -> None:
+        from .screens.modals import PathPrompt
+
+        def done(path: str | None) -> None:
+            if path:
+                self.open_target(path)
+
+        self.push_screen(PathPrompt("Open a robot file", os.path.join(self.export_dir, ""), "a URDF (.urdf) or an armrank spec (.toml)"), done)
 
     def open_editor(self, spec: dict | None = None) -> None:
         from .screens.editor import EditorScreen
@@ -106,6 +132,7 @@ class ArmrankApp(App[int]):
         for p in all_presets():
             yield SystemCommand(f"Analyse {p.name}", p.description, lambda name=p.name: self.open_preset(name))
         yield SystemCommand("Build an arm", "open the arm editor (links, joints, motors, sensors, TOML)", self.open_editor)
+        yield SystemCommand("Open a file", "a URDF robot or a TOML spec", self.action_open_file)
         yield SystemCommand("Help", "keys and screens", self.action_help)
         from .screens.results import ResultsScreen
 
@@ -129,9 +156,9 @@ class ArmrankApp(App[int]):
         self._close_messages_no_wait()
 
 
-def run_app() -> int:
-    """Run the terminal UI; the exit status (0 on ctrl+q)."""
-    app = ArmrankApp()
+def run_app(target: str | None = None, base: str | None = None, tip: str | None = None) -> int:
+    """Run the terminal UI (opening ``target`` when given); the exit status (0 on ctrl+q)."""
+    app = ArmrankApp(target=target, base=base, tip=tip)
     app.run()
     code = app.return_code
     if code == 1 and app._exception is not None:

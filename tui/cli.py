@@ -74,6 +74,32 @@ def cli(ctx: click.Context) -> None:
 
 
 @cli.command()
+@click.argument("target", required=False)
+@chain_options
+@guarded
+def tui(target, base, tip) -> None:
+    """Open the terminal UI, on TARGET (a URDF or TOML file) when given."""
+    from armrank.core.errors import InputError
+
+    if target is not None:
+        if not os.path.isfile(target):
+            raise InputError("TARGET", f"file {target!r} not found", "a .urdf or .toml file")
+        if not target.lower().endswith((".urdf", ".toml")):
+            raise InputError("TARGET", f"{target!r} is neither a URDF nor a TOML spec", ".urdf, .toml")
+        if (base or tip) and not target.lower().endswith(".urdf"):
+            raise InputError("--base" if base else "--tip", "only a URDF target has links to choose", "a path ending in .urdf")
+        if target.lower().endswith(".urdf"):
+            from armrank.core.urdf import load_urdf
+
+            load_urdf(target, base=base, tip=tip)  # bad files and links fail here, with exit 2
+    try:
+        from .app import run_app
+    except ImportError as e:
+        _fail(Exit.BAD_INPUT, f"the terminal UI is not available ({e}); install armrank[tui]")
+    sys.exit(run_app(target, base, tip))
+
+
+@cli.command()
 @click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
 def presets(fmt: str) -> None:
     """List the built-in arms."""

@@ -21,11 +21,15 @@ def _noop(step: int, total: int, text: str) -> None:
 
 @dataclass
 class Request:
-    """An arm to analyse: a preset (``preset`` and ``n``) or a spec dict (``spec``)."""
+    """An arm to analyse: a preset (``preset`` and ``n``), a spec dict (``spec``), or a file
+    (``target``: a URDF, with ``base``/``tip``, or a TOML spec)."""
 
     preset: str | None = None
     n: int | None = None
     spec: dict | None = None
+    target: str | None = None
+    base: str | None = None
+    tip: str | None = None
     at: str = "origin"
     actuated: list[int] | None = None  # 0-based; None: all
     sensed: list[str] | None = None  # None: all joint positions
@@ -35,6 +39,10 @@ class Request:
     def label(self) -> str:
         if self.preset:
             return self.preset + (f" (n={self.n})" if self.n else "")
+        if self.target:
+            import os
+
+            return os.path.basename(self.target) + (f" ({self.base or 'root'} -> {self.tip})" if self.tip else "")
         return str((self.spec or {}).get("name") or "arm")
 
 
@@ -70,6 +78,10 @@ def build_model(req: Request):
         from armrank.core.presets import build_preset
 
         return build_preset(req.preset, req.n)
+    if req.target:
+        from armrank.core.targets import load_model
+
+        return load_model(req.target, base=req.base, tip=req.tip)
     from .speccompat import model_from_dict
 
     key = geometry_key(req.spec or {})
@@ -127,9 +139,12 @@ def run(req: Request, model=None, progress: Progress = _noop, cancelled: Callabl
         model = build_model(req)
     if cancelled():
         return None
-    progress(1, total, "compiling the numeric kernels" if "kernels" not in model.__dict__ else "kernels ready")
-    derived = derived or "kernels" not in model.__dict__
-    model.kernels  # noqa: B018 - compile once, outside the analysis timing
+    if getattr(model, "symbolic", True):
+        progress(1, total, "compiling the numeric kernels" if "kernels" not in model.__dict__ else "kernels ready")
+        derived = derived or "kernels" not in model.__dict__
+        model.kernels  # noqa: B018 - compile once, outside the analysis timing
+    else:  # a numeric chain (URDF): nothing to derive or compile
+        progress(1, total, "numeric model ready")
     t1 = time.perf_counter()
     if cancelled():
         return None

@@ -20,13 +20,17 @@ Rubio et al. (IEEE Access 2022) side by side with an exact reference.
 
 [b]Arms[/b] (first screen)
   up/down       choose a preset                enter    open and analyse it
-  n             build an arm in the editor
+  n             build an arm in the editor     o        open a URDF or TOML file
+
+[b]Sweep[/b]
+  ctrl+r / f5 / enter   run          escape   stop (keeps what is done) / back
 
 [b]Results[/b]
   1..6          tabs: summary, techniques, rank tests, audit, model, parameters
   o             operating point: origin, a typed configuration q=..., an equilibrium
   i             actuated joints and measured outputs
   + / -         more / fewer significant digits          e   export (.json .html .pdf .tex)
+  s             sweep: a coordinate or parameter over a range, a margin plotted against it
   r             analyse again          n   number of links (hao)          escape   cancel / back
   Parameters tab: type a value and press enter: re-analyses without re-deriving the model.
 

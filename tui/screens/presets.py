@@ -14,6 +14,7 @@ class PresetScreen(Screen):
     BINDINGS = [
         Binding("enter", "open", "Analyse", show=True),
         Binding("n", "new_arm", "Build an arm"),
+        Binding("o", "app.open_file", "Open file"),
         Binding("question_mark,f1", "app.help", "Help"),
     ]
 
@@ -21,7 +22,7 @@ class PresetScreen(Screen):
         from armrank.core.presets import all_presets
 
         yield Header(icon="◆")
-        yield Static("Pick an arm and press [b]enter[/b] to analyse it, or [b]n[/b] to build one.", id="intro")
+        yield Static("Pick an arm and press [b]enter[/b] to analyse it, [b]n[/b] to build one, or [b]o[/b] to open a URDF or TOML file.", id="intro")
         self.presets = all_presets()
         w = max(len(p.name) for p in self.presets)
         opts = [Option(f"[b]{p.name.ljust(w)}[/b]  {p.description}", id=p.name) for p in self.presets]

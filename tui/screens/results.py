@@ -30,6 +30,7 @@ class ResultsScreen(Screen):
         Binding("o", "oppoint", "Point"),
         Binding("i", "io", "I/O"),
         Binding("e", "export", "Export"),
+        Binding("s", "sweep", "Sweep"),
         Binding("n", "links", "Links n", show=False),
         Binding("plus,equals_sign", "digits(1)", "+digits", show=False),
         Binding("minus", "digits(-1)", "-digits", show=False),
@@ -223,9 +224,12 @@ class ResultsScreen(Screen):
                           Text("yes", style="green") if r.matches else Text("NO", style="bold red"), r.note)
 
     def _show_model(self, a) -> None:
+        m = a.model
+        if not getattr(m, "symbolic", True):
+            self.query_one("#model-text", Static).update(self._numeric_model_text(a))
+            return
         import sympy as sp
 
-        m = a.model
         t = Text()
         t.append(f"{m.name}: {m.source}\n", style="bold")
         t.append(f"W(z1) z2' + V(z1, z2) z2 + X(z1) = u   (eq. 1)   joints: " +
@@ -245,22 +249,44 @@ class ResultsScreen(Screen):
                 t.append("• " + n + "\n")
         self.query_one("#model-text", Static).update(t)
 
+    def _numeric_model_text(self, a) -> Text:
+        """A numeric chain (URDF) has no symbolic W, V, X: its joints, and W, X at the operating point."""
+        from ..widgets.matrix import matrix_text
+
+        m, ev = a.model, a.model.eval(a.point.q)
+        t = Text()
+        t.append(f"{m.name}: {m.source}\n", style="bold")
+        t.append("numeric model (no symbolic terms): W and X at the operating point, where z2 = 0\n\n")
+        for i, lab in enumerate(m.joint_labels or []):
+            t.append(f"  z1_{i + 1} = {lab}\n")
+        t.append("\nW(q0) =\n", style="bold")
+        t.append_text(matrix_text(ev.W, self.digits))
+        t.append("\n\nX(q0) =\n", style="bold")
+        t.append_text(matrix_text(ev.X.reshape(-1, 1), self.digits))
+        t.append("\n\n")
+        if m.notes:
+            t.append("notes\n", style="bold")
+            for n in m.notes:
+                t.append("• " + n + "\n")
+        return t
+
     async def _show_params(self, a) -> None:
         form = self.query_one("#params-form", Vertical)
         m = a.model
         self.query_one("#params-intro", Static).update(
             "Type a value and press enter: the arm is re-analysed with the compiled kernels, without re-deriving W, V, X.")
-        if form.children and getattr(self, "param_names", None) != [s.name for s in m.param_symbols]:
+        keys = m.param_symbols if getattr(m, "symbolic", True) else list(m.params)
+        if form.children and getattr(self, "param_names", None) != [s.name for s in keys]:
             await form.remove_children()
         if form.children:
-            for k, s in enumerate(m.param_symbols):
+            for k, s in enumerate(keys):
                 for inp in form.query(f"#param-{k}").results(Input):
                     if inp.value != f"{m.params[s]:g}" and not inp.has_focus:
                         inp.value = f"{m.params[s]:g}"
             return
         rows = []
-        self.param_names = [s.name for s in m.param_symbols]
-        for k, s in enumerate(m.param_symbols):
+        self.param_names = [s.name for s in keys]
+        for k, s in enumerate(keys):
             desc = m.param_info.get(s.name, "")
             rows.append(Horizontal(Label(f"{s.name}", classes="param-name"),
                                    Input(f"{m.params[s]:g}", id=f"param-{k}", classes="param-input"),
@@ -377,3 +403,15 @@ class ResultsScreen(Screen):
         if not self._need_model():
             return
         self.app.export([self.analysis], default_name=self.analysis.model.name)
+
+    def action_sweep(self) -> None:
+        """A coordinate or parameter over a range, a margin plotted against it (the sweep view)."""
+        if not self._need_model():
+            return
+        from .sweep import SweepScreen
+
+        from ..session import reparam
+
+        a = self.analysis
+        self.app.push_screen(SweepScreen(reparam(self.model, self.request.values), list(a.io.actuated), list(a.io.sensed),
+                                         self.request.at or "origin"))

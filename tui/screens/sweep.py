@@ -1,0 +1,200 @@
+"""The sweep view: one joint coordinate or parameter over a range, a margin plotted against it.
+
+The sweep is :func:`armrank.core.sweep.run_sweep` on the arm of the results screen (same model,
+parameters, inputs, outputs and operating point), run in a thread worker with a progress bar;
+*escape* stops it and keeps the points already done (the core's interrupt path).  An under-actuated
+arm is evaluated only on its equilibria, as on the command line.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from rich.text import Text
+from textual import on, work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.screen import Screen
+from textual.widgets import Button, Footer, Header, Input, Label, ProgressBar, Select, Static
+from textual.worker import get_current_worker
+
+from ..widgets.lineplot import block_plot
+
+MAX_TUI_POINTS = 2001
+METRICS = [
+    ("controllability margin (PBH)", "ctrb_pbh"),
+    ("observability margin (PBH)", "obsv_pbh"),
+    ("LEL: smallest singular value of J(q)", "lel_sigma_min"),
+    ("controllability staircase margin", "ctrb_staircase"),
+    ("observability staircase margin", "obsv_staircase"),
+]
+TECHNIQUE = "reference"
+
+
+class SweepScreen(Screen):
+    BINDINGS = [
+        Binding("escape", "back", "Back"),
+        Binding("ctrl+r,f5", "run", "Run sweep"),
+        Binding("question_mark,f1", "app.help", "Help"),
+    ]
+
+    def __init__(self, model, actuated: list[int], sensed: list[str], at: str, **kw):
+        super().__init__(**kw)
+        self.model, self.actuated, self.sensed, self.at = model, list(actuated), list(sensed), at
+        self.result = None
+        self.running = False
+        self.stop = False  # escape while running: the worker stops at its next chunk, keeping what is done
+        self.generation = 0
+
+    def compose(self) -> ComposeResult:
+        m = self.model
+        names = [f"q{i + 1}" for i in range(m.n)] + sorted(str(getattr(p, "name", p)) for p in m.params)
+        metrics = [(t, k) for t, k in METRICS if k != "lel_sigma_min" or m.ee is not None]
+        passive = [j + 1 for j in range(m.n) if j not in self.actuated]
+        yield Header(icon="◆")
+        yield Static(Text.assemble((f"Sweep {m.name}", "bold"), f" at {self.at}; actuated {', '.join(str(j + 1) for j in self.actuated) or 'none'}, "
+                                   f"sensed {', '.join(self.sensed) or 'none'}; exact linearization (reference)"
+                                   + (f"; passive joint(s) {', '.join(map(str, passive))}: only equilibria are evaluated" if passive else "")),
+                     id="sweep-intro")
+        with Horizontal(id="sweep-form"):
+            with Vertical(classes="sweep-field"):
+                yield Label("swept")
+                yield Select([(n, n) for n in names], value=names[0], allow_blank=False, id="sweep-axis")
+            with Vertical(classes="sweep-field"):
+                yield Label("from")
+                yield Input("-pi", id="sweep-from")
+            with Vertical(classes="sweep-field"):
+                yield Label("to")
+                yield Input("pi", id="sweep-to")
+            with Vertical(classes="sweep-field"):
+                yield Label("points")
+                yield Input("61", id="sweep-count")
+            with Vertical(classes="sweep-field sweep-metric"):
+                yield Label("plotted")
+                yield Select(metrics, value=metrics[0][1], allow_blank=False, id="sweep-metric")
+            yield Button("Run", id="sweep-run", variant="primary")
+        yield Label("", id="sweep-error", classes="error", markup=False)
+        with Horizontal(id="sweep-progress-row"):
+            yield ProgressBar(total=1, show_eta=False, id="sweep-progress")
+            yield Label("", id="sweep-status", markup=False)
+        with VerticalScroll(id="sweep-body"):
+            yield Static("", id="sweep-plot")
+            yield Static("", id="sweep-summary")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.title = "armrank"
+        self.sub_title = f"sweep of {self.model.name}"
+        self.query_one("#sweep-progress-row").display = False
+        self.query_one("#sweep-from", Input).focus()
+
+    # ---- running ------------------------------------------------------------------------------
+    def over_text(self) -> str:
+        axis = self.query_one("#sweep-axis", Select).value
+        a, b, c = (self.query_one(f"#sweep-{k}", Input).value.strip() for k in ("from", "to", "count"))
+        return f"{axis}={a}:{b}:{c}"
+
+    @on(Button.Pressed, "#sweep-run")
+    @on(Input.Submitted)
+    def action_run(self) -> None:
+        from armrank.core.errors import InputError
+        from armrank.core.sweep import parse_over
+
+        err = self.query_one("#sweep-error", Label)
+        try:
+            axis = parse_over(self.over_text(), self.model)
+            if len(axis.values) > MAX_TUI_POINTS:
+                raise InputError("points", f"{len(axis.values)} points", f"1..{MAX_TUI_POINTS} here (the command line takes more)")
+        except InputError as e:
+            err.update(str(e))
+            return
+        err.update("")
+        self.generation += 1
+        self.running, self.stop = True, False
+        row = self.query_one("#sweep-progress-row")
+        row.display = True
+        self.query_one("#sweep-progress", ProgressBar).update(total=len(axis.values), progress=0)
+        self.query_one("#sweep-status", Label).update("sweeping…  (escape stops and keeps what is done)")
+        chunk = max(1, min(25, len(axis.values) // 40))  # about 40 progress updates
+        self._sweep(self.generation, self.over_text(), str(self.query_one("#sweep-metric", Select).value), chunk)
+
+    @work(thread=True, exclusive=True, group="sweep")
+    def _sweep(self, gen: int, over: str, key: str, chunk: int) -> None:
+        from armrank.core.sweep import SweepOptions, run_sweep
+
+        worker = get_current_worker()
+
+        def progress(done: int, total: int) -> None:
+            if worker.is_cancelled or gen != self.generation or self.stop:
+                raise KeyboardInterrupt  # run_sweep stops and returns the points done (interrupted = True)
+            self.app.call_from_thread(self._progress, gen, done, total)
+
+        opts = SweepOptions(actuated=",".join(str(j + 1) for j in self.actuated) or "none", sensed=",".join(self.sensed) or None,
+                            at=self.at, techniques=(TECHNIQUE,))
+        try:
+            res = run_sweep(None, [over], opts, model=self.model, progress=progress, chunk=chunk)
+        except Exception as e:  # noqa: BLE001 - every error becomes a message on the screen
+            self.app.call_from_thread(self._failed, gen, e)
+            return
+        self.app.call_from_thread(self._finished, gen, res, key)
+
+    def _progress(self, gen: int, done: int, total: int) -> None:
+        if gen == self.generation and self.running:
+            self.query_one("#sweep-progress", ProgressBar).update(total=total, progress=done)
+
+    def _failed(self, gen: int, e: Exception) -> None:
+        if gen != self.generation:
+            return
+        self.running = False
+        self.query_one("#sweep-progress-row").display = False
+        self.query_one("#sweep-error", Label).update(f"sweep failed: {e}")
+
+    def _finished(self, gen: int, res, key: str) -> None:
+        if gen != self.generation:
+            return
+        self.running = False
+        self.result = res
+        self.query_one("#sweep-progress-row").display = False
+        self.show(key)
+
+    # ---- showing ------------------------------------------------------------------------------
+    def show(self, key: str | None = None) -> None:
+        from armrank.reports.sweep import REL_TOL, TITLES, lost_rank
+
+        res = self.result
+        if res is None:
+            return
+        key = key or str(self.query_one("#sweep-metric", Select).value)
+        tech = None if key == "lel_sigma_min" else TECHNIQUE
+        y = res.grid(key, tech)
+        x = res.axes[0].values
+        width = max(20, (self.query_one("#sweep-plot", Static).size.width or 70) - 10)
+        self.plotted = (key, y)
+        label = TITLES.get(key, key) + (f" — {tech}" if tech else "") + f", vs {res.axes[0].name} (log scale)"
+        self.query_one("#sweep-plot", Static).update(block_plot(x, y, width=width, height=10, label=label))
+        s = Text()
+        s.append(f"{res.done} of {len(res.points)} points computed" + ("  (stopped: the rest is not computed)" if res.interrupted else "") + "\n",
+                 style="bold yellow" if res.interrupted else "")
+        eq = res.grid("equilibrium")
+        if np.isfinite(eq).any() and np.nansum(eq) < np.isfinite(eq).sum():
+            s.append(f"{int(np.isfinite(eq).sum() - np.nansum(eq))} point(s) are not equilibria: no verdicts (blank columns)\n", style="yellow")
+        if np.isfinite(y).any():
+            k = int(np.nanargmin(y))
+            tol = REL_TOL * max(1.0, float(np.nanmax(y)))
+            s.append(f"smallest {key} = {float(y[k]):.4g} at {res.axes[0].name} = {x[k]:.4g}; largest {float(np.nanmax(y)):.4g}\n")
+            s.append(f"below {tol:.0e} (rank lost): {lost_rank(res, y, tol)}\n", style="bold red" if (y < tol).any() else "green")
+        for n in res.notes:
+            s.append("• " + n + "\n", style="dim")
+        self.query_one("#sweep-summary", Static).update(s)
+
+    @on(Select.Changed, "#sweep-metric")
+    def _metric_changed(self, event: Select.Changed) -> None:
+        if self.result is not None and not self.running:
+            self.show(str(event.value))
+
+    def action_back(self) -> None:
+        if self.running:
+            self.stop = True  # the worker stops after its current chunk; what is done is shown
+            self.query_one("#sweep-status", Label).update("stopping…")
+            return
+        self.app.pop_screen()
