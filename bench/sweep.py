@@ -41,21 +41,30 @@ def main(argv: list[str] | None = None) -> None:
     total = a.grid * a.grid
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"load average {os.getloadavg()[0]:.2f}; grid {a.grid} x {a.grid} = {total} points, techniques: {', '.join(techs)}")
-    print("| engine | wall time (s) | points per second |\n|---|---|---|")
+    print("| engine | start-up (s) | wall time (s) | points per second | points per second after start-up |\n|---|---|---|---|---|")
     rows = []
-    run_sweep(recipe, ["q1=0,1"], opts)  # import and build once in this process
+    tiny = ["q1=0,1"]
 
-    def record(label, fn):
+    def timed(fn):
         t = time.perf_counter()
         res = fn()
-        dt = time.perf_counter() - t
+        return res, time.perf_counter() - t
+
+    def record(label, fn, startup):
+        """``startup``: wall time of a 2-point sweep on the same engine (spawn, import, model build);
+        a process pool pays it on every run, a Dask cluster's workers once (they keep the model)."""
+        res, dt = timed(fn)
         assert res.done == total
-        rows.append({"engine": label, "seconds": dt, "points_per_second": total / dt})
-        print(f"| {label} | {dt:.1f} | {total / dt:.0f} |", flush=True)
+        warm = dt - startup if "pool" in label else dt
+        rows.append({"engine": label, "startup_seconds": startup, "seconds": dt, "points_per_second": total / dt,
+                     "points_per_second_after_startup": total / warm if warm > 0 else None})
+        print(f"| {label} | {startup:.1f} | {dt:.1f} | {total / dt:.0f} | {total / warm:.0f} |", flush=True)
         return res
 
-    ref = record("in-process (1 worker)", lambda: run_sweep(recipe, overs, opts, workers=1))
-    record("local process pool, 2 workers", lambda: run_sweep(recipe, overs, opts, workers=2))
+    _, build = timed(lambda: run_sweep(recipe, tiny, opts))  # import and build once in this process
+    ref = record("in-process (1 worker)", lambda: run_sweep(recipe, overs, opts, workers=1), 0.0)
+    _, spawn = timed(lambda: run_sweep(recipe, tiny, opts, workers=2))
+    record("local process pool, 2 workers", lambda: run_sweep(recipe, overs, opts, workers=2), spawn)
     try:
         import distributed
     except ImportError:
@@ -65,12 +74,14 @@ def main(argv: list[str] | None = None) -> None:
                                       dashboard_address=None) as cluster:
             with distributed.Client(cluster) as client:
                 client.run(lambda: None)  # workers up
+                _, first = timed(lambda: run_sweep(recipe, ["q1=0:1:8"], opts, scheduler=cluster.scheduler_address, chunk=1))
                 res = record("Dask LocalCluster, 2 worker processes (tcp loopback)",
-                             lambda: run_sweep(recipe, overs, opts, scheduler=cluster.scheduler_address))
+                             lambda: run_sweep(recipe, overs, opts, scheduler=cluster.scheduler_address), first)
         assert [p["techniques"] for p in res.points] == [p["techniques"] for p in ref.points]
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"machine": platform.platform(), "grid": a.grid, "techniques": list(techs), "rows": rows}, f, indent=2)
+            json.dump({"machine": platform.platform(), "cores": os.cpu_count(), "load_average": os.getloadavg()[0], "grid": a.grid,
+                   "techniques": list(techs), "build_seconds": build, "rows": rows}, f, indent=2)
 
 
 if __name__ == "__main__":
