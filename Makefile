@@ -19,7 +19,8 @@ test: $(STAMP)
 	$(PYTEST) -q
 
 test-slow: $(STAMP)
-	$(PYTEST) -q -m slow || [ $$? -eq 5 ]  # 5: no slow test collected
+	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin]'  # Pinocchio: the oracle of the URDF linearization
+	$(PYTEST) -q -m 'slow or oracle' || [ $$? -eq 5 ]  # 5: nothing collected
 
 test-all: $(STAMP)
 	$(PYTEST) -q -m ''

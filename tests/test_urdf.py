@@ -180,7 +180,8 @@ def _pin_reference(path: str, q: np.ndarray, io: IO, lock: tuple[str, ...] = ())
     return pin, model, data
 
 
-@pytest.mark.parametrize("case", ["panda", "chain6"])  # ~2 s each with Pinocchio; skipped without it
+@pytest.mark.oracle  # `make test-slow` (CI) installs Pinocchio so this runs there; skipped without it
+@pytest.mark.parametrize("case", ["panda", "chain6"])  # ~2 s each with Pinocchio
 def test_reference_linearization_agrees_with_pinocchio(case, tmp_path):
     if case == "panda":
         path, lock, tip = _panda(), ("panda_finger_joint1", "panda_finger_joint2"), "panda_hand_tcp"
