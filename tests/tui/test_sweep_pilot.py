@@ -103,11 +103,7 @@ async def test_sweep_of_the_pendubot_family_and_stop():
         await pilot.press(*(["down"] * idx), "enter")
         scr = await wait_analysis(pilot)
         assert scr.analysis.model.name == "pendubot"
-        await pilot.press("i")  # drive joint 1 only
-        await pilot.pause()
-        await pilot.press("down", "space", "ctrl+s")
-        scr = await wait_analysis(pilot)
-        assert scr.analysis.io.actuated == [0]
+        assert scr.analysis.io.actuated == [0]  # the preset's own motor: joint 1 only
         await pilot.press("s")
         await pilot.pause()
         sw = app.screen
