@@ -8,32 +8,8 @@ from rich.panel import Panel
 from rich.table import Table
 from rich.text import Text
 
-from armrank.core.analysis import ORDER
-
-
-SHORT = {"linearization": "linearization", "linear": "linear", "modified_linear": "modified linear", "reference": "reference (exact)"}
-
-
-def fmt(x: float, digits: int = 5) -> str:
-    return "0" if x == 0 else f"{x:.{digits}g}"
-
-
-def matrix_text(M: np.ndarray, digits: int = 5) -> Text:
-    if M is None:
-        return Text("—")
-    if M.size == 0:
-        return Text("(empty)")
-    cells = [[fmt(x, digits) for x in row] for row in M]
-    w = max(len(c) for row in cells for c in row)
-    t = Text()
-    for i, row in enumerate(cells):
-        t.append("[ ")
-        for c in row:
-            t.append(c.rjust(w) + " ", style="dim" if c == "0" else "")
-        t.append("]")
-        if i < len(cells) - 1:
-            t.append("\n")
-    return t
+from .comparison import all_warnings, comparison_rows, order, short
+from .widgets.matrix import fmt, matrix_text
 
 
 def verdict_text(ok: bool, yes: str, no: str) -> Text:
@@ -43,30 +19,9 @@ def verdict_text(ok: bool, yes: str, no: str) -> Text:
 def summary_table(a) -> Table:
     tab = Table(title=f"{a.model.name}: comparison of results at {a.point.label}", show_lines=False)
     tab.add_column("")
-    for tid in ORDER:
-        tab.add_column(SHORT[tid], justify="center")
-    rows = {
-        "applicable": [], "rank C0": [], "controllable": [], "rank O0": [], "observable": [],
-        "decided by": [], "|A0 - A0ref|": [], "|B0 - B0ref|": [],
-    }
-    comps = {c.technique: c for c in a.comparisons}
-    for tid in ORDER:
-        r = a.techniques[tid]
-        rows["applicable"].append(Text("yes") if r.applicable else Text("no", style="yellow"))
-        if not r.applicable:
-            for k in list(rows)[1:]:
-                rows[k].append(Text("—", style="dim"))
-            continue
-        c, o = r.controllability, r.observability
-        rows["rank C0"].append(Text(f"{c.rank} / {c.required}"))
-        rows["controllable"].append(verdict_text(c.full, "controllable", "uncontrollable"))
-        rows["rank O0"].append(Text(f"{o.rank} / {o.required}"))
-        rows["observable"].append(verdict_text(o.full, "observable", "unobservable"))
-        rows["decided by"].append(Text(f"{c.method} / {o.method}"))
-        cp = comps.get(tid)
-        rows["|A0 - A0ref|"].append(Text(fmt(cp.max_abs_diff_A0, 4) if cp else "(ref)"))
-        rows["|B0 - B0ref|"].append(Text(fmt(cp.max_abs_diff_B0, 4) if cp else "(ref)"))
-    for k, cells in rows.items():
+    for tid in order(a):
+        tab.add_column(short(tid), justify="center")
+    for k, cells in comparison_rows(a, verdict_text).items():
         tab.add_row(k, *cells)
     return tab
 
@@ -80,11 +35,11 @@ def render(a, console: Console, matrices: bool = True) -> None:
     if matrices:
         tab = Table(show_header=True, title="A0, B0 per technique")
         tab.add_column("")
-        for tid in ORDER:
-            tab.add_column(SHORT[tid])
+        for tid in order(a):
+            tab.add_column(short(tid))
         for name in ("A0", "B0"):
             cells = []
-            for tid in ORDER:
+            for tid in order(a):
                 r = a.techniques[tid]
                 cells.append(matrix_text(getattr(r, name)) if r.applicable else Text(r.reason, style="yellow"))
             tab.add_row(name, *cells)
@@ -99,12 +54,7 @@ def render(a, console: Console, matrices: bool = True) -> None:
         for name, text, ok in nl:
             tab.add_row(name, Text(text, style="" if ok is None else "green" if ok else "red"))
         console.print(tab)
-    warns = list(a.warnings)
-    for tid in ORDER:
-        r = a.techniques[tid]
-        warns += [f"[{tid}] {w}" for w in r.warnings]
-        if r.applicable:
-            warns += [f"[{tid}] {w}" for w in r.controllability.warnings + r.observability.warnings]
+    warns = all_warnings(a)
     if warns:
         console.print(Panel(Group(*[Text("• " + w) for w in warns]), title="warnings", border_style="yellow"))
     if a.audit:
