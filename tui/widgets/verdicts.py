@@ -7,22 +7,8 @@ from textual.app import ComposeResult
 from textual.containers import VerticalScroll
 from textual.widgets import DataTable, Static
 
+from ..comparison import all_warnings, comparison_rows, order, short  # noqa: F401 - all_warnings: for the screens
 from .matrix import fmt, matrix_text, vector_text
-
-SHORT = {"linearization": "linearization", "linear": "linear", "modified_linear": "modified linear",
-         "reference": "reference (exact)"}
-
-
-def short(tid: str) -> str:
-    return SHORT.get(tid, tid.replace("_", " "))
-
-
-def order(analysis) -> list[str]:
-    """The techniques in the paper's order, then any later columns the core adds."""
-    from armrank.core.analysis import ORDER
-
-    return [t for t in ORDER if t in analysis.techniques] + [t for t in analysis.techniques if t not in ORDER]
-
 
 def badge(ok: bool | None, yes: str, no: str) -> Text:
     """A verdict badge that reads without colour too (NO_COLOR): a mark and a word."""
@@ -42,43 +28,11 @@ def verdict_pair(r) -> tuple[str, str]:
 def fill_summary(table: DataTable, a) -> None:
     """The comparison of results at the operating point (the paper's III.D / IV.D), one column per technique."""
     table.clear(columns=True)
-    tids = order(a)
     table.add_column("", key="row")
-    for tid in tids:
-        table.add_column(short(tid), key=tid)
-    comps = {c.technique: c for c in a.comparisons}
-    rows: dict[str, list] = {k: [] for k in ("applicable", "rank C0", "controllable", "rank O0", "observable",
-                                              "decided by", "max|A0-ref|", "max|B0-ref|")}
-    for tid in tids:
-        r = a.techniques[tid]
-        rows["applicable"].append(Text("yes") if r.applicable else Text("no", style="bold yellow"))
-        if not r.applicable:
-            for k in list(rows)[1:]:
-                rows[k].append(Text("—", style="dim"))
-            continue
-        c, o = r.controllability, r.observability
-        rows["rank C0"].append(Text(f"{c.rank} / {c.required}"))
-        rows["controllable"].append(badge(c.full, "yes", "no"))
-        rows["rank O0"].append(Text(f"{o.rank} / {o.required}"))
-        rows["observable"].append(badge(o.full, "yes", "no"))
-        rows["decided by"].append(Text(c.method if c.method == o.method else f"{c.method}/{o.method}"))
-        cp = comps.get(tid)
-        for k, attr in (("max|A0-ref|", "max_abs_diff_A0"), ("max|B0-ref|", "max_abs_diff_B0")):
-            v = getattr(cp, attr) if cp else None
-            rows[k].append(Text("(ref)", style="dim") if cp is None else Text("—", style="dim") if v is None
-                           else Text(fmt(v, 3), style="dim" if v == 0 else ""))
-    for k, cells in rows.items():
-        table.add_row(Text(k, style="bold"), *cells, key=k)
-
-
-def all_warnings(a) -> list[str]:
-    out = list(a.warnings)
     for tid in order(a):
-        r = a.techniques[tid]
-        out += [f"[{short(tid)}] {w}" for w in r.warnings]
-        if r.applicable:
-            out += [f"[{short(tid)}] {w}" for w in r.controllability.warnings + r.observability.warnings]
-    return out
+        table.add_column(short(tid), key=tid)
+    for k, cells in comparison_rows(a, lambda ok, yes, no: badge(ok, "yes", "no")).items():
+        table.add_row(Text(k, style="bold"), *cells, key=k)
 
 
 class TechniqueColumn(VerticalScroll):
