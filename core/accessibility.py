@@ -337,13 +337,15 @@ class _Tracker:
 
 
 # ------------------------------------------------------------------------------ analysis
-def _numeric_levels(model: ArmModel, point: OperatingPoint, io: IO):
-    """Exact values at z0 of the depth-1 and depth-2 brackets and of the order-0/1 output gradients."""
+def _numeric_levels(model: ArmModel, point: OperatingPoint, io: IO, ref=None):
+    """Exact values at z0 of the depth-1 and depth-2 brackets and of the order-0/1 output gradients
+    (``ref``: the reference result at the same point, when the caller has it)."""
     from .techniques.common import output_matrix
     from .techniques.reference import reference
 
     n = model.n
-    ref = reference(model, point, io)
+    if ref is None or not getattr(ref, "applicable", False):
+        ref = reference(model, point, io)
     A0, B0 = ref.A0, ref.B0
     a0 = ref.extras["acceleration_at_point"]
     f0 = np.concatenate([np.zeros(n), a0])
@@ -382,7 +384,7 @@ def _affordable_degree(N: int, K: int) -> int:
     return K
 
 
-def accessibility(model: ArmModel, point: OperatingPoint, io: IO, depth: int = DEFAULT_DEPTH) -> dict:
+def accessibility(model: ArmModel, point: OperatingPoint, io: IO, depth: int = DEFAULT_DEPTH, ref=None) -> dict:
     """Lie algebra rank condition and observability rank condition at ``point`` up to ``depth``.
 
     Returns a plain dict (JSON-ready): ``depth``, ``state_dim``, ``drift``, ``inputs``, ``outputs``,
@@ -394,7 +396,7 @@ def accessibility(model: ArmModel, point: OperatingPoint, io: IO, depth: int = D
     n = model.n
     N = 2 * n
     depth = int(depth)
-    num_acc, num_obs = _numeric_levels(model, point, io)
+    num_acc, num_obs = _numeric_levels(model, point, io, ref)
     acc = _Tracker("accessibility", N)
     obs = _Tracker("observability", N)
     for k in range(min(depth, 2)):
@@ -403,7 +405,10 @@ def accessibility(model: ArmModel, point: OperatingPoint, io: IO, depth: int = D
     check = None
     reason = None
     if depth > 2 and (not acc.full or not obs.full):
-        check, reason = _jet_levels(model, point, io, depth, acc, obs, num_acc, num_obs)
+        if hasattr(model, "numeric"):
+            check, reason = _jet_levels(model, point, io, depth, acc, obs, num_acc, num_obs)
+        else:  # a numeric chain has values and first derivatives, not the Taylor jets of depth >= 3
+            reason = "depths above 2 need the Taylor jets of the symbolic model (numeric engine: --engine symbolic for them)"
     acc.finish(depth, reason)
     obs.finish(depth, reason)
     return {

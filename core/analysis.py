@@ -95,7 +95,7 @@ def nonlinear_extras(a: "Analysis", lie_depth: int | None = None, lel_check: boo
     from .exact_linearization import exact_linearization
 
     depth = DEFAULT_DEPTH if lie_depth is None else lie_depth
-    for key, fn in (("accessibility", lambda: accessibility(a.model, a.point, a.io, depth)),
+    for key, fn in (("accessibility", lambda: accessibility(a.model, a.point, a.io, depth, ref=a.techniques.get("reference"))),
                     ("exact_linearization", lambda: exact_linearization(a.model, a.point, a.io, check=lel_check))):
         try:
             a.extras[key] = {"computed": True, **fn()} if key == "accessibility" else fn()

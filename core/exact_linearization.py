@@ -30,27 +30,52 @@ MAX_MINORS = 28
 RTOL, ATOL = 1e-10, 1e-12
 
 
+FD_STEP = 1e-5  # numeric chains: central difference of the exact (complex-step) J along q' for J' q'
+
+
+def is_symbolic(model) -> bool:
+    """Whether ``model`` carries sympy expressions (an :class:`ArmModel`), not only numbers (a numeric chain)."""
+    return hasattr(model, "numeric")
+
+
 def _kinematics(model: ArmModel):
-    """Numeric kernels ``J(q)`` and ``J'(q, q') q'`` with the parameter values substituted."""
+    """Numeric kernels ``h(q)``, ``J(q)`` and ``J'(q, q') q'`` with the parameter values substituted.
+
+    Numeric chains: ``h`` and ``J`` exact (forward kinematics, complex step), ``J' q' = (J(q + e q') -
+    J(q - e q')) q' / (2 e)`` with ``e = FD_STEP`` (truncation ~ e^2, round-off ~ 1e-16 / e: about 1e-10)."""
+    if not is_symbolic(model):
+        def Jdq_num(q, v):
+            q, v = np.asarray(q, float), np.asarray(v, float)
+            return (model.ee_jacobian(q + FD_STEP * v) - model.ee_jacobian(q - FD_STEP * v)) @ v / (2 * FD_STEP)
+
+        return model.ee_position, model.ee_jacobian, Jdq_num
     import sympy as sp
 
     h = model.numeric(model.ee)
     J = h.jacobian(model.q)
-    dq = sp.Matrix(model.dq)
-    Jd_dq = (J * dq).jacobian(model.q) * dq  # (dJ/dt) q' = sum_k dJ/dq_k q'_k q'
-    fh = sp.lambdify([model.q], h, modules="numpy", cse=True)
-    fJ = sp.lambdify([model.q], J, modules="numpy", cse=True)
-    fJd = sp.lambdify([model.q, model.dq], Jd_dq, modules="numpy", cse=True)
     m, n = J.shape
+    built: dict = {}  # each kernel lambdified on first use: the rank test needs only J
+
+    def kernel(name):
+        if name not in built:
+            if name == "h":
+                built[name] = sp.lambdify([model.q], h, modules="numpy", cse=True)
+            elif name == "J":
+                built[name] = sp.lambdify([model.q], J, modules="numpy", cse=True)
+            else:
+                dq = sp.Matrix(model.dq)
+                Jd_dq = (J * dq).jacobian(model.q) * dq  # (dJ/dt) q' = sum_k dJ/dq_k q'_k q'
+                built[name] = sp.lambdify([model.q, model.dq], Jd_dq, modules="numpy", cse=True)
+        return built[name]
 
     def hq(q):
-        return np.array(fh(list(q)), dtype=float).reshape(m)
+        return np.array(kernel("h")(list(q)), dtype=float).reshape(m)
 
     def Jq(q):
-        return np.array(fJ(list(q)), dtype=float).reshape(m, n)
+        return np.array(kernel("J")(list(q)), dtype=float).reshape(m, n)
 
     def Jdq(q, v):
-        return np.array(fJd(list(q), list(v)), dtype=float).reshape(m)
+        return np.array(kernel("Jd")(list(q), list(v)), dtype=float).reshape(m)
 
     return hq, Jq, Jdq
 
@@ -58,9 +83,18 @@ def _kinematics(model: ArmModel):
 def linearizing_feedback(model: ArmModel):
     """``tau(q, q', u)`` of eqs. (21)-(22) for the model's end effector (all joints actuated)."""
     hq, Jq, Jdq = _kinematics(model)
-    k = model.kernels
-    p = np.array([model.params[s] for s in model.param_symbols], dtype=float)
     n = model.n
+    if is_symbolic(model):
+        k = model.kernels
+        p = np.array([model.params[s] for s in model.param_symbols], dtype=float)
+
+        def mass(q):
+            return np.asarray(k.W(np.asarray(q, float), p), dtype=float)
+
+        def bias(q, dq):
+            return np.asarray(k.h(np.asarray(q, float), np.asarray(dq, float), p), dtype=float).reshape(n)
+    else:
+        mass, bias = model.mass_matrix, model.bias
 
     def tau(q, dq, u):
         J = Jq(q)
@@ -69,22 +103,94 @@ def linearizing_feedback(model: ArmModel):
             xi = np.linalg.solve(J, rhs)  # eq. (23)
         else:
             xi = J.T @ np.linalg.solve(J @ J.T, rhs)  # minimum-norm solution of (22)
-        W = np.asarray(k.W(np.asarray(q, float), p), dtype=float)
-        hvec = np.asarray(k.h(np.asarray(q, float), np.asarray(dq, float), p), dtype=float).reshape(n)
-        return W @ xi + hvec  # eq. (21)
+        return mass(q) @ xi + bias(q, dq)  # eq. (21)
 
     return tau, hq, Jq, Jdq
 
 
+def simplify_minor(d):
+    """A minor of ``J`` in canonical trigonometric form: products of sines and cosines turned into
+    sines and cosines of sums (``fu.TR8``), expanded, grouped per trigonometric factor.
+
+    An identity transformation, like ``trigsimp``, but linear in the number of terms: at n = 6 the 15
+    minors of the planar chain took 0.5 s instead of about 340 s with ``factor(trigsimp(.))``
+    (profile in NOTES-issue7.md), with the same printed result for n <= 4."""
+    import sympy as sp
+    from sympy.simplify.fu import TR8
+
+    from .geometry import _tidy
+
+    return sp.factor_terms(_tidy(TR8(sp.expand(d))))
+
+
+def _minor_2x2(a, b, c, e):
+    """``a e - b c`` in the form of :func:`simplify_minor`, by the product-to-sum formulas applied
+    term by term (``sin x cos y = (sin(x + y) + sin(x - y)) / 2`` ...), without expanding the whole
+    product; ``None`` when a term is not ``coefficient * sin|cos(linear argument)``."""
+    import sympy as sp
+
+    def terms(x):
+        out = []
+        for t in sp.Add.make_args(sp.expand(x)):
+            coeff, trig = t.as_independent(sp.sin, sp.cos, as_Add=False)
+            if trig == 1:
+                out.append((coeff, None, None))
+            elif isinstance(trig, (sp.sin, sp.cos)):
+                out.append((coeff, type(trig), trig.args[0]))
+            else:
+                return None
+        return out
+
+    ts = [terms(x) for x in (a, e, b, c)]
+    if any(t is None for t in ts):
+        return None
+    groups: dict = {}
+
+    def add(coeff, fn, arg):
+        v = fn(arg) if fn is not None else sp.S.One
+        cf, trig = v.as_independent(sp.sin, sp.cos, as_Add=False)
+        if trig != 0 and cf != 0:
+            groups.setdefault(trig, []).append(coeff * cf)
+
+    S, C = sp.sin, sp.cos
+    for sign, (P, Q) in ((1, (ts[0], ts[1])), (-1, (ts[2], ts[3]))):
+        for c1, f1, x1 in P:
+            for c2, f2, x2 in Q:
+                k = sign * c1 * c2
+                if f1 is None or f2 is None:
+                    f, x = (f2, x2) if f1 is None else (f1, x1)
+                    add(k, f, x)
+                elif f1 is S and f2 is S:  # sin x sin y = (cos(x - y) - cos(x + y)) / 2
+                    add(k / 2, C, x1 - x2)
+                    add(-k / 2, C, x1 + x2)
+                elif f1 is C and f2 is C:
+                    add(k / 2, C, x1 - x2)
+                    add(k / 2, C, x1 + x2)
+                else:  # sin x cos y = (sin(x + y) + sin(x - y)) / 2
+                    xs, xc = (x1, x2) if f1 is S else (x2, x1)
+                    add(k / 2, S, xs + xc)
+                    add(k / 2, S, xs - xc)
+    out = []
+    for trig in sorted(groups, key=sp.default_sort_key):
+        cf = sp.expand(sp.Add(*groups[trig]))
+        if cf != 0:
+            out.append(sp.factor_terms(cf) * trig)
+    return sp.factor_terms(sp.Add(*out))
+
+
 def singular_configurations(model: ArmModel) -> dict:
     """Where ``J = dh/dq`` loses rank: every ``m x m`` minor zero (symbolic, simplified)."""
-    import sympy as sp
     from itertools import combinations
 
-    J = model.ee.jacobian(model.q)
-    m, n = J.shape
+    m, n = int(model.ee.shape[0]), model.n
     out: dict = {"condition": f"rank J < {m} iff every {m} x {m} minor of J = dh/dq vanishes", "equations": [],
                  "solutions": None, "listed": False, "reason": None}
+    if not is_symbolic(model):
+        out["reason"] = "the numeric engine has no symbolic J(q); analyse with --engine symbolic to list the minors"
+        return out
+    import sympy as sp
+
+    J = model.ee.jacobian(model.q)
     if m > n:
         out["condition"] = f"J is {m} x {n} with m > n: rank J < m everywhere"
         out["reason"] = "every configuration is singular for this output"
@@ -95,7 +201,9 @@ def singular_configurations(model: ArmModel) -> dict:
         return out
     minors = []
     for cols in combinations(range(n), m):
-        d = sp.factor(sp.trigsimp(J[:, list(cols)].det()))
+        sub = J[:, list(cols)]
+        d = _minor_2x2(sub[0, 0], sub[0, 1], sub[1, 0], sub[1, 1]) if m == 2 else None
+        d = simplify_minor(sub.det()) if d is None else d
         minors.append(d)
         out["equations"].append(f"{sp.sstr(d)} = 0")
     out["listed"] = True
@@ -200,7 +308,8 @@ def exact_linearization(model: ArmModel, point: OperatingPoint, io: IO, check: b
     out = {
         "computed": True,
         "output": "ee",
-        "output_expr": [str(e) for e in model.ee],
+        "output_expr": ([str(e) for e in model.ee] if is_symbolic(model) else
+                        [f"tip {a} (numeric forward kinematics)" for a in model.ee.labels]),
         "output_dim": m,
         "n": n,
         "jacobian": J0,

@@ -52,6 +52,9 @@ class ArmModel:
     param_info: dict[str, str] = field(default_factory=dict)  # symbol name -> description/unit
     notes: list[str] = field(default_factory=list)
     joint_labels: list[str] | None = None
+    engine_reason: str = ""  # why the symbolic engine built this model (core/engine.py)
+
+    engine = "symbolic"  # which engine built the model (recorded in the JSON)
 
     @property
     def n(self) -> int:
@@ -127,45 +130,93 @@ class Evaluated:
     F: np.ndarray  # (n, n) viscous friction
 
 
-@dataclass
 class Kernels:
-    W: Callable
-    dW: Callable
-    X: Callable
-    dX: Callable
-    Vlin: Callable
-    F: Callable
-    h: Callable  # V(q,dq) dq + F dq + X(q), the non-inertial part
+    """Numeric kernels of an :class:`ArmModel`, each lambdified (with common subexpressions) on
+    first use, so an analysis compiles only what its techniques evaluate: ``h`` (used by
+    simulation and the closed-loop check) is never built by a plain analysis.
+
+    ``Vlin = d(V(q, dq) dq)/d dq at dq = 0`` is ``V(q, 0)`` (the product rule: the other term is
+    multiplied by ``dq = 0``), a substitution instead of a Jacobian (at n = 6 the Jacobian took
+    2.9 s of the 6.6 s the kernels took, profile in NOTES-issue7.md).  ``dW`` is built on the
+    upper triangle ``i <= j`` only (``W`` is symmetric) and mirrored.
+    """
+
+    _NAMES = ("W", "dW", "X", "dX", "Vlin", "F", "h")
+
+    def __init__(self, m: ArmModel) -> None:
+        self._m = m
+        self._built: dict[str, Callable] = {}
 
     @classmethod
     def build(cls, m: ArmModel) -> "Kernels":
-        n = m.n
-        ps = m.param_symbols
-        q, dq = m.q, m.dq
-        zero_dq = {s: 0 for s in dq}
-        Fm = m.friction_matrix
-        Vdq = m.V * sp.Matrix(dq)
-        dW = sp.Array([[[sp.diff(m.W[i, j], q[k]) for k in range(n)] for j in range(n)] for i in range(n)])
-        dX = m.X.jacobian(q)
-        Vlin = Vdq.jacobian(dq).xreplace(zero_dq)
-        h = Vdq + Fm * sp.Matrix(dq) + m.X
+        return cls(m)
 
-        def lam(args, expr):
-            return sp.lambdify(args, expr, modules="numpy", cse=True)
+    def __getattr__(self, name: str) -> Callable:
+        if name.startswith("_") or name not in self._NAMES:
+            raise AttributeError(name)
+        f = self._built.get(name)
+        if f is None:
+            f = self._built[name] = getattr(self, "_make_" + name)()
+        return f
 
-        qv = sp.Matrix(q)
-        dqv = sp.Matrix(dq)
-        pv = sp.Matrix(ps) if ps else sp.Matrix([sp.Symbol("_unused")])
-        args = [list(qv), list(pv)]
-        return cls(
-            W=_broadcast(lam(args, m.W), (n, n)),
-            dW=_broadcast(lam(args, dW), (n, n, n)),
-            X=_broadcast(lam(args, m.X), (n, 1)),
-            dX=_broadcast(lam(args, dX), (n, n)),
-            Vlin=_broadcast(lam(args, Vlin), (n, n)),
-            F=_broadcast(lam(args, Fm), (n, n)),
-            h=_broadcast3(lam([list(qv), list(dqv), list(pv)], h), (n, 1)),
-        )
+    def compile_all(self) -> "Kernels":
+        for name in self._NAMES:
+            getattr(self, name)
+        return self
+
+    # -- one builder per kernel -------------------------------------------------------------
+    def _args(self) -> list:
+        ps = self._m.param_symbols
+        pv = list(ps) if ps else [sp.Symbol("_unused")]
+        return [list(self._m.q), pv]
+
+    @staticmethod
+    def _lam(args, expr) -> Callable:
+        return sp.lambdify(args, expr, modules="numpy", cse=True)
+
+    def _make_W(self) -> Callable:
+        n = self._m.n
+        return _broadcast(self._lam(self._args(), self._m.W), (n, n))
+
+    def _make_dW(self) -> Callable:
+        m, n = self._m, self._m.n
+        upper = [(i, j) for i in range(n) for j in range(i, n)]
+        flat = [sp.diff(m.W[i, j], m.q[k]) for i, j in upper for k in range(n)]
+        f = self._lam(self._args(), flat)
+        ii = np.array([i for i, _ in upper])
+        jj = np.array([j for _, j in upper])
+
+        def g(q, p):
+            vals = np.array([np.broadcast_to(np.asarray(v, dtype=float), ()) for v in f(list(q), list(p))], dtype=float)
+            out = np.empty((n, n, n))
+            vals = vals.reshape(len(upper), n)
+            out[ii, jj] = vals
+            out[jj, ii] = vals
+            return out
+
+        return g
+
+    def _make_X(self) -> Callable:
+        return _broadcast(self._lam(self._args(), self._m.X), (self._m.n, 1))
+
+    def _make_dX(self) -> Callable:
+        m = self._m
+        return _broadcast(self._lam(self._args(), m.X.jacobian(m.q)), (m.n, m.n))
+
+    def _make_Vlin(self) -> Callable:
+        m = self._m
+        return _broadcast(self._lam(self._args(), m.V.xreplace({s: 0 for s in m.dq})), (m.n, m.n))
+
+    def _make_F(self) -> Callable:
+        m = self._m
+        return _broadcast(self._lam(self._args(), m.friction_matrix), (m.n, m.n))
+
+    def _make_h(self) -> Callable:
+        m = self._m
+        dqv = sp.Matrix(m.dq)
+        h = m.V * dqv + m.friction_matrix * dqv + m.X
+        q, p = self._args()
+        return _broadcast3(self._lam([q, list(m.dq), p], h), (m.n, 1))
 
 
 def _broadcast(f: Callable, shape) -> Callable:

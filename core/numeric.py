@@ -120,6 +120,9 @@ class NumericChainModel:
     factory_params: dict[str, float] | None = None
     kind: str = "derived"
     symbolic: bool = False
+    engine_reason: str = ""  # why the numeric engine built this model (core/engine.py)
+
+    engine = "numeric"  # which engine built the model (recorded in the JSON)
 
     def __post_init__(self) -> None:
         if not self.joints:
@@ -177,6 +180,7 @@ class NumericChainModel:
             raise KeyError(f"unknown parameter(s) {sorted(unknown)}; known: {sorted(known)}")
         if self.factory is not None and self.factory_params is not None:
             new = self.factory({**self.factory_params, **{k: float(v) for k, v in values.items()}})
+            new.engine_reason = self.engine_reason
             return new
         joints = list(self.joints)
         for i, j in enumerate(joints):

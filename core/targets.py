@@ -33,8 +33,13 @@ def _float(field: str, text: str) -> float:
 
 
 def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = None,
-            base: str | None = None, tip: str | None = None):
+            base: str | None = None, tip: str | None = None, engine: str | None = "auto"):
     """``(model, default_actuated, default_sensed)`` for a preset name, a TOML spec path or a URDF file.
+
+    ``engine`` (``auto | symbolic | numeric``, core/engine.py) chooses who builds a spec or derived
+    preset: auto takes the numeric chain for planar chains of more than ``AUTO_NUMERIC_ABOVE``
+    links.  The paper's verbatim presets are symbolic only, URDF files numeric only; the model's
+    ``engine`` and ``engine_reason`` say which engine built it and why.
 
     A path ending in ``.urdf`` gives the numeric chain ``base -> tip`` of that file (core/urdf.py).
 
@@ -44,34 +49,44 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
     from the spec (per-link ``actuated``, top-level ``sensed``) or the preset, or are ``None`` (all joints /
     all positions).
     """
+    from .engine import check_engine, model_for_spec
+
+    eng = check_engine(engine)
     sets = dict(sets or {})
     if target.lower().endswith(".urdf"):
         if n is not None:
             raise InputError("--n", "a URDF file fixes the number of joints", "omit --n (choose the chain with --base/--tip)")
+        if eng == "symbolic":
+            raise InputError("--engine", "a URDF file is analysed by the numeric engine only (no symbolic derivation)", "auto, numeric")
         from .urdf import load_urdf
 
-        return _apply_params(load_urdf(target, base=base, tip=tip), sets, target), None, None
+        model = _apply_params(load_urdf(target, base=base, tip=tip), sets, target)
+        model.engine_reason = "URDF: numeric chain" if eng == "auto" else "requested (--engine numeric)"
+        return model, None, None
     if base is not None or tip is not None:
         raise InputError("--base" if base is not None else "--tip", "only a URDF target has links to choose", "a path ending in .urdf")
     if target.endswith(".toml") or os.sep in target or os.path.exists(target):
         if not os.path.exists(target):
             raise InputError("TARGET", f"spec file {target!r} not found")
-        from .spec import apply_sets, load_spec, model_from_spec
+        from .spec import apply_sets, load_spec
 
         if n is not None:
             raise InputError("--n", "a spec file fixes its number of links", "omit --n, or edit [[links]] in the file")
         spec = apply_sets(load_spec(target), sets)
-        return model_from_spec(spec), _spec_actuated(spec), spec.sensed
+        return model_for_spec(spec, eng), _spec_actuated(spec), spec.sensed
     from .presets import build_preset, check_n, get_preset
 
     p = get_preset(target)
     if p.spec is not None:
-        from .spec import apply_sets, model_from_spec, with_links
+        from .spec import apply_sets
 
         nn = check_n(n, p)
         spec = p.spec(nn) if p.takes_n else p.spec()
         spec = apply_sets(spec, sets)
-        return model_from_spec(spec), _spec_actuated(spec), spec.sensed
+        return model_for_spec(spec, eng), _spec_actuated(spec), spec.sensed
+    if eng == "numeric":
+        raise InputError("--engine", f"{target!r} is the paper's printed model (verbatim), built symbolically only; "
+                         "a numeric chain from geometry would be a different model", "auto, symbolic")
     model = build_preset(target, n)
     if sets:
         names = {s.name for s in model.params}
@@ -88,6 +103,7 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
                 raise InputError(f"--set {k}", f"{x:g} must be positive", "> 0")
             vals[k] = x
         model = model.with_params(vals)
+    model.engine_reason = "the paper's printed model: symbolic" + (" (requested)" if eng == "symbolic" else "")
     act = [j - 1 for j in p.default_actuated] if p.default_actuated is not None else None
     return model, act, None
 
@@ -98,9 +114,9 @@ def _spec_actuated(spec) -> list[int] | None:
 
 
 def load_model(target: str, n: int | None = None, sets: dict[str, str] | None = None,
-               base: str | None = None, tip: str | None = None):
+               base: str | None = None, tip: str | None = None, engine: str | None = "auto"):
     """The model for a preset name, a TOML spec path or a URDF file, with ``--set`` overrides."""
-    return resolve(target, n, sets, base=base, tip=tip)[0]
+    return resolve(target, n, sets, base=base, tip=tip, engine=engine)[0]
 
 
 def _apply_params(model, sets: dict[str, str], target: str):
@@ -123,12 +139,13 @@ def _apply_params(model, sets: dict[str, str], target: str):
     return model.with_params(vals)
 
 
-def build_analysis(target: str, n=None, actuated=None, sensed=None, at="origin", sets=None, base=None, tip=None):
+def build_analysis(target: str, n=None, actuated=None, sensed=None, at="origin", sets=None, base=None, tip=None,
+                   engine: str | None = "auto"):
     """Analyse a target; ``actuated``/``sensed`` default to the spec's or preset's own (else all joints, all positions)."""
     from .analysis import analyze, parse_actuated, parse_sensed
     from .oppoint import IO, parse_at
 
-    model, act0, sens0 = resolve(target, n, sets, base=base, tip=tip)
+    model, act0, sens0 = resolve(target, n, sets, base=base, tip=tip, engine=engine)
     act = parse_actuated(actuated, model.n) if actuated is not None else (act0 if act0 is not None else list(range(model.n)))
     sens = parse_sensed(sensed if sensed is not None else (",".join(sens0) if sens0 else None), model)
     io = IO(act, sens)

@@ -101,6 +101,7 @@ def analysis_dict(a) -> dict:
             "joint_labels": m.joint_labels,
             "parameters": {s.name: v for s, v in sorted(m.params.items(), key=lambda kv: kv[0].name)},
             "notes": m.notes,
+            "engine": {"name": getattr(m, "engine", "symbolic"), "reason": getattr(m, "engine_reason", "")},
         },
         "operating_point": {
             "label": a.point.label,

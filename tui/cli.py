@@ -48,6 +48,9 @@ def arm_options(f):
     f = click.option("--sensed", default=None, help="measured outputs: q1,dq2,... or ee (default all joint positions)")(f)
     f = click.option("--at", "at", default="origin", show_default=True, help="operating point: origin | equilibrium:K | q=v1,v2,...")(f)
     f = click.option("--set", "sets", multiple=True, help="override one spec field or parameter, path=value (repeatable)")(f)
+    f = click.option("--engine", "engine", type=click.Choice(["auto", "symbolic", "numeric"]), default="auto", show_default=True,
+                     help="who builds the model: symbolic (Lagrange, sympy), numeric (CRBA/RNEA, planar chains), "
+                          "auto: numeric for planar chains of more than 6 links")(f)
     return f
 
 
@@ -106,12 +109,13 @@ def _check_n(n):
 @click.option("--no-matrices", is_flag=True, help="table view: only the comparison, no A0/B0")
 @chain_options
 @guarded
-def analyze(target, n, actuated, sensed, at, sets, fmt, no_matrices, base, tip) -> None:
+def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, base, tip) -> None:
     """Analyse TARGET (a preset name, a TOML spec or a URDF file) with every technique."""
     _check_n(n)
     from armrank.core.targets import build_analysis, parse_sets
 
-    a = build_analysis(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=parse_sets(sets), base=base, tip=tip)
+    a = build_analysis(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=parse_sets(sets), base=base, tip=tip,
+                       engine=engine)
     if fmt == "json":
         from armrank.reports.canonical import analysis_json
 
@@ -131,7 +135,7 @@ def analyze(target, n, actuated, sensed, at, sets, fmt, no_matrices, base, tip) 
 @click.option("--timestamp", is_flag=True, help="PDF: record the creation time (default none; SOURCE_DATE_EPOCH is honoured)")
 @chain_options
 @guarded
-def report(targets, n, actuated, sensed, at, sets, output, base, tip, timestamp) -> None:
+def report(targets, n, actuated, sensed, at, sets, engine, output, base, tip, timestamp) -> None:
     """Write a report of one or more TARGETS to a file (.html, .pdf, .json, .tex, .md).
 
     Several targets make one report, in order: `armrank report scara two-link -o paper.pdf`
@@ -146,7 +150,8 @@ def report(targets, n, actuated, sensed, at, sets, output, base, tip, timestamp)
     if suffix not in FORMATS:
         raise InputError("-o", f"unknown report format {suffix or '(no suffix)'!r}", ", ".join(FORMATS))
     sets_d = parse_sets(sets)
-    analyses = [build_analysis(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets_d, base=base, tip=tip)
+    analyses = [build_analysis(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets_d, base=base, tip=tip,
+                               engine=engine)
                 for t in targets]
     from armrank.reports.pdf import PdfUnavailable
 
