@@ -113,19 +113,28 @@ def model_for_spec(spec, engine: str = "auto", cache: bool = True):
     values set by ``with_params`` (compiled kernels shared, nothing re-derived); tests check that it
     equals a fresh derivation.  ``engine_reason`` on the model says why this engine was used.
     """
+    if cache:
+        hit = cached(spec, engine)
+        if hit is not None:
+            return hit
     used, reason = choose(spec, engine)
-    key = geometry_key(spec, used)
-    base = _CACHE.get(key) if cache else None
+    model = _build(spec, used)
+    if cache:
+        if len(_CACHE) >= CACHE_MAX:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[geometry_key(spec, used)] = model
+    model.engine_reason = reason
+    return model
+
+
+def cached(spec, engine: str = "auto"):
+    """The cached model for ``spec`` (its parameter values set), or ``None`` when its geometry was not built."""
+    used, reason = choose(spec, engine)
+    base = _CACHE.get(geometry_key(spec, used))
     if base is None:
-        base = _build(spec, used)
-        if cache:
-            if len(_CACHE) >= CACHE_MAX:
-                _CACHE.pop(next(iter(_CACHE)))
-            _CACHE[key] = base
-        model = base
-    else:
-        names = {str(getattr(s, "name", s)) for s in base.params}
-        model = base.with_params({k: v for k, v in spec_values(spec).items() if k in names})
+        return None
+    names = {str(getattr(s, "name", s)) for s in base.params}
+    model = base.with_params({k: v for k, v in spec_values(spec).items() if k in names})
     model.engine_reason = reason
     return model
 

@@ -159,6 +159,12 @@ class Kernels:
             f = self._built[name] = getattr(self, "_make_" + name)()
         return f
 
+    def compile_analysis(self) -> "Kernels":
+        """Compile what :meth:`ArmModel.eval` uses (every kernel but ``h``)."""
+        for name in self._NAMES[:-1]:
+            getattr(self, name)
+        return self
+
     def compile_all(self) -> "Kernels":
         for name in self._NAMES:
             getattr(self, name)

@@ -7,6 +7,7 @@ The symbolic model is derived once per arm; a numeric parameter edit goes throug
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import time
 from dataclasses import dataclass, field
@@ -30,6 +31,7 @@ class Request:
     actuated: list[int] | None = None  # 0-based; None: all
     sensed: list[str] | None = None  # None: all joint positions
     values: dict[str, float] = field(default_factory=dict)  # parameter overrides
+    engine: str = "auto"  # auto | symbolic | numeric (core/engine.py)
 
     @property
     def label(self) -> str:
@@ -47,37 +49,37 @@ class Outcome:
     derived: bool  # whether this run derived (or compiled) the model
 
 
-_MODELS: dict[str, Any] = {}  # geometry key -> derived model (motors and sensors do not change W, V, X)
-_MODELS_MAX = 8
+def _spec(req: Request):
+    from armrank.core.spec import spec_from_dict
 
-
-def geometry_key(spec: dict) -> str:
-    import json
-
-    d = {k: v for k, v in spec.items() if k != "sensed"}
-    d["links"] = [{k: v for k, v in link.items() if k != "actuated"} for link in spec.get("links", [])]
-    return json.dumps(d, sort_keys=True, default=str)
+    return spec_from_dict(copy.deepcopy(req.spec or {}))
 
 
 def cached_model(req: Request):
-    """A model already derived for this geometry, or None."""
-    return _MODELS.get(geometry_key(req.spec)) if req.spec is not None else None
+    """A model already built for this geometry (the core cache, core/engine.py), or None."""
+    if req.spec is None:
+        return None
+    from armrank.core.engine import cached
+    from armrank.core.errors import InputError
+
+    try:
+        return cached(_spec(req), req.engine)
+    except InputError:  # an invalid spec is reported when it is built
+        return None
 
 
 def build_model(req: Request):
-    """The symbolic model for a request (derivation happens here)."""
+    """The model for a request (derivation happens here, unless the core cache has this geometry).
+
+    Motors and sensors do not change ``W, V, X``: the cache is keyed by the geometry, and a
+    parameter edit goes through :func:`reparam`."""
     if req.preset:
-        from armrank.core.presets import build_preset
+        from armrank.core.targets import load_model
 
-        return build_preset(req.preset, req.n)
-    from .speccompat import model_from_dict
+        return load_model(req.preset, req.n, engine=req.engine)
+    from armrank.core.engine import model_for_spec
 
-    key = geometry_key(req.spec or {})
-    if key not in _MODELS:
-        if len(_MODELS) >= _MODELS_MAX:
-            _MODELS.pop(next(iter(_MODELS)))
-        _MODELS[key] = model_from_dict(req.spec or {})
-    return _MODELS[key]
+    return model_for_spec(_spec(req), req.engine)
 
 
 def reparam(model, values: dict[str, float]):
@@ -127,9 +129,12 @@ def run(req: Request, model=None, progress: Progress = _noop, cancelled: Callabl
         model = build_model(req)
     if cancelled():
         return None
-    progress(1, total, "compiling the numeric kernels" if "kernels" not in model.__dict__ else "kernels ready")
-    derived = derived or "kernels" not in model.__dict__
-    model.kernels  # noqa: B018 - compile once, outside the analysis timing
+    symbolic = hasattr(model, "kernels")  # a numeric chain has nothing to compile
+    fresh = symbolic and "kernels" not in model.__dict__
+    progress(1, total, "compiling the numeric kernels" if fresh else "kernels ready")
+    derived = derived or fresh
+    if symbolic:
+        model.kernels.compile_analysis()  # compile once, outside the analysis timing
     t1 = time.perf_counter()
     if cancelled():
         return None

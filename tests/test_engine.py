@@ -1,0 +1,155 @@
+"""The symbolic and numeric engines (core/engine.py): same matrices and verdicts, the dispatch, the model cache."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from armrank.core import engine
+from armrank.core.analysis import analyze
+from armrank.core.errors import InputError
+from armrank.core.oppoint import IO, operating_point
+from armrank.core.targets import resolve
+
+TECHS = ("linearization", "linear", "modified_linear", "reference")
+
+
+def _pair(target, n=None, sets=None):
+    return resolve(target, n, sets, engine="symbolic")[0], resolve(target, n, sets, engine="numeric")[0]
+
+
+def _close(a, b, rtol=1e-9):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    assert a.shape == b.shape
+    scale = max(1.0, float(np.abs(a).max()) if a.size else 1.0)
+    assert float(np.abs(a - b).max()) <= rtol * scale, (a, b)
+
+
+def _same_analysis(sym, num, io, q):
+    a = analyze(sym, operating_point(sym, q, io), io, lel_check=False)
+    b = analyze(num, operating_point(num, q, io), io, lel_check=False)
+    for tid in TECHS:
+        ra, rb = a.techniques[tid], b.techniques[tid]
+        assert ra.applicable == rb.applicable, tid
+        if not ra.applicable:
+            continue
+        _close(ra.A0, rb.A0)
+        _close(ra.B0, rb.B0)
+        _close(ra.D0, rb.D0)
+        for part in ("controllability", "observability"):
+            pa, pb = getattr(ra, part), getattr(rb, part)
+            assert (pa.full, pa.rank) == (pb.full, pb.rank), (tid, part)
+        assert ra.verdict == rb.verdict, tid
+    assert a.extras["exact_linearization"]["lel"] == b.extras["exact_linearization"]["lel"]
+    return a, b
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 6])
+def test_planar_chain_same_matrices_and_verdicts(n):
+    sym, num = _pair("planar-chain", n)
+    assert (sym.engine, num.engine) == ("symbolic", "numeric")
+    assert sorted(map(str, sym.params)) == sorted(map(str, num.params))
+    full = IO(list(range(n)), [f"q{i + 1}" for i in range(n)] + ["ee"])
+    joint1 = IO([0], [f"q{i + 1}" for i in range(n)])
+    a, b = _same_analysis(sym, num, full, np.zeros(n))
+    assert a.techniques["reference"].controllability.full  # fully actuated hanging chain: controllable
+    a, b = _same_analysis(sym, num, joint1, np.zeros(n))
+    assert a.techniques["reference"].controllability.full  # driven at joint 1 only: controllable (vertical plane)
+    q = np.linspace(0.3, -0.5, n)  # not an equilibrium: u0 = X(q), a0 != 0 for the passive joints' share
+    _same_analysis(sym, num, full, q)
+    _same_analysis(sym, num, IO([0], ["ee"]), q)
+
+
+@pytest.mark.parametrize("sets", [
+    {"m2": "0.7", "b1": "0.2", "lc2": "0.1", "I1": "0.05"},
+    {"zero": "horizontal", "links.2.offset": "0.4"},
+    {"zero": "up", "plane": "horizontal"},
+    {"links.2.joint": "P"},
+])
+def test_spec_variants_same_model(sets):
+    sym, num = _pair("planar-chain", 3, sets)
+    rng = np.random.default_rng(7)
+    for q in (np.zeros(3), rng.uniform(-2, 2, 3)):
+        es, en = sym.eval(q), num.eval(q)
+        for k in ("W", "dW", "X", "dX", "Vlin", "F"):
+            _close(getattr(es, k), getattr(en, k), 1e-12)
+        import sympy as sp
+
+        tip = np.array(sp.lambdify([sym.q], sym.numeric(sym.ee))(list(q)), float).ravel()
+        _close(tip, num.ee_position(q), 1e-12)
+    # a parameter edit gives the same model on both engines
+    s2, n2 = sym.with_params({"m1": 1.3}), num.with_params({"m1": 1.3})
+    _close(s2.eval(np.full(3, 0.2)).W, n2.eval(np.full(3, 0.2)).W, 1e-12)
+
+
+def test_auto_threshold_and_refusals():
+    assert resolve("planar-chain", engine.AUTO_NUMERIC_ABOVE)[0].engine == "symbolic"
+    big = resolve("planar-chain", engine.AUTO_NUMERIC_ABOVE + 1)[0]
+    assert big.engine == "numeric" and "auto" in big.engine_reason
+    assert resolve("hao", 2)[0].engine == "symbolic"
+    assert resolve("lee-3link", engine="auto")[0].engine == "symbolic"  # absolute angles
+    for target, n in (("hao", 8), ("scara", None), ("two-link", None), ("lee-3link", None), ("scara-dh", None)):
+        with pytest.raises(InputError) as e:
+            resolve(target, n, engine="numeric")
+        assert e.value.field == "--engine"
+    with pytest.raises(InputError) as e:
+        resolve("planar-chain", 3, engine="fast")
+    assert "auto, symbolic, numeric" in str(e.value)
+
+
+def test_cache_returns_the_fresh_derivation():
+    from armrank.core.derived_presets import planar_chain_spec
+    from armrank.core.spec import apply_sets, model_from_spec
+
+    engine.clear_cache()
+    first = engine.model_for_spec(planar_chain_spec(3), "symbolic")
+    other = apply_sets(planar_chain_spec(3), {"m2": "0.9", "links.3.actuated": "false", "sensed": '["ee"]'})
+    assert engine.cached(other, "symbolic") is not None  # same geometry, other values, motors and sensors
+    hit = engine.model_for_spec(other, "symbolic")
+    fresh = model_from_spec(other)
+    assert hit.kernels is first.kernels  # nothing re-derived or re-compiled
+    assert hit.W == fresh.W and hit.V == fresh.V and hit.X == fresh.X and hit.friction == fresh.friction
+    assert {s.name: v for s, v in hit.params.items()} == {s.name: v for s, v in fresh.params.items()}
+    q = np.array([0.1, -0.4, 0.7])
+    for k in ("W", "dW", "X", "dX", "F"):
+        np.testing.assert_array_equal(getattr(hit.eval(q), k), getattr(fresh.eval(q), k))
+    # the numeric engine caches too, and a hit equals a fresh build
+    n_hit = engine.model_for_spec(other, "numeric")
+    n_hit = engine.model_for_spec(other, "numeric")
+    n_fresh = engine.chain_from_spec(other)
+    np.testing.assert_array_equal(n_hit.eval(q).W, n_fresh.eval(q).W)
+    np.testing.assert_array_equal(n_hit.eval(q).dX, n_fresh.eval(q).dX)
+    # another geometry is another entry
+    assert engine.cached(apply_sets(planar_chain_spec(3), {"links.2.joint": "P"}), "symbolic") is None
+
+
+def test_tui_session_uses_the_core_cache():
+    from armrank.core.derived_presets import planar_chain_spec
+    from armrank.core.spec import spec_to_dict
+    from armrank.tui import session
+
+    engine.clear_cache()
+    d = spec_to_dict(planar_chain_spec(2))
+    req = session.Request(spec=d)
+    assert session.cached_model(req) is None
+    m = session.build_model(req)
+    again = session.cached_model(session.Request(spec=d, actuated=[0]))
+    assert again is not None and again.kernels is m.kernels
+    out = session.run(session.Request(preset="planar-chain", n=8, values={"m3": 0.5}))
+    assert out.model.engine == "numeric" and out.analysis.model.params["m3"] == 0.5
+
+
+def test_json_records_the_engine():
+    env_py = sys.executable
+    out = subprocess.run([env_py, "-m", "armrank.tui.cli", "analyze", "planar-chain", "--n", "8", "--format", "json"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    arm = json.loads(out.stdout)["arm"]
+    assert arm["engine"]["name"] == "numeric" and "n = 8 > 6" in arm["engine"]["reason"]
+    bad = subprocess.run([env_py, "-m", "armrank.tui.cli", "analyze", "hao", "--engine", "numeric"],
+                         capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and "--engine" in bad.stderr and "Traceback" not in bad.stderr
