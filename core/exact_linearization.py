@@ -51,33 +51,49 @@ def _kinematics(model: ArmModel):
         return model.ee_position, model.ee_jacobian, Jdq_num
     import sympy as sp
 
-    h = model.numeric(model.ee)
-    J = h.jacobian(model.q)
+    built = _symbolic_parts(model)  # shared by every model with this h(q): a parameter edit re-uses it
+    h, J = built["h"], built["J"]
+    ps = list(model.param_symbols)
+    p = [float(model.params[s]) for s in ps]
     m, n = J.shape
-    built: dict = {}  # each kernel lambdified on first use: the rank test needs only J
 
-    def kernel(name):
+    def kernel(name):  # each kernel lambdified on first use (parameters are arguments): the rank test needs only J
         if name not in built:
-            if name == "h":
-                built[name] = sp.lambdify([model.q], h, modules="numpy", cse=True)
-            elif name == "J":
-                built[name] = sp.lambdify([model.q], J, modules="numpy", cse=True)
+            if name == "fh":
+                built[name] = sp.lambdify([model.q, ps], h, modules="numpy", cse=True)
+            elif name == "fJ":
+                built[name] = sp.lambdify([model.q, ps], J, modules="numpy", cse=True)
             else:
                 dq = sp.Matrix(model.dq)
                 Jd_dq = (J * dq).jacobian(model.q) * dq  # (dJ/dt) q' = sum_k dJ/dq_k q'_k q'
-                built[name] = sp.lambdify([model.q, model.dq], Jd_dq, modules="numpy", cse=True)
+                built[name] = sp.lambdify([model.q, model.dq, ps], Jd_dq, modules="numpy", cse=True)
         return built[name]
 
     def hq(q):
-        return np.array(kernel("h")(list(q)), dtype=float).reshape(m)
+        return np.array(kernel("fh")(list(q), p), dtype=float).reshape(m)
 
     def Jq(q):
-        return np.array(kernel("J")(list(q)), dtype=float).reshape(m, n)
+        return np.array(kernel("fJ")(list(q), p), dtype=float).reshape(m, n)
 
     def Jdq(q, v):
-        return np.array(kernel("Jd")(list(q), list(v)), dtype=float).reshape(m)
+        return np.array(kernel("fJd")(list(q), list(v), p), dtype=float).reshape(m)
 
     return hq, Jq, Jdq
+
+
+_PARTS: dict = {}  # (h(q), q, parameter symbols) -> J, lambdified kernels, singular configurations
+_PARTS_MAX = 32
+
+
+def _symbolic_parts(model: ArmModel) -> dict:
+    """The symbolic pieces of theorem LEL that do not depend on parameter values, built once per ``h(q)``."""
+    key = (tuple(model.ee), tuple(model.q), tuple(model.param_symbols))
+    parts = _PARTS.get(key)
+    if parts is None:
+        if len(_PARTS) >= _PARTS_MAX:
+            _PARTS.pop(next(iter(_PARTS)))
+        parts = _PARTS[key] = {"h": model.ee, "J": model.ee.jacobian(model.q)}
+    return parts
 
 
 def linearizing_feedback(model: ArmModel):
@@ -179,18 +195,26 @@ def _minor_2x2(a, b, c, e):
 
 
 def singular_configurations(model: ArmModel) -> dict:
-    """Where ``J = dh/dq`` loses rank: every ``m x m`` minor zero (symbolic, simplified)."""
-    from itertools import combinations
-
+    """Where ``J = dh/dq`` loses rank: every ``m x m`` minor zero (symbolic, simplified; computed once per ``h(q)``)."""
     m, n = int(model.ee.shape[0]), model.n
     out: dict = {"condition": f"rank J < {m} iff every {m} x {m} minor of J = dh/dq vanishes", "equations": [],
                  "solutions": None, "listed": False, "reason": None}
     if not is_symbolic(model):
         out["reason"] = "the numeric engine has no symbolic J(q); analyse with --engine symbolic to list the minors"
         return out
-    import sympy as sp
+    import copy
 
-    J = model.ee.jacobian(model.q)
+    parts = _symbolic_parts(model)
+    if "singular" not in parts:
+        parts["singular"] = _singular_minors(parts["J"], model, out)
+    return copy.deepcopy(parts["singular"])
+
+
+def _singular_minors(J, model: ArmModel, out: dict) -> dict:
+    import sympy as sp
+    from itertools import combinations
+
+    m, n = J.shape
     if m > n:
         out["condition"] = f"J is {m} x {n} with m > n: rank J < m everywhere"
         out["reason"] = "every configuration is singular for this output"
