@@ -30,21 +30,26 @@ DECIDER = "staircase"
 
 
 def controllability_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``C0 = [B0 A0B0 ... A0^(2n-1) B0]`` (eq. 6)."""
-    import control
+    """``C0 = [B0 A0B0 ... A0^(2n-1) B0]`` (eq. 6), the same blocks as ``control.ctrb``.
 
+    Built here with numpy because importing python-control costs about 2 s here (it imports
+    scipy.signal and scipy.stats), a seventh of the whole ``armrank report`` process;
+    tests/test_rank.py checks it against ``control.ctrb``."""
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
     if B.shape[1] == 0:
         return np.zeros((A.shape[0], 0))
-    return np.asarray(control.ctrb(A, B), dtype=float)
+    blocks = [B]
+    for _ in range(A.shape[0] - 1):
+        blocks.append(A @ blocks[-1])
+    return np.hstack(blocks)
 
 
 def observability_matrix(A: np.ndarray, D: np.ndarray) -> np.ndarray:
-    """``O0 = [D0; D0A0; ...; D0A0^(2n-1)]`` (eq. 7)."""
-    import control
-
+    """``O0 = [D0; D0A0; ...; D0A0^(2n-1)]`` (eq. 7), the same blocks as ``control.obsv``."""
+    A, D = np.asarray(A, dtype=float), np.asarray(D, dtype=float)
     if D.shape[0] == 0:
         return np.zeros((0, A.shape[0]))
-    return np.asarray(control.obsv(A, D), dtype=float)
+    return controllability_matrix(A.T, D.T).T
 
 
 def svd_rank(M: np.ndarray, required: int, kind: str) -> RankTest:

@@ -15,14 +15,56 @@ from html import escape
 import sympy as sp
 
 
+SIZE, SIZE_INLINE, PRECISION = 15, 14, 2
+
+
+def cache_dir() -> str | None:
+    """Where typeset equations are kept between runs: ``$ARMRANK_CACHE_DIR`` (empty: no disk cache),
+    else ``$XDG_CACHE_HOME/armrank/math`` (``~/.cache/armrank/math``)."""
+    import os
+
+    d = os.environ.get("ARMRANK_CACHE_DIR")
+    if d is not None:
+        return os.path.join(d, "math") if d else None
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "armrank", "math")
+
+
 @lru_cache(maxsize=4096)
 def latex_svg(latex: str, inline: bool = False) -> str:
-    """The SVG drawing of one LaTeX formula (deterministic: same LaTeX, same bytes)."""
+    """The SVG drawing of one LaTeX formula (deterministic: same LaTeX, same bytes).
+
+    Typesetting is the largest part of rendering a report (ziamath: 2.4 s of the 3.4 s the paper's
+    HTML took, NOTES-issue7.md), and the output depends only on the LaTeX, the options and the
+    ziamath version, so drawings are also kept on disk (:func:`cache_dir`), keyed by a hash of
+    all of these; an unreadable or unwritable cache is ignored."""
+    import hashlib
+    import os
+
     import ziamath as zm
 
+    d = cache_dir()
+    key = hashlib.sha256(f"{zm.__version__}|svg1.1|{inline}|{SIZE}|{SIZE_INLINE}|{PRECISION}|{latex}".encode()).hexdigest()
+    path = os.path.join(d, key[:2], key + ".svg") if d else None
+    if path:
+        try:
+            with open(path, encoding="utf-8") as f:
+                return f.read()
+        except OSError:
+            pass
     zm.config.svg2 = False  # paths inline, no <symbol id=...> to collide across equations
-    zm.config.precision = 2
-    return zm.Latex(latex, inline=inline, size=14 if inline else 15).svg()
+    zm.config.precision = PRECISION
+    svg = zm.Latex(latex, inline=inline, size=SIZE_INLINE if inline else SIZE).svg()
+    if path:
+        try:
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            tmp = f"{path}.{os.getpid()}.tmp"
+            with open(tmp, "w", encoding="utf-8") as f:
+                f.write(svg)
+            os.replace(tmp, path)
+        except OSError:
+            pass
+    return svg
 
 
 def math_html(latex: str, inline: bool = False) -> str:

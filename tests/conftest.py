@@ -6,6 +6,7 @@ import pytest
 
 os.environ.pop("NO_COLOR", None)
 os.environ.pop("TEXTUAL_THEME", None)
+os.environ.setdefault("ARMRANK_CACHE_DIR", "")  # no on-disk equation cache: tests typeset afresh (tests/test_engine.py tests it)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

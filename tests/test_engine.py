@@ -153,3 +153,21 @@ def test_json_records_the_engine():
     bad = subprocess.run([env_py, "-m", "armrank.tui.cli", "analyze", "hao", "--engine", "numeric"],
                          capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and "--engine" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_equation_cache_on_disk_gives_the_same_drawing(tmp_path, monkeypatch):
+    from armrank.reports import mathsvg
+
+    latex = r"W_{11} = \begin{bmatrix} a & b \\ c & d \end{bmatrix}"
+    monkeypatch.setenv("ARMRANK_CACHE_DIR", "")
+    mathsvg.latex_svg.cache_clear()
+    fresh = mathsvg.latex_svg(latex)
+    monkeypatch.setenv("ARMRANK_CACHE_DIR", str(tmp_path))
+    mathsvg.latex_svg.cache_clear()
+    assert mathsvg.latex_svg(latex) == fresh  # typeset and stored
+    files = list(tmp_path.rglob("*.svg"))
+    assert len(files) == 1 and files[0].read_text() == fresh
+    files[0].write_text("<svg>cached</svg>")
+    mathsvg.latex_svg.cache_clear()
+    assert mathsvg.latex_svg(latex) == "<svg>cached</svg>"  # read back, not typeset again
+    mathsvg.latex_svg.cache_clear()

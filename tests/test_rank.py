@@ -89,3 +89,16 @@ def test_paper_scara_verdict_names_its_method(paper):
     for tid in ("linearization", "modified_linear", "reference"):
         c = paper["scara"].techniques[tid].controllability
         assert c.method == "staircase" and c.details["kalman_svd"]["rank"] == 6 and c.details["pbh"]["full"]
+
+
+def test_kalman_matrices_equal_python_control():
+    """core/rank.py builds C0, O0 with numpy (python-control's import costs ~2 s); same blocks as control.ctrb/obsv."""
+    import control
+
+    from armrank.core.rank import controllability_matrix, observability_matrix
+
+    rng = np.random.default_rng(3)
+    for n, m, p in ((1, 1, 1), (4, 2, 3), (7, 1, 2)):
+        A, B, C = rng.normal(size=(n, n)), rng.normal(size=(n, m)), rng.normal(size=(p, n))
+        np.testing.assert_allclose(controllability_matrix(A, B), control.ctrb(A, B), rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(observability_matrix(A, C), control.obsv(A, C), rtol=1e-13, atol=1e-13)
