@@ -86,7 +86,16 @@ def _diff(a: dict, b: dict) -> float:
     return max(float(np.abs(a["A"] - b["A"]).max()), float(np.abs(a["B"] - b["B"]).max()))
 
 
+def _warm_up() -> None:
+    """Import everything both sides use (sympy.physics.mechanics, scipy, slycot ...) before timing."""
+    _clear_caches()
+    armrank_symbolic(1)
+    peers.kane(1)
+    peers.lagrange(1)
+
+
 def symbolic_table(ns, kane_max: int, lagrange_max: int, results: dict) -> list[str]:
+    _warm_up()
     rows = ["| n | armrank total [s] | Kane derive+linearize [s] | Kane / armrank | Lagrange derive+linearize [s] | "
             "Lagrange / armrank | max abs diff A, B vs Kane / vs Lagrange | re-analysis after a mass edit [ms] |",
             "|---|---|---|---|---|---|---|---|"]
