@@ -166,7 +166,8 @@ def numeric_table(ns, results: dict) -> list[str]:
         t_lin = _median(lin, 20)
         a = analyze(m, op, io_full)
         A_l, B_l = lin()
-        assert max(np.abs(A_l - a.techniques["reference"].A0).max(), np.abs(B_l - a.techniques["reference"].B0).max()) < 1e-9
+        ref_full = a.techniques["reference"]
+        assert max(np.abs(A_l - ref_full.A0).max() / np.abs(ref_full.A0).max(), np.abs(B_l - ref_full.B0).max() / np.abs(ref_full.B0).max()) < 1e-9
         io1 = IO([0], [f"q{i + 1}" for i in range(n)])
         a1 = analyze(m, operating_point(m, q0, io1), io1)
         ref, ref1 = a.techniques["reference"], a1.techniques["reference"]
@@ -185,7 +186,8 @@ def numeric_table(ns, results: dict) -> list[str]:
         if have_pin:
             pr = pinocchio_linearization(m, n)
             d = max(float(np.abs(pr["A"] - ref.A0).max()), float(np.abs(pr["B"] - ref.B0).max()))
-            row += f"{pr['time_ms']:.3f} | {d:.1e} | "
+            rel = max(float(np.abs(pr["A"] - ref.A0).max() / np.abs(ref.A0).max()), float(np.abs(pr["B"] - ref.B0).max() / np.abs(ref.B0).max()))
+            row += f"{pr['time_ms']:.3f} | {d:.1e} ({rel:.1e} of the largest entry) | "
             entry.update(pinocchio_s=pr["time_ms"] / 1e3, diff_pinocchio=d)
         row += (f"{v(robust[0])} / {v(robust[1])} | {v(kal[0])} / {v(kal[1])} (ranks {pc['ctrb_rank']}, {pc1['ctrb_rank']} of {N}) | "
                 f"{pc['time_s'] * 1e3:.2f} | {v(truth[0])} / {v(truth[1])} | {'yes' if robust == truth else '**NO**'} | "

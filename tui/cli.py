@@ -247,7 +247,7 @@ def equilibria(target, n, actuated, sets, fmt) -> None:
     from armrank.core.oppoint import IO
     from armrank.core.targets import parse_sets, resolve
 
-    model, act0, _ = resolve(target, n, parse_sets(sets))
+    model, act0, _ = resolve(target, n, parse_sets(sets), engine="auto" if target.lower().endswith(".urdf") else "symbolic")
     act = parse_actuated(actuated, model.n) if actuated is not None else (act0 if act0 is not None else list(range(model.n)))
     eq = find_equilibria(model, IO(act, []))
     if fmt == "json":
