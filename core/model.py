@@ -100,14 +100,7 @@ class ArmModel:
         k = self.kernels
         p = self.param_vector(values) if values else np.array([self.params[s] for s in self.param_symbols], dtype=float)
         q0 = np.asarray(q0, dtype=float)
-        return Evaluated(
-            W=np.asarray(k.W(q0, p), dtype=float),
-            dW=np.asarray(k.dW(q0, p), dtype=float).reshape(self.n, self.n, self.n),
-            X=np.asarray(k.X(q0, p), dtype=float).reshape(self.n),
-            dX=np.asarray(k.dX(q0, p), dtype=float).reshape(self.n, self.n),
-            Vlin=np.asarray(k.Vlin(q0, p), dtype=float).reshape(self.n, self.n),
-            F=np.asarray(k.F(q0, p), dtype=float).reshape(self.n, self.n),
-        )
+        return LazyEval(k, q0, p, self.n)
 
     def accel(self, q, dq, u, values: dict[str, float] | None = None) -> np.ndarray:
         """The explicit model ``z2' = W^-1 (u - V z2 - F z2 - X)`` (eq. 19), full input vector u."""
@@ -116,6 +109,33 @@ class ArmModel:
         W = np.asarray(k.W(np.asarray(q, float), p), dtype=float)
         h = np.asarray(k.h(np.asarray(q, float), np.asarray(dq, float), p), dtype=float).reshape(self.n)
         return np.linalg.solve(W, np.asarray(u, float) - h)
+
+
+class LazyEval:
+    """:class:`Evaluated` of an :class:`ArmModel` with ``dW`` (n^3 entries) evaluated, and its kernel
+    compiled, only when a technique reads it; ``dW_diag[i, k] = d W_ii / d q_k`` on its own (n^2).
+
+    At an equilibrium the techniques multiply ``dW`` by a zero acceleration, so a plain analysis
+    there never builds it (planar chain n = 6: 0.9 s of kernel build saved; hao n = 30: most of it).
+    """
+
+    def __init__(self, k: "Kernels", q0: np.ndarray, p: np.ndarray, n: int) -> None:
+        self._k, self._q, self._p, self._n = k, q0, p, n
+        self.W = np.asarray(k.W(q0, p), dtype=float)
+        self.X = np.asarray(k.X(q0, p), dtype=float).reshape(n)
+        self.dX = np.asarray(k.dX(q0, p), dtype=float).reshape(n, n)
+        self.Vlin = np.asarray(k.Vlin(q0, p), dtype=float).reshape(n, n)
+        self.F = np.asarray(k.F(q0, p), dtype=float).reshape(n, n)
+
+    @cached_property
+    def dW(self) -> np.ndarray:  # dW[i, j, k] = d W_ij / d q_k
+        return np.asarray(self._k.dW(self._q, self._p), dtype=float).reshape(self._n, self._n, self._n)
+
+    @cached_property
+    def dW_diag(self) -> np.ndarray:
+        if "dW" in self.__dict__:
+            return np.stack([self.dW[i, i, :] for i in range(self._n)])
+        return np.asarray(self._k.dWdiag(self._q, self._p), dtype=float).reshape(self._n, self._n)
 
 
 @dataclass
@@ -141,7 +161,7 @@ class Kernels:
     upper triangle ``i <= j`` only (``W`` is symmetric) and mirrored.
     """
 
-    _NAMES = ("W", "dW", "X", "dX", "Vlin", "F", "h")
+    _NAMES = ("W", "dW", "X", "dX", "Vlin", "F", "dWdiag", "h")
 
     def __init__(self, m: ArmModel) -> None:
         self._m = m
@@ -160,8 +180,8 @@ class Kernels:
         return f
 
     def compile_analysis(self) -> "Kernels":
-        """Compile what :meth:`ArmModel.eval` uses (every kernel but ``h``)."""
-        for name in self._NAMES[:-1]:
+        """Compile what :meth:`ArmModel.eval` always uses (not ``dW``, ``dWdiag``, ``h``: built when read)."""
+        for name in ("W", "X", "dX", "Vlin", "F"):
             getattr(self, name)
         return self
 
@@ -193,14 +213,18 @@ class Kernels:
         jj = np.array([j for _, j in upper])
 
         def g(q, p):
-            vals = np.array([np.broadcast_to(np.asarray(v, dtype=float), ()) for v in f(list(q), list(p))], dtype=float)
+            vals = np.asarray(f(list(q), list(p)), dtype=float).reshape(len(upper), n)  # scalar q: one float each
             out = np.empty((n, n, n))
-            vals = vals.reshape(len(upper), n)
             out[ii, jj] = vals
             out[jj, ii] = vals
             return out
 
         return g
+
+    def _make_dWdiag(self) -> Callable:
+        m, n = self._m, self._m.n
+        f = self._lam(self._args(), [sp.diff(m.W[i, i], m.q[k]) for i in range(n) for k in range(n)])
+        return lambda q, p: np.asarray(f(list(q), list(p)), dtype=float).reshape(n, n)
 
     def _make_X(self) -> Callable:
         return _broadcast(self._lam(self._args(), self._m.X), (self._m.n, 1))

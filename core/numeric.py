@@ -345,6 +345,11 @@ class LazyEvaluated:
         return self._derivs()[0]
 
     @property
+    def dW_diag(self) -> np.ndarray:  # dW_diag[i, k] = d W_ii / d q_k
+        d = self.dW
+        return np.stack([d[i, i, :] for i in range(d.shape[0])])
+
+    @property
     def dX(self) -> np.ndarray:  # dX[i, k] = d X_i / d q_k
         return self._derivs()[1]
 

@@ -21,8 +21,10 @@ from .common import assemble, check_inertia, output_matrix
 def _rowwise(ev, u: np.ndarray, S: np.ndarray):
     d = np.diag(ev.W).copy()
     r = u - ev.X  # residual at z2 = 0, other accelerations held at zero
-    dW_diag = np.stack([ev.dW[i, i, :] for i in range(len(d))])  # (n, n): d W_ii / d q_k
-    A21 = (-ev.dX) / d[:, None] - (r / d**2)[:, None] * dW_diag
+    A21 = (-ev.dX) / d[:, None]
+    if np.any(r):  # (r / d^2) dW_ii/dq_k; exactly zero at an equilibrium, where dW is not evaluated
+        dW_diag = ev.dW_diag if hasattr(ev, "dW_diag") else np.stack([ev.dW[i, i, :] for i in range(len(d))])
+        A21 = A21 - (r / d**2)[:, None] * dW_diag  # (n, n): d W_ii / d q_k
     A22 = -(ev.Vlin + ev.F) / d[:, None]
     Bq = S / d[:, None]
     return A21, A22, Bq

@@ -22,7 +22,8 @@ def reference(model: ArmModel, point: OperatingPoint, io: IO) -> TechniqueResult
     Winv = np.linalg.inv(ev.W)
     a0 = Winv @ (point.u - ev.X)
     dr_dq = -ev.dX
-    A21 = Winv @ (dr_dq - np.einsum("ijk,j->ik", ev.dW, a0))
+    # the dW term is multiplied by a0: exactly zero at an equilibrium, where dW is not evaluated
+    A21 = Winv @ (dr_dq - np.einsum("ijk,j->ik", ev.dW, a0)) if np.any(a0) else Winv @ dr_dq
     A22 = -Winv @ (ev.Vlin + ev.F)
     Bq = Winv @ io.selection(model.n)
     res = assemble(
