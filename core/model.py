@@ -52,6 +52,9 @@ class ArmModel:
     param_info: dict[str, str] = field(default_factory=dict)  # symbol name -> description/unit
     notes: list[str] = field(default_factory=list)
     joint_labels: list[str] | None = None
+    engine_reason: str = ""  # why the symbolic engine built this model (core/engine.py)
+
+    engine = "symbolic"  # which engine built the model (recorded in the JSON)
 
     @property
     def n(self) -> int:
@@ -97,14 +100,7 @@ class ArmModel:
         k = self.kernels
         p = self.param_vector(values) if values else np.array([self.params[s] for s in self.param_symbols], dtype=float)
         q0 = np.asarray(q0, dtype=float)
-        return Evaluated(
-            W=np.asarray(k.W(q0, p), dtype=float),
-            dW=np.asarray(k.dW(q0, p), dtype=float).reshape(self.n, self.n, self.n),
-            X=np.asarray(k.X(q0, p), dtype=float).reshape(self.n),
-            dX=np.asarray(k.dX(q0, p), dtype=float).reshape(self.n, self.n),
-            Vlin=np.asarray(k.Vlin(q0, p), dtype=float).reshape(self.n, self.n),
-            F=np.asarray(k.F(q0, p), dtype=float).reshape(self.n, self.n),
-        )
+        return LazyEval(k, q0, p, self.n)
 
     def accel(self, q, dq, u, values: dict[str, float] | None = None) -> np.ndarray:
         """The explicit model ``z2' = W^-1 (u - V z2 - F z2 - X)`` (eq. 19), full input vector u."""
@@ -113,6 +109,33 @@ class ArmModel:
         W = np.asarray(k.W(np.asarray(q, float), p), dtype=float)
         h = np.asarray(k.h(np.asarray(q, float), np.asarray(dq, float), p), dtype=float).reshape(self.n)
         return np.linalg.solve(W, np.asarray(u, float) - h)
+
+
+class LazyEval:
+    """:class:`Evaluated` of an :class:`ArmModel` with ``dW`` (n^3 entries) evaluated, and its kernel
+    compiled, only when a technique reads it; ``dW_diag[i, k] = d W_ii / d q_k`` on its own (n^2).
+
+    At an equilibrium the techniques multiply ``dW`` by a zero acceleration, so a plain analysis
+    there never builds it (planar chain n = 6: 0.9 s of kernel build saved; hao n = 30: most of it).
+    """
+
+    def __init__(self, k: "Kernels", q0: np.ndarray, p: np.ndarray, n: int) -> None:
+        self._k, self._q, self._p, self._n = k, q0, p, n
+        self.W = np.asarray(k.W(q0, p), dtype=float)
+        self.X = np.asarray(k.X(q0, p), dtype=float).reshape(n)
+        self.dX = np.asarray(k.dX(q0, p), dtype=float).reshape(n, n)
+        self.Vlin = np.asarray(k.Vlin(q0, p), dtype=float).reshape(n, n)
+        self.F = np.asarray(k.F(q0, p), dtype=float).reshape(n, n)
+
+    @cached_property
+    def dW(self) -> np.ndarray:  # dW[i, j, k] = d W_ij / d q_k
+        return np.asarray(self._k.dW(self._q, self._p), dtype=float).reshape(self._n, self._n, self._n)
+
+    @cached_property
+    def dW_diag(self) -> np.ndarray:
+        if "dW" in self.__dict__:
+            return np.stack([self.dW[i, i, :] for i in range(self._n)])
+        return np.asarray(self._k.dWdiag(self._q, self._p), dtype=float).reshape(self._n, self._n)
 
 
 @dataclass
@@ -127,45 +150,103 @@ class Evaluated:
     F: np.ndarray  # (n, n) viscous friction
 
 
-@dataclass
 class Kernels:
-    W: Callable
-    dW: Callable
-    X: Callable
-    dX: Callable
-    Vlin: Callable
-    F: Callable
-    h: Callable  # V(q,dq) dq + F dq + X(q), the non-inertial part
+    """Numeric kernels of an :class:`ArmModel`, each lambdified (with common subexpressions) on
+    first use, so an analysis compiles only what its techniques evaluate: ``h`` (used by
+    simulation and the closed-loop check) is never built by a plain analysis.
+
+    ``Vlin = d(V(q, dq) dq)/d dq at dq = 0`` is ``V(q, 0)`` (the product rule: the other term is
+    multiplied by ``dq = 0``), a substitution instead of a Jacobian (at n = 6 the Jacobian took
+    2.9 s of the 6.6 s the kernels took, profile in NOTES-issue7.md).  ``dW`` is built on the
+    upper triangle ``i <= j`` only (``W`` is symmetric) and mirrored.
+    """
+
+    _NAMES = ("W", "dW", "X", "dX", "Vlin", "F", "dWdiag", "h")
+
+    def __init__(self, m: ArmModel) -> None:
+        self._m = m
+        self._built: dict[str, Callable] = {}
 
     @classmethod
     def build(cls, m: ArmModel) -> "Kernels":
-        n = m.n
-        ps = m.param_symbols
-        q, dq = m.q, m.dq
-        zero_dq = {s: 0 for s in dq}
-        Fm = m.friction_matrix
-        Vdq = m.V * sp.Matrix(dq)
-        dW = sp.Array([[[sp.diff(m.W[i, j], q[k]) for k in range(n)] for j in range(n)] for i in range(n)])
-        dX = m.X.jacobian(q)
-        Vlin = Vdq.jacobian(dq).xreplace(zero_dq)
-        h = Vdq + Fm * sp.Matrix(dq) + m.X
+        return cls(m)
 
-        def lam(args, expr):
-            return sp.lambdify(args, expr, modules="numpy", cse=True)
+    def __getattr__(self, name: str) -> Callable:
+        if name.startswith("_") or name not in self._NAMES:
+            raise AttributeError(name)
+        f = self._built.get(name)
+        if f is None:
+            f = self._built[name] = getattr(self, "_make_" + name)()
+        return f
 
-        qv = sp.Matrix(q)
-        dqv = sp.Matrix(dq)
-        pv = sp.Matrix(ps) if ps else sp.Matrix([sp.Symbol("_unused")])
-        args = [list(qv), list(pv)]
-        return cls(
-            W=_broadcast(lam(args, m.W), (n, n)),
-            dW=_broadcast(lam(args, dW), (n, n, n)),
-            X=_broadcast(lam(args, m.X), (n, 1)),
-            dX=_broadcast(lam(args, dX), (n, n)),
-            Vlin=_broadcast(lam(args, Vlin), (n, n)),
-            F=_broadcast(lam(args, Fm), (n, n)),
-            h=_broadcast3(lam([list(qv), list(dqv), list(pv)], h), (n, 1)),
-        )
+    def compile_analysis(self) -> "Kernels":
+        """Compile what :meth:`ArmModel.eval` always uses (not ``dW``, ``dWdiag``, ``h``: built when read)."""
+        for name in ("W", "X", "dX", "Vlin", "F"):
+            getattr(self, name)
+        return self
+
+    def compile_all(self) -> "Kernels":
+        for name in self._NAMES:
+            getattr(self, name)
+        return self
+
+    # -- one builder per kernel -------------------------------------------------------------
+    def _args(self) -> list:
+        ps = self._m.param_symbols
+        pv = list(ps) if ps else [sp.Symbol("_unused")]
+        return [list(self._m.q), pv]
+
+    @staticmethod
+    def _lam(args, expr) -> Callable:
+        return sp.lambdify(args, expr, modules="numpy", cse=True)
+
+    def _make_W(self) -> Callable:
+        n = self._m.n
+        return _broadcast(self._lam(self._args(), self._m.W), (n, n))
+
+    def _make_dW(self) -> Callable:
+        m, n = self._m, self._m.n
+        upper = [(i, j) for i in range(n) for j in range(i, n)]
+        flat = [sp.diff(m.W[i, j], m.q[k]) for i, j in upper for k in range(n)]
+        f = self._lam(self._args(), flat)
+        ii = np.array([i for i, _ in upper])
+        jj = np.array([j for _, j in upper])
+
+        def g(q, p):
+            vals = np.asarray(f(list(q), list(p)), dtype=float).reshape(len(upper), n)  # scalar q: one float each
+            out = np.empty((n, n, n))
+            out[ii, jj] = vals
+            out[jj, ii] = vals
+            return out
+
+        return g
+
+    def _make_dWdiag(self) -> Callable:
+        m, n = self._m, self._m.n
+        f = self._lam(self._args(), [sp.diff(m.W[i, i], m.q[k]) for i in range(n) for k in range(n)])
+        return lambda q, p: np.asarray(f(list(q), list(p)), dtype=float).reshape(n, n)
+
+    def _make_X(self) -> Callable:
+        return _broadcast(self._lam(self._args(), self._m.X), (self._m.n, 1))
+
+    def _make_dX(self) -> Callable:
+        m = self._m
+        return _broadcast(self._lam(self._args(), m.X.jacobian(m.q)), (m.n, m.n))
+
+    def _make_Vlin(self) -> Callable:
+        m = self._m
+        return _broadcast(self._lam(self._args(), m.V.xreplace({s: 0 for s in m.dq})), (m.n, m.n))
+
+    def _make_F(self) -> Callable:
+        m = self._m
+        return _broadcast(self._lam(self._args(), m.friction_matrix), (m.n, m.n))
+
+    def _make_h(self) -> Callable:
+        m = self._m
+        dqv = sp.Matrix(m.dq)
+        h = m.V * dqv + m.friction_matrix * dqv + m.X
+        q, p = self._args()
+        return _broadcast3(self._lam([q, list(m.dq), p], h), (m.n, 1))
 
 
 def _broadcast(f: Callable, shape) -> Callable:
