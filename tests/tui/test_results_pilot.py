@@ -38,7 +38,7 @@ async def test_open_scara_and_read_verdicts():
         # the numbers on the screen are the core's: max|B0 - ref| of the linearization
         a = _core("scara")
         lin = next(c for c in a.comparisons if c.technique == "linearization")
-        assert _summary_cell(scr, "max|B0-ref|", "linearization") == f"{lin.max_abs_diff_B0:.3g}"
+        assert _summary_cell(scr, "max|B0-ref|", "linearization") == f"{lin.max_abs_diff_B0:.4g}"  # as the CLI table
         assert lin.max_abs_diff_B0 > 1  # the dropped inertial coupling is visible, not rounding
         # the audit tab lists the printed-vs-computed rows, with the known mismatch of eq. (37)
         from textual.widgets import DataTable
