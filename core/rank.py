@@ -22,11 +22,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import ComputationError
 from .result import RankTest
 
 SMALL_GAP = 1e3  # a rank decided with a margin ratio below this is flagged
 EPS = float(np.finfo(float).eps)
 DECIDER = "staircase"
+RESOLVABLE = 1e-2  # a staircase tolerance at or above this cannot see the unit blocks of A0 (see staircase)
 
 
 def controllability_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -84,7 +86,15 @@ def staircase(A: np.ndarray, B: np.ndarray) -> dict:
     normA = float(np.linalg.norm(A, "fro"))
     normB = float(np.linalg.norm(B, "fro")) if B.size else 0.0
     tol = N * N * EPS * max(normA, normB, EPS)
-    if m == 0 or normB == 0.0:
+    if tol >= RESOLVABLE:
+        # SLICOT AB01ND crashes the process (DORMQR "parameter 5 had an illegal value", then a
+        # segmentation fault) when its tolerance swallows the unit coupling of A0 = [[0, I], ...];
+        # and no rank test at double precision can resolve such a matrix anyway
+        raise ComputationError(
+            f"the rank test cannot be decided at double precision: entries of A0 up to {float(np.abs(A).max()):.3g} "
+            f"next to the unit identity block put the staircase tolerance at {tol:.3g} (N^2 eps max(|A|_F, |B|_F), "
+            f"at or above {RESOLVABLE:g}); no verdict is given")
+    if m == 0 or normB <= tol:  # no input, or one numerically zero (AB01ND also crashes on the latter)
         modes = np.linalg.eigvals(A) if N else np.zeros(0)
         return {"dim": 0, "blocks": [], "uncontrollable_modes": _sorted_modes(modes), "tolerance": tol,
                 "margin": 0.0, "neglected": normB}

@@ -60,12 +60,11 @@ def assemble(
     tid: str, title: str, equations: str, A21: np.ndarray, A22: np.ndarray, Bq: np.ndarray, D0: np.ndarray, io: IO
 ) -> TechniqueResult:
     n = A21.shape[0]
-    A0 = np.block([[np.zeros((n, n)), np.eye(n)], [A21, A22]])
-    B0 = np.vstack([np.zeros((n, Bq.shape[1])), Bq])
-    if not (np.all(np.isfinite(A0)) and np.all(np.isfinite(B0)) and np.all(np.isfinite(D0))):
+    if not (np.all(np.isfinite(A21)) and np.all(np.isfinite(A22)) and np.all(np.isfinite(Bq)) and np.all(np.isfinite(D0))):
         raise ComputationError(f"{title}: A0/B0/D0 are not finite at this point (overflow); no result is given")
-    A0 = clean(A0)
-    B0 = clean(B0)
+    # round-off is cleaned block by block: a huge A21 must not wipe out the exact identity block
+    A0 = np.block([[np.zeros((n, n)), np.eye(n)], [clean(A21), clean(A22)]])
+    B0 = np.vstack([np.zeros((n, Bq.shape[1])), clean(Bq)])
     with np.errstate(over="ignore", invalid="ignore"):
         ctr, obs = rank_tests(A0, B0, D0)
     if not (np.all(np.isfinite(ctr.matrix)) and np.all(np.isfinite(obs.matrix))):
