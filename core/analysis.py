@@ -38,6 +38,11 @@ class Analysis:
     extras: dict = field(default_factory=dict)
 
 
+def _ranks(r: TechniqueResult) -> str:
+    c, o = r.controllability, r.observability
+    return f"rank C0 {c.rank}/{c.required}, rank O0 {o.rank}/{o.required}"
+
+
 def parse_actuated(text: str | None, n: int) -> list[int]:
     if text is None or text.strip() == "" or text.strip() == "all":
         return list(range(n))
@@ -95,6 +100,11 @@ def nonlinear_extras(a: "Analysis", lie_depth: int | None = None, lel_check: boo
     from .exact_linearization import exact_linearization
 
     depth = DEFAULT_DEPTH if lie_depth is None else lie_depth
+    if not getattr(a.model, "symbolic", True):  # a numeric chain (URDF): no expressions to differentiate
+        why = f"needs the symbolic model; {a.model.name!r} is a numeric chain"
+        a.extras["accessibility"] = {"computed": False, "reason": why}
+        a.extras["exact_linearization"] = {"computed": False, "reason": why}
+        return
     for key, fn in (("accessibility", lambda: accessibility(a.model, a.point, a.io, depth)),
                     ("exact_linearization", lambda: exact_linearization(a.model, a.point, a.io, check=lel_check))):
         try:
@@ -135,7 +145,8 @@ def analyze(model: ArmModel, point: OperatingPoint | None = None, io: IO | None 
         if c.same_controllability is False or c.same_observability is False:
             r = results[c.technique]
             a.warnings.append(
-                f"{c.technique} disagrees with the reference: it says {r.verdict}, the exact linearization says {ref.verdict}"
+                f"{c.technique} disagrees with the reference: it says {r.verdict} ({_ranks(r)}), "
+                f"the exact linearization says {ref.verdict} ({_ranks(ref)})"
             )
     nonlinear_extras(a, lie_depth, lel_check)
     acc = a.extras.get("accessibility") or {}

@@ -74,7 +74,8 @@ def staircase(A: np.ndarray, B: np.ndarray) -> dict:
 
     Returns ``dim`` (order of the controllable part), ``blocks`` (the staircase block sizes, whose
     count is the controllability index), ``uncontrollable_modes`` (eigenvalues of the trailing
-    block), ``tolerance`` (the SLICOT default ``N^2 eps max(|A|_F, |B|_F)``, passed explicitly),
+    block), ``tolerance`` (``N^2 eps max(|A|_F, |B|_F)``: the absolute size of what AB01ND's relative
+    default tolerance ``N^2 eps`` drops),
     ``margin`` (smallest singular value of the full-row-rank blocks ``B1, A21, ...``: how far the
     decided rank is from dropping) and ``neglected`` (norm of what the reduction declared zero:
     the coupling ``Z^T A Z`` and ``Z^T B`` below the controllable part).
@@ -87,19 +88,22 @@ def staircase(A: np.ndarray, B: np.ndarray) -> dict:
     normB = float(np.linalg.norm(B, "fro")) if B.size else 0.0
     tol = N * N * EPS * max(normA, normB, EPS)
     if tol >= RESOLVABLE:
-        # SLICOT AB01ND crashes the process (DORMQR "parameter 5 had an illegal value", then a
-        # segmentation fault) when its tolerance swallows the unit coupling of A0 = [[0, I], ...];
-        # and no rank test at double precision can resolve such a matrix anyway
+        # entries this large next to the unit identity block of A0 = [[0, I], ...] put the unit
+        # coupling within a factor 100 of round-off: no rank test at double precision resolves it
         raise ComputationError(
             f"the rank test cannot be decided at double precision: entries of A0 up to {float(np.abs(A).max()):.3g} "
             f"next to the unit identity block put the staircase tolerance at {tol:.3g} (N^2 eps max(|A|_F, |B|_F), "
             f"at or above {RESOLVABLE:g}); no verdict is given")
-    if m == 0 or normB <= tol:  # no input, or one numerically zero (AB01ND also crashes on the latter)
+    if m == 0 or normB == 0.0:
         modes = np.linalg.eigvals(A) if N else np.zeros(0)
         return {"dim": 0, "blocks": [], "uncontrollable_modes": _sorted_modes(modes), "tolerance": tol,
                 "margin": 0.0, "neglected": normB}
+    # AB01ND's TOL is *relative*: a lower bound for the reciprocal condition number of each block
+    # (MB03OY's RCOND, against the norm of the whole pair).  Its default is N^2 eps; passing the
+    # absolute N^2 eps |.|_F instead dropped real ranks once |B| >> 1 (a fully actuated arm with a
+    # light link reported uncontrollable) and, past |A| ~ 1e15, crashed the process in DORMQR.
     Ac, Bc, ncont, indcon, nblk, Z, _tau = ab01nd(N, m, np.array(A, float, order="F"), np.array(B, float, order="F"),
-                                                 jobz="I", tol=tol)
+                                                 jobz="I", tol=N * N * EPS)
     blocks = [int(b) for b in nblk[:indcon]]
     # margins of the full-row-rank blocks: B1 (blocks[0] x m), A21, A32, ...
     T = Z.T @ A @ Z

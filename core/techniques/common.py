@@ -10,7 +10,8 @@ from ..oppoint import IO, OperatingPoint
 from ..rank import rank_tests
 from ..result import TechniqueResult
 
-COND_WARN = 1e10
+COND_WARN = 1e10  # condition number of W(q0) above which every technique warns
+COND_SINGULAR = 1e14  # ... and above which W is treated as singular (no technique is evaluated)
 
 
 def output_matrix(model: ArmModel, point: OperatingPoint, io: IO) -> np.ndarray:
@@ -49,10 +50,12 @@ def end_effector_jacobian(model: ArmModel, q0: np.ndarray) -> np.ndarray:
 def check_inertia(ev: Evaluated, label: str) -> list[str]:
     """Warn when ``W(q0)`` is singular or ill-conditioned (its inverse is used by every technique)."""
     c = np.linalg.cond(ev.W)
-    if not np.isfinite(c) or c > 1e14:
-        raise ComputationError(f"W(q) is singular at {label} (condition number {c:.3g}); W^-1 does not exist")
+    if not np.isfinite(c) or c > COND_SINGULAR:
+        raise ComputationError(f"W(q) is singular at {label} (condition number {c:.3g}, above {COND_SINGULAR:g}); "
+                               "W^-1 does not exist")
     if c > COND_WARN:
-        return [f"W(q) is ill-conditioned at {label}: condition number {c:.3g}"]
+        return [f"W(q) is ill-conditioned at {label}: condition number {c:.3g} (warned above {COND_WARN:g}); "
+                f"W^-1, and every A0, B0 built from it, may have lost about {np.log10(c):.0f} of 16 significant digits"]
     return []
 
 
