@@ -97,9 +97,15 @@ def reparam(model, values: dict[str, float]):
         return clone
 
 
-def check_param(name: str, text: str) -> float:
-    """A parameter value typed by the user; raises ``InputError`` naming the parameter."""
+def check_param(name: str, text: str, values: dict[str, float] | None = None) -> float:
+    """A parameter value typed by the user; raises ``InputError`` naming the parameter.
+
+    The ranges are the spec's (core/spec.py): friction ``b_i``, inertia ``I_i`` / ``J_i`` and the
+    centre of mass ``lc_i`` may be 0 (``lc_i`` at most the link length ``l_i`` from ``values``);
+    gravity ``g`` any finite number; every other parameter (masses, lengths) must be positive.
+    """
     import math
+    import re
 
     from armrank.core.errors import InputError
 
@@ -109,7 +115,17 @@ def check_param(name: str, text: str) -> float:
         raise InputError(name, f"{text.strip()!r} is not a number", "a finite real number") from None
     if not math.isfinite(v):
         raise InputError(name, f"{text.strip()!r} is not finite", "a finite real number")
-    if name != "g" and v <= 0:
+    if name == "g":
+        return v
+    if re.fullmatch(r"(b|I|J|lc)\d*", name):
+        if v < 0:
+            raise InputError(name, f"{v:g} is negative", ">= 0")
+        lk = re.fullmatch(r"lc(\d+)", name)
+        if lk and values and f"l{lk.group(1)}" in values and v > values[f"l{lk.group(1)}"]:
+            length = values[f"l{lk.group(1)}"]
+            raise InputError(name, f"centre of mass at {v:g} m is beyond the link (length {length:g} m)", f"0 <= {name} <= {length:g}")
+        return v
+    if v <= 0:
         raise InputError(name, f"{v:g} must be positive", "> 0")
     return v
 

@@ -84,6 +84,9 @@ def check_field(spec: dict, path: str, text) -> object:
 
 def check_spec(spec: dict) -> None:
     """Check the whole spec (the shared validator when present); raises the first ``InputError``."""
+    if spec.get("kind") != "planar":
+        raise InputError("kind", f"{spec.get('kind')!r} arms cannot be built here: the editor's link fields (length, com) "
+                         "are those of planar chains; write a DH arm as a TOML file and run `armrank analyze FILE`", "planar")
     shared = _shared()
     if shared is not None:
         shared.spec_from_dict(copy.deepcopy(spec))
@@ -145,20 +148,45 @@ def to_toml(spec: dict) -> str:
 
 
 def from_toml(path: str) -> dict:
-    """Read a spec file into the editor's dict; raises ``InputError`` naming the problem."""
-    try:
-        with open(path, "rb") as f:
-            d = tomllib.load(f)
-    except FileNotFoundError:
-        raise InputError("path", f"{path!r} not found") from None
-    except IsADirectoryError:
-        raise InputError("path", f"{path!r} is a directory") from None
-    except tomllib.TOMLDecodeError as e:
-        raise InputError("path", f"{path!r} is not valid TOML: {e}") from None
+    """Read a spec file into the editor's dict; raises ``InputError`` naming the problem.
+
+    The file is validated as written (errors name its fields), then must be a planar arm: the
+    editor's link fields are those of planar links.
+    """
+    import os
+
+    shared = _shared()
+    if shared is not None and hasattr(shared, "load_spec"):
+        if os.path.isdir(path):
+            raise InputError("path", f"{path!r} is a directory")
+        try:
+            arm = shared.load_spec(path)
+        except InputError as e:
+            if e.field == "TARGET":  # the loader's own name for the file (command line)
+                raise InputError("path", f"{path!r} not found") from None
+            raise
+        d = shared.spec_to_dict(arm)
+    else:
+        try:
+            with open(path, "rb") as f:
+                d = tomllib.load(f)
+        except FileNotFoundError:
+            raise InputError("path", f"{path!r} not found") from None
+        except IsADirectoryError:
+            raise InputError("path", f"{path!r} is a directory") from None
+        except tomllib.TOMLDecodeError as e:
+            raise InputError("path", f"{path!r} is not valid TOML: {e}") from None
+        except UnicodeDecodeError:
+            raise InputError("path", f"{path!r} is not a UTF-8 text file") from None
+        except OSError as e:
+            raise InputError("path", f"cannot read {path!r}: {e.strerror}") from None
+    if d.get("kind", "planar") != "planar":
+        raise InputError(f"{os.path.basename(path)}: kind", f"{d.get('kind')!r} arms cannot be edited here: the editor "
+                         "builds planar chains; analyse the file with `armrank analyze FILE`", "planar")
     spec = default_spec(0)
     spec.update(d)
     spec["links"] = [{**DEFAULT_LINK, **link} for link in d.get("links", [])]
-    if "sensed" not in d:
+    if d.get("sensed") is None:
         spec["sensed"] = [f"q{i + 1}" for i in range(len(spec["links"]))]
     check_spec(spec)
     return spec

@@ -108,5 +108,5 @@ async def test_save_and_load_toml(tmp_path):
         app.screen.query_one("#path-input").value = str(bad)
         await pilot.press("enter")
         await pilot.pause()
-        assert any("is not valid TOML" in n.message for n in app._notifications)
+        assert any("bad.toml: TOML syntax error: Invalid value (at end of document)" in n.message for n in app._notifications)
         assert app.screen is scr2

@@ -36,7 +36,9 @@ TEXTS = ["0", "1", "2", "3", "-1", "0.5", "1e-9", "1e309", "nan", "inf", "-inf",
          "q=pi/2,0,0", "q=0", "q=", "q=1e999,0", "equilibrium:0", "equilibrium:99", "31", "99", "0x10", "1_000", "x.toml",
          "out.json", "out.md", "out.tex", "out.html", "out.pdf", "out.docx", "/nonexistent/dir/f.json", "..", ".", "1,2",
          "ümlaut", "[", "'", "\"", "-0", "1e-300", "12345678901234567890", "Analyse hao", "Analyse pendubot", "Help",
-         "Operating point", "Export", "Build an arm", "Actuated"]
+         "Operating point", "Export", "Build an arm", "Actuated",
+         # files made by run_fuzz in the working directory, for the editor's load prompt (ctrl+o)
+         "scara_dh.toml", "planar_rrp.toml", "blob.toml", "broken.toml", "bad.toml", "adir", "missing.toml"]
 LEAK = re.compile(r"Traceback|^\w*(Error|Exception|NoMatches|Warning)\b: |\b(TypeError|AttributeError|KeyError|IndexError|"
                   r"NameError|UnboundLocalError|ZeroDivisionError|RecursionError|NoMatches|ScreenStackError|"
                   r"AssertionError|LinAlgError)\b")
@@ -193,6 +195,16 @@ async def run_fuzz(tmp_path, monkeypatch, events: int, seed: int) -> Fuzzer:
     import armrank.reports.pdf as pdf
 
     monkeypatch.setattr(pdf, "html_to_pdf", lambda html: b"%PDF-1.4\n% armrank fuzz stub\n")
+    import shutil
+
+    from conftest import REPO
+
+    for name in ("scara_dh.toml", "planar_rrp.toml"):
+        shutil.copy(Path(REPO) / "core" / "examples" / name, tmp_path / name)
+    (tmp_path / "blob.toml").write_bytes(bytes(random.Random(seed).randrange(256) for _ in range(300)))
+    (tmp_path / "broken.toml").write_text('kind = "planar"\n[[links]\njoint = R\n')
+    (tmp_path / "bad.toml").write_text('kind = "planar"\n[[links]]\njoint = "R"\nmass = -1\nlength = 0.5\n')
+    (tmp_path / "adir").mkdir()
     app = fuzz_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         fz = Fuzzer(pilot, seed)

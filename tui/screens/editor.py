@@ -219,7 +219,12 @@ class EditorScreen(Screen):
         self._summary()
 
     def action_add_link(self) -> None:
+        from armrank.core.presets import MAX_N
+
         links = self.spec["links"]
+        if len(links) >= MAX_N:
+            self.app.notify(f"an arm has at most {MAX_N} links", title="not added", severity="warning")
+            return
         new = dict(links[self.cursor]) if links else dict(sc.DEFAULT_LINK)
         links.insert(self.cursor + 1 if links else 0, new)
         self.cursor = self.cursor + 1 if len(links) > 1 else 0

@@ -277,7 +277,7 @@ class ResultsScreen(Screen):
         name = self.param_names[k]
         err = self.query_one(f"#param-err-{k}", Label)
         try:
-            check_param(name, event.value)
+            check_param(name, event.value, self._param_values())
             err.update("")
             event.input.remove_class("-bad")
         except InputError as e:
@@ -290,12 +290,17 @@ class ResultsScreen(Screen):
 
         name = self.param_names[int(event.input.id.removeprefix("param-"))]
         try:
-            v = check_param(name, event.value)
+            v = check_param(name, event.value, self._param_values())
         except InputError as e:
             self.app.notify(str(e), severity="error", title="not applied")
             return
         self.request.values = {**self.request.values, name: v}
         self.start()
+
+    def _param_values(self) -> dict[str, float]:
+        """The parameter values in force (the analysed model's, with the edits applied)."""
+        base = {s.name: v for s, v in self.analysis.model.params.items()} if self.analysis is not None else {}
+        return {**base, **self.request.values}
 
     def action_tab(self, tab: str) -> None:
         self.query_one("#tabs", TabbedContent).active = tab
