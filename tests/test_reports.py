@@ -92,6 +92,7 @@ def test_accessibility_hook_renders_a_generic_table(paper):
     from armrank.reports.markdown import render_markdown
 
     a = copy.copy(paper["two-link"])
+    a.extras = {}  # analyze() now fills both: a report without them has no such section
     assert "Accessibility" not in render_markdown([a])
     a.extras = {**a.extras, "accessibility": {"full": True, "rank_per_depth": [2, 4]}}
     md = render_markdown([a])
