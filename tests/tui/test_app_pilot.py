@@ -44,7 +44,8 @@ async def test_cancel_discards_the_running_analysis():
     async with app.run_test(size=(100, 30)) as pilot:
         from armrank.tui.screens.results import ResultsScreen
 
-        await pilot.press("enter")  # open the SCARA and cancel while it derives
+        # a chain that takes seconds to derive (the SCARA's analysis now ends within one key press)
+        app.open_preset("planar-chain", 7)
         for _ in range(500):
             if isinstance(app.screen, ResultsScreen) and app.screen.running:
                 break

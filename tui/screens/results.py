@@ -365,11 +365,11 @@ class ResultsScreen(Screen):
             try:
                 n = int(text.strip())
                 check_n(n, p)
+            except InputError as e:  # before ValueError: InputError is one
+                self.app.notify(str(e), severity="error")
+                return
             except ValueError:
                 self.app.notify(f"n: {text.strip()!r} is not a whole number (allowed: 1..{MAX_N})", severity="error")
-                return
-            except InputError as e:
-                self.app.notify(str(e), severity="error")
                 return
             self.request.n, self.request.values, self.request.at = n, {}, "origin"
             self.request.actuated = self.request.sensed = None
