@@ -67,8 +67,8 @@ def spec_dicts(draw, max_n: int = 4):
         lk = {"joint": draw(st.sampled_from(["R", "P"])), "mass": mass, "length": length}
         if draw(st.booleans()):
             lk["com"] = length * draw(st.floats(0.0, 1.0))
-        if draw(st.booleans()):
-            lk["inertia"] = draw(st.floats(0.0, 0.5))
+        if draw(st.booleans()):  # > 0: a rotating link with com = 0 and no inertia makes W singular (test_honesty.py)
+            lk["inertia"] = draw(st.floats(1e-4, 0.5))
         if draw(st.booleans()):
             lk["friction"] = draw(st.floats(0.0, 2.0))
         links.append(lk)
@@ -158,6 +158,7 @@ def test_scaling_masses_inertias_and_friction_keeps_verdicts(arm, data, k):
         a = analyze(m, operating_point(m, q, io), io)
         b = analyze(m2, operating_point(m2, q, io), io)
     ra, rb = a.techniques["reference"], b.techniques["reference"]
+    assert ra.applicable and rb.applicable, (ra.reason, rb.reason)
     scale = max(1.0, float(np.abs(ra.A0).max()))
     np.testing.assert_allclose(rb.A0, ra.A0, rtol=0, atol=1e-9 * scale)
     np.testing.assert_allclose(rb.B0 * k, ra.B0, rtol=0, atol=1e-9 * max(1.0, float(np.abs(ra.B0).max(initial=0))))
