@@ -38,6 +38,11 @@ class Analysis:
     extras: dict = field(default_factory=dict)
 
 
+def _ranks(r: TechniqueResult) -> str:
+    c, o = r.controllability, r.observability
+    return f"rank C0 {c.rank}/{c.required}, rank O0 {o.rank}/{o.required}"
+
+
 def parse_actuated(text: str | None, n: int) -> list[int]:
     if text is None or text.strip() == "" or text.strip() == "all":
         return list(range(n))
@@ -135,7 +140,8 @@ def analyze(model: ArmModel, point: OperatingPoint | None = None, io: IO | None 
         if c.same_controllability is False or c.same_observability is False:
             r = results[c.technique]
             a.warnings.append(
-                f"{c.technique} disagrees with the reference: it says {r.verdict}, the exact linearization says {ref.verdict}"
+                f"{c.technique} disagrees with the reference: it says {r.verdict} ({_ranks(r)}), "
+                f"the exact linearization says {ref.verdict} ({_ranks(ref)})"
             )
     nonlinear_extras(a, lie_depth, lel_check)
     acc = a.extras.get("accessibility") or {}

@@ -22,11 +22,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import ComputationError
 from .result import RankTest
 
 SMALL_GAP = 1e3  # a rank decided with a margin ratio below this is flagged
 EPS = float(np.finfo(float).eps)
 DECIDER = "staircase"
+RESOLVABLE = 1e-2  # a staircase tolerance at or above this cannot see the unit blocks of A0 (see staircase)
 
 
 def controllability_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -77,7 +79,8 @@ def staircase(A: np.ndarray, B: np.ndarray) -> dict:
 
     Returns ``dim`` (order of the controllable part), ``blocks`` (the staircase block sizes, whose
     count is the controllability index), ``uncontrollable_modes`` (eigenvalues of the trailing
-    block), ``tolerance`` (the SLICOT default ``N^2 eps max(|A|_F, |B|_F)``, passed explicitly),
+    block), ``tolerance`` (``N^2 eps max(|A|_F, |B|_F)``: the absolute size of what AB01ND's relative
+    default tolerance ``N^2 eps`` drops),
     ``margin`` (smallest singular value of the full-row-rank blocks ``B1, A21, ...``: how far the
     decided rank is from dropping) and ``neglected`` (norm of what the reduction declared zero:
     the coupling ``Z^T A Z`` and ``Z^T B`` below the controllable part).
@@ -89,12 +92,23 @@ def staircase(A: np.ndarray, B: np.ndarray) -> dict:
     normA = float(np.linalg.norm(A, "fro"))
     normB = float(np.linalg.norm(B, "fro")) if B.size else 0.0
     tol = N * N * EPS * max(normA, normB, EPS)
+    if tol >= RESOLVABLE:
+        # entries this large next to the unit identity block of A0 = [[0, I], ...] put the unit
+        # coupling within a factor 100 of round-off: no rank test at double precision resolves it
+        raise ComputationError(
+            f"the rank test cannot be decided at double precision: entries of A0 up to {float(np.abs(A).max()):.3g} "
+            f"next to the unit identity block put the staircase tolerance at {tol:.3g} (N^2 eps max(|A|_F, |B|_F), "
+            f"at or above {RESOLVABLE:g}); no verdict is given")
     if m == 0 or normB == 0.0:
         modes = np.linalg.eigvals(A) if N else np.zeros(0)
         return {"dim": 0, "blocks": [], "uncontrollable_modes": _sorted_modes(modes), "tolerance": tol,
                 "margin": 0.0, "neglected": normB}
+    # AB01ND's TOL is *relative*: a lower bound for the reciprocal condition number of each block
+    # (MB03OY's RCOND, against the norm of the whole pair).  Its default is N^2 eps; passing the
+    # absolute N^2 eps |.|_F instead dropped real ranks once |B| >> 1 (a fully actuated arm with a
+    # light link reported uncontrollable) and, past |A| ~ 1e15, crashed the process in DORMQR.
     Ac, Bc, ncont, indcon, nblk, Z, _tau = ab01nd(N, m, np.array(A, float, order="F"), np.array(B, float, order="F"),
-                                                 jobz="I", tol=tol)
+                                                 jobz="I", tol=N * N * EPS)
     blocks = [int(b) for b in nblk[:indcon]]
     # margins of the full-row-rank blocks: B1 (blocks[0] x m), A21, A32, ...
     T = Z.T @ A @ Z

@@ -100,13 +100,30 @@ def reparam(model, values: dict[str, float]):
     return model.with_params(values)
 
 
-def check_param(name: str, text: str) -> float:
-    """A parameter value typed by the user; raises ``InputError`` naming the parameter."""
+def check_param(name: str, text: str, values: dict[str, float] | None = None) -> float:
+    """A parameter value typed by the user; raises ``InputError`` naming the parameter.
+
+    The ranges are the spec's (core/spec.py): friction ``b_i``, inertia ``I_i`` / ``J_i`` and the
+    centre of mass ``lc_i`` may be 0 (``lc_i`` at most the link length ``l_i`` from ``values``);
+    gravity ``g`` any finite number; every other parameter (masses, lengths) must be positive.
+    """
+    import re
+
     from armrank.core.errors import InputError
     from armrank.core.targets import parse_float
 
     v = parse_float(name, text.strip())
-    if name != "g" and v <= 0:
+    if name == "g":
+        return v
+    if re.fullmatch(r"(b|I|J|lc)\d*", name):
+        if v < 0:
+            raise InputError(name, f"{v:g} is negative", ">= 0")
+        lk = re.fullmatch(r"lc(\d+)", name)
+        if lk and values and f"l{lk.group(1)}" in values and v > values[f"l{lk.group(1)}"]:
+            length = values[f"l{lk.group(1)}"]
+            raise InputError(name, f"centre of mass at {v:g} m is beyond the link (length {length:g} m)", f"0 <= {name} <= {length:g}")
+        return v
+    if v <= 0:
         raise InputError(name, f"{v:g} must be positive", "> 0")
     return v
 

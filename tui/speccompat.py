@@ -8,7 +8,6 @@ model, all through ``armrank.core.spec``: one validator for spec files, ``--set`
 from __future__ import annotations
 
 import copy
-import tomllib
 
 from armrank.core.errors import InputError
 from armrank.core.spec import ANGLES, KINDS, PLANES, ZEROS, model_from_spec, spec_from_dict, spec_to_toml
@@ -73,8 +72,12 @@ def check_field(spec: dict, path: str, text) -> object:
 
 
 def check_spec(spec: dict) -> None:
-    """Check the whole spec with the shared validator; raises its first ``InputError``."""
+    """Check the whole spec with the shared validator; raises its first ``InputError``.  The editor
+    builds planar chains only (its link fields are planar): a DH arm is refused with the way to run it."""
     spec_from_dict(copy.deepcopy(spec))
+    if spec.get("kind") != "planar":
+        raise InputError("kind", f"{spec.get('kind')!r} arms cannot be built here: the editor's link fields (length, com) "
+                         "are those of planar chains; write a DH arm as a TOML file and run `armrank analyze FILE`", "planar")
 
 
 def model_from_dict(spec: dict):
@@ -88,20 +91,31 @@ def to_toml(spec: dict) -> str:
 
 
 def from_toml(path: str) -> dict:
-    """Read a spec file into the editor's dict; raises ``InputError`` naming the problem."""
+    """Read a spec file into the editor's dict; raises ``InputError`` naming the problem.
+
+    The file is validated as written (errors name its fields), then must be a planar arm: the
+    editor's link fields are those of planar links.
+    """
+    import os
+
+    from armrank.core.spec import load_spec, spec_to_dict
+
+    if os.path.isdir(path):
+        raise InputError("path", f"{path!r} is a directory")
     try:
-        with open(path, "rb") as f:
-            d = tomllib.load(f)
-    except FileNotFoundError:
-        raise InputError("path", f"{path!r} not found") from None
-    except IsADirectoryError:
-        raise InputError("path", f"{path!r} is a directory") from None
-    except tomllib.TOMLDecodeError as e:
-        raise InputError("path", f"{path!r} is not valid TOML: {e}") from None
+        arm = load_spec(path)
+    except InputError as e:
+        if e.field == "TARGET":  # the loader's own name for the file (command line)
+            raise InputError("path", f"{path!r} not found") from None
+        raise
+    d = spec_to_dict(arm)
+    if d.get("kind", "planar") != "planar":
+        raise InputError(f"{os.path.basename(path)}: kind", f"{d.get('kind')!r} arms cannot be edited here: the editor "
+                         "builds planar chains; analyse the file with `armrank analyze FILE`", "planar")
     spec = default_spec(0)
     spec.update(d)
     spec["links"] = [{**DEFAULT_LINK, **link} for link in d.get("links", [])]
-    if "sensed" not in d:
+    if d.get("sensed") is None:
         spec["sensed"] = [f"q{i + 1}" for i in range(len(spec["links"]))]
     check_spec(spec)
     return spec

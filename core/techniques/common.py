@@ -10,7 +10,8 @@ from ..oppoint import IO, OperatingPoint
 from ..rank import rank_tests
 from ..result import TechniqueResult
 
-COND_WARN = 1e10
+COND_WARN = 1e10  # condition number of W(q0) above which every technique warns
+COND_SINGULAR = 1e14  # ... and above which W is treated as singular (no technique is evaluated)
 
 
 def output_matrix(model: ArmModel, point: OperatingPoint, io: IO) -> np.ndarray:
@@ -49,10 +50,12 @@ def end_effector_jacobian(model: ArmModel, q0: np.ndarray) -> np.ndarray:
 def check_inertia(ev: Evaluated, label: str) -> list[str]:
     """Warn when ``W(q0)`` is singular or ill-conditioned (its inverse is used by every technique)."""
     c = np.linalg.cond(ev.W)
-    if not np.isfinite(c) or c > 1e14:
-        raise ComputationError(f"W(q) is singular at {label} (condition number {c:.3g}); W^-1 does not exist")
+    if not np.isfinite(c) or c > COND_SINGULAR:
+        raise ComputationError(f"W(q) is singular at {label} (condition number {c:.3g}, above {COND_SINGULAR:g}); "
+                               "W^-1 does not exist")
     if c > COND_WARN:
-        return [f"W(q) is ill-conditioned at {label}: condition number {c:.3g}"]
+        return [f"W(q) is ill-conditioned at {label}: condition number {c:.3g} (warned above {COND_WARN:g}); "
+                f"W^-1, and every A0, B0 built from it, may have lost about {np.log10(c):.0f} of 16 significant digits"]
     return []
 
 
@@ -60,12 +63,11 @@ def assemble(
     tid: str, title: str, equations: str, A21: np.ndarray, A22: np.ndarray, Bq: np.ndarray, D0: np.ndarray, io: IO
 ) -> TechniqueResult:
     n = A21.shape[0]
-    A0 = np.block([[np.zeros((n, n)), np.eye(n)], [A21, A22]])
-    B0 = np.vstack([np.zeros((n, Bq.shape[1])), Bq])
-    if not (np.all(np.isfinite(A0)) and np.all(np.isfinite(B0)) and np.all(np.isfinite(D0))):
+    if not (np.all(np.isfinite(A21)) and np.all(np.isfinite(A22)) and np.all(np.isfinite(Bq)) and np.all(np.isfinite(D0))):
         raise ComputationError(f"{title}: A0/B0/D0 are not finite at this point (overflow); no result is given")
-    A0 = clean(A0)
-    B0 = clean(B0)
+    # round-off is cleaned block by block: a huge A21 must not wipe out the exact identity block
+    A0 = np.block([[np.zeros((n, n)), np.eye(n)], [clean(A21), clean(A22)]])
+    B0 = np.vstack([np.zeros((n, Bq.shape[1])), clean(Bq)])
     with np.errstate(over="ignore", invalid="ignore"):
         ctr, obs = rank_tests(A0, B0, D0)
     if not (np.all(np.isfinite(ctr.matrix)) and np.all(np.isfinite(obs.matrix))):
