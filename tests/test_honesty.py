@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from armrank.core.analysis import analyze
-from armrank.core.errors import ComputationError
+from armrank.core.errors import ComputationError, InputError
 from armrank.core.geometry import derive
 from armrank.core.oppoint import IO, operating_point
 from armrank.core.rank import RESOLVABLE, robust_test, staircase, svd_rank
@@ -47,7 +47,11 @@ def test_ill_conditioned_inertia_warns_with_its_condition_number_and_verdict_sta
 
 
 def test_singular_inertia_is_not_evaluated_and_json_has_no_nan():
-    m = _two_link(0.0, 0.0)  # massless, inertia-free second link: W(0) is singular
+    # the spec refuses a massless link (links.2.mass must be > 0), so the parameters are set on the
+    # derived model directly, as a library user may: W(0) is singular
+    m = _two_link(1.0, 0.0).with_params({"m2": 0.0, "I2": 0.0})
+    with pytest.raises(InputError, match=r"links.2.mass: 0 is not positive \(allowed: > 0 kg\)"):
+        _two_link(0.0, 0.0)
     a = analyze(m, lel_check=False)
     for tid, r in a.techniques.items():
         assert not r.applicable and r.A0 is None and r.B0 is None, tid

@@ -74,10 +74,10 @@ def check_field(spec: dict, path: str, text) -> object:
 def check_spec(spec: dict) -> None:
     """Check the whole spec with the shared validator; raises its first ``InputError``.  The editor
     builds planar chains only (its link fields are planar): a DH arm is refused with the way to run it."""
-    spec_from_dict(copy.deepcopy(spec))
     if spec.get("kind") != "planar":
         raise InputError("kind", f"{spec.get('kind')!r} arms cannot be built here: the editor's link fields (length, com) "
                          "are those of planar chains; write a DH arm as a TOML file and run `armrank analyze FILE`", "planar")
+    spec_from_dict(copy.deepcopy(spec))
 
 
 def model_from_dict(spec: dict):
