@@ -25,7 +25,7 @@ import tempfile
 import time
 
 # One BLAS thread: on this 2-core machine shared with other jobs OpenBLAS's threads made the n = 30
-# analysis 10x slower (bench/numeric.py); set it before numpy is imported.
+# analysis 10x slower; set it before numpy is imported.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
