@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from importlib import metadata
 
-PACKAGES = ("armrank", "sympy", "numpy", "scipy", "control", "slycot", "Jinja2", "ziamath", "matplotlib", "weasyprint")
+PACKAGES = ("armrank", "sympy", "numpy", "scipy", "slycot", "Jinja2", "ziamath", "matplotlib", "weasyprint")
 
 
 def versions() -> dict[str, str]:
