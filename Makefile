@@ -19,7 +19,7 @@ test: $(STAMP)
 	$(PYTEST) -q
 
 test-slow: $(STAMP)
-	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin]'  # Pinocchio: the oracle of the URDF linearization
+	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin,urdf-examples]'  # Pinocchio (oracle) and a packaged Panda URDF
 	$(PYTEST) -q -m 'slow or oracle' || [ $$? -eq 5 ]  # 5: nothing collected
 
 test-all: $(STAMP)

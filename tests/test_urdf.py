@@ -154,6 +154,7 @@ def _panda():
     return p
 
 
+@pytest.mark.oracle  # example-robot-data: installed by `make test-slow` (CI); skipped without it
 def test_packaged_panda_end_to_end():
     m = load_urdf(_panda(), tip="panda_hand_tcp")
     assert m.n == 7 and m.all_rotational
@@ -206,6 +207,7 @@ def test_reference_linearization_agrees_with_pinocchio(case, tmp_path):
     assert np.abs(pin.aba(model, data, q, dq, u - F @ dq) - m.accel(q, dq, u)).max() < 1e-8
 
 
+@pytest.mark.oracle
 def test_packaged_panda_report_and_nonlinear_tests(tmp_path):
     """CLI report of the packaged robot (HTML and JSON): the numeric model's W(q0) and X(q0), the
     accessibility test to depth 2 and theorem LEL with its closed-loop check, all on a URDF chain."""
