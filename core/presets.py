@@ -67,7 +67,7 @@ def all_presets() -> list[Preset]:
 def get_preset(name: str) -> Preset:
     presets = {p.name: p for p in all_presets()}
     if name not in presets:
-        raise InputError("TARGET", f"no preset or spec file named {name!r}", ", ".join(presets) + ", or a path to a .toml spec")
+        raise InputError("TARGET", f"no preset or spec file named {name!r}", ", ".join(presets) + ", or a path to a .toml spec or a .urdf file")
     return presets[name]
 
 
