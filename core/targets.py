@@ -89,21 +89,7 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
         raise InputError("--engine", f"{target!r} is the paper's printed model (verbatim), built symbolically only; "
                          "a numeric chain from geometry would be a different model", "auto, symbolic")
     model = build_preset(target, n)
-    if sets:
-        names = {s.name for s in model.params}
-        vals = {}
-        for k, v in sets.items():
-            if k not in names:
-                import difflib
-
-                near = difflib.get_close_matches(k, sorted(names), n=1)
-                hint = f"; did you mean {near[0]!r}?" if near else ""
-                raise InputError(f"--set {k}", f"unknown parameter of {target!r}{hint}", ", ".join(sorted(names)))
-            x = parse_float(f"--set {k}", v)
-            if k != "g" and x <= 0:
-                raise InputError(f"--set {k}", f"{x:g} must be positive", "> 0")
-            vals[k] = x
-        model = model.with_params(vals)
+    model = _apply_params(model, sets, target, strict=True)
     model.engine_reason = "the paper's printed model: symbolic" + (" (requested)" if eng == "symbolic" else "")
     act = [j - 1 for j in p.default_actuated] if p.default_actuated is not None else None
     return model, act, None
@@ -120,8 +106,10 @@ def load_model(target: str, n: int | None = None, sets: dict[str, str] | None = 
     return resolve(target, n, sets, base=base, tip=tip, engine=engine)[0]
 
 
-def _apply_params(model, sets: dict[str, str], target: str):
-    """``--set name=value`` on a model whose parameters have plain names (numeric chains)."""
+def _apply_params(model, sets: dict[str, str], target: str, strict: bool = False):
+    """``--set name=value`` on a model's parameters (the paper's presets, numeric chains), with a
+    did-you-mean for unknown names.  ``strict`` (the paper's presets): every parameter but ``g`` must
+    be positive; otherwise masses and lengths positive, the rest (friction, offsets) non-negative."""
     if not sets:
         return model
     names = {str(getattr(s, "name", s)) for s in model.params}
@@ -134,7 +122,9 @@ def _apply_params(model, sets: dict[str, str], target: str):
             hint = f"; did you mean {near[0]!r}?" if near else ""
             raise InputError(f"--set {k}", f"unknown parameter of {target!r}{hint}", ", ".join(sorted(names)))
         x = parse_float(f"--set {k}", v)
-        if x < 0 or (x == 0 and k.startswith(("m", "l"))):
+        if strict and k != "g" and x <= 0:
+            raise InputError(f"--set {k}", f"{x:g} must be positive", "> 0")
+        if not strict and (x < 0 or (x == 0 and k.startswith(("m", "l")))):
             raise InputError(f"--set {k}", f"{x:g} is out of range", "> 0 for masses and lengths, >= 0 otherwise")
         vals[k] = x
     return model.with_params(vals)

@@ -54,7 +54,7 @@ def latex_svg(latex: str, inline: bool = False) -> str:
         try:
             with open(path, encoding="utf-8") as f:
                 return f.read()
-        except OSError:
+        except OSError:  # not cached yet (or an unreadable cache): typeset it below
             pass
     zm.config.svg2 = False  # paths inline, no <symbol id=...> to collide across equations
     zm.config.precision = PRECISION
@@ -66,7 +66,7 @@ def latex_svg(latex: str, inline: bool = False) -> str:
             with open(tmp, "w", encoding="utf-8") as f:
                 f.write(svg)
             os.replace(tmp, path)
-        except OSError:
+        except OSError:  # the cache is an optimisation: a read-only or full disk must not fail a report
             pass
     return svg
 

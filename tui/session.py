@@ -16,7 +16,7 @@ Progress = Callable[[int, int, str], None]
 
 
 def _noop(step: int, total: int, text: str) -> None:
-    pass
+    """The progress callback when nobody listens (the command line, tests)."""
 
 
 @dataclass
