@@ -7,9 +7,13 @@ is taken between medians of the same rounds.  Cases:
   (target <= 1.5x);
 - ``sweep2r``: ``armrank sweep <2R URDF> --over q1=-pi:pi:181 --over q2=-pi:pi:181 --technique
   reference --sensed ee --workers 1 -o sweep.json`` (the bench's 2R arm; target <= 5 s), beside
-  the same sweep of the symbolic ``planar-chain --n 2`` preset.
+  the same sweep of the symbolic ``planar-chain --n 2`` preset;
+- ``dh``: ``armrank analyze`` of bench/dh3_twisted.toml and bench/dh4_twisted.toml (twists of +-pi/2),
+  ``--engine auto`` and ``--engine symbolic`` (target: any DH spec with n <= 4 in <= 5 s);
+- ``report``: the five formats of ``make report`` in one call against one ``armrank report scara
+  two-link -o paper.pdf`` (target <= 1.3x).
 
-    python bench/startup.py [--case analyze|sweep2r|all] [--runs 7] [--md bench/results/startup.md]
+    python bench/startup.py [--case analyze|sweep2r|dh|report|all] [--runs 7] [--md bench/results/startup.md]
 """
 
 from __future__ import annotations
@@ -97,9 +101,34 @@ def sweep_case(runs: int) -> list[str]:
     return lines
 
 
+def dh_case(runs: int) -> list[str]:
+    here = os.path.dirname(os.path.abspath(__file__))
+    cmds = {f"armrank analyze {name} --engine {engine}": [ARMRANK, "analyze", os.path.join(here, name), "--engine", engine]
+            for name in ("dh3_twisted.toml", "dh4_twisted.toml") for engine in ("auto", "symbolic")}
+    t = rounds(cmds, runs)
+    lines = HEAD + [row(f"`{k}`", v, cmds[k]) for k, v in t.items()]
+    worst = max(statistics.median(v) for v in t.values())
+    lines += ["", f"slowest median: **{worst:.2f} s** (target <= 5 s: {'met' if worst <= 5 else f'missed by {worst - 5:.2f} s'})"]
+    return lines
+
+
+def report_case(runs: int) -> list[str]:
+    d = tempfile.mkdtemp(prefix="armrank-bench-")
+    five = [x for ext in ("json", "html", "md", "tex", "pdf") for x in ("-o", os.path.join(d, f"paper.{ext}"))]
+    cmds = {"armrank report scara two-link -o paper.pdf": [ARMRANK, "report", "scara", "two-link", "-o", os.path.join(d, "one.pdf")],
+            "armrank report scara two-link (make report: json, html, md, tex, pdf)": [ARMRANK, "report", "scara", "two-link", *five]}
+    t = rounds(cmds, runs)
+    one, all5 = (statistics.median(v) for v in t.values())
+    lines = HEAD + [row(f"`{k}`", v, cmds[k]) for k, v in t.items()]
+    ratio = all5 / one
+    lines += ["", f"ratio of the wall-time medians: **{ratio:.2f}x** (target <= 1.3x: "
+                  f"{'met' if ratio <= 1.3 else f'missed by {ratio - 1.3:.2f}x'})"]
+    return lines
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--case", default="all", choices=["analyze", "sweep2r", "all"])
+    ap.add_argument("--case", default="all", choices=["analyze", "sweep2r", "dh", "report", "all"])
     ap.add_argument("--runs", type=int, default=7)
     ap.add_argument("--md", default=None, help="write the tables to this markdown file")
     a = ap.parse_args(argv)
@@ -109,6 +138,10 @@ def main(argv: list[str] | None = None) -> None:
         lines += ["### Start-up", ""] + analyze_case(a.runs) + [""]
     if a.case in ("sweep2r", "all"):
         lines += ["### The 181 x 181 2R sweep, whole process, one worker", ""] + sweep_case(a.runs) + [""]
+    if a.case in ("dh", "all"):
+        lines += ["### DH arms with twists of +-pi/2, whole `analyze`", ""] + dh_case(a.runs) + [""]
+    if a.case in ("report", "all"):
+        lines += ["### `make report` (one call, five formats) against one PDF", ""] + report_case(a.runs) + [""]
     lines.append(f"load average {os.getloadavg()[0]:.2f} at the end")
     text = "\n".join(lines) + "\n"
     print(text)

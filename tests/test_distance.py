@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from armrank.core.linear.distance import METHOD_BB, METHOD_GU, REL, distance, gu_pairs, observability_distance, sigma_min
+from armrank.core.linear.distance import METHOD_BB, METHOD_GU, QUICK, REL, distance, gu_pairs, observability_distance, sigma_min
 from armrank.core.linear.rank import pbh
 
 
@@ -65,10 +65,11 @@ def test_random_pairs_against_a_dense_grid(seed):
     ys = np.linspace(0, R, 301)
     h = xs[1] - xs[0]
     grid = float(sigma_min(A, B, (xs[:, None] + 1j * ys[None, :]).ravel()).min())
-    d = distance(A, B)
-    assert d.certified and d.method == METHOD_GU and d.tests >= 1
-    assert d.lower <= grid + 1e-12
-    assert grid - h / np.sqrt(2) <= d.upper <= grid + 1e-12
+    for d in (distance(A, B, quick=0), distance(A, B)):  # Gu's test alone, and after the short branch and bound
+        assert d.certified and d.lower <= grid + 1e-12
+        assert grid - h / np.sqrt(2) <= d.upper <= grid + 1e-12
+    d = distance(A, B, quick=0)
+    assert d.method == METHOD_GU and d.tests >= 1
 
 
 def _grid_tau(A, B, k=241):
@@ -92,10 +93,26 @@ def test_random_multi_input_pairs_bracket_the_grid_minimum(seed):
     A = rng.standard_normal((N, N)) * np.logspace(0, 1, N)[None, :]
     B = rng.standard_normal((N, m))
     tau = _grid_tau(A, B)
-    d = distance(A, B)
+    d = distance(A, B, quick=0)
     assert d.certified and d.method == METHOD_GU, d.reason
     assert d.lower <= tau * (1 + 1e-9) and tau <= d.upper * (1 + 1e-9)
     assert d.upper <= tau * (1 + 1e-6)  # the upper bound is the minimum, not just a bound
+    q = distance(A, B)  # the short branch and bound first: whichever certifies, the bracket holds tau
+    assert q.certified and q.lower <= tau * (1 + 1e-9) and tau <= q.upper * (1 + 1e-9)
+
+
+def test_the_short_branch_and_bound_certifies_the_papers_arms_without_scipy_linalg():
+    """The SCARA of the paper: both pairs close within :data:`QUICK` evaluations, so Gu's eigenproblem (and
+    scipy.linalg, 0.15-0.2 s to import) is not needed; the brackets overlap Gu's."""
+    from armrank.core.analysis.pipeline import Request, analyze_request
+
+    t = analyze_request(Request("scara")).techniques["reference"]
+    A, B, D = t.system()
+    for P, Q in ((A, B), (A.T, D.T)):
+        q, g = distance(P, Q), distance(P, Q, quick=0)
+        assert q.certified and q.method == METHOD_BB and q.evaluations <= QUICK + 200
+        assert g.certified and g.method == METHOD_GU
+        assert max(q.lower, g.lower) <= min(q.upper, g.upper) * (1 + 1e-12)
 
 
 def test_gu_decides_just_above_and_below_a_known_tau():
@@ -200,10 +217,12 @@ def test_an_arm_whose_pbh_margin_is_orders_above_its_distance():
     a = analyze_request(Request("pendubot", sets={"gravity": "1e-5"}, sensed="dq1,dq2"))
     rt = a.techniques["reference"].observability
     d, margin = rt.details["distance"], rt.details["pbh"]["margin"]
-    assert rt.full and d["certified"] and d["method"] == METHOD_GU
+    assert rt.full and d["certified"]
     assert d["lower"] <= d["upper"] <= 1.02 * d["lower"] * (1 + 1e-9)
     assert margin > 100 * d["upper"]  # 3.5e-3 against 2.4e-5
     A, B, D = a.techniques["reference"].system()
+    g = distance(A.T, D.T, quick=0)  # and Gu's test alone brackets it too
+    assert g.certified and g.method == METHOD_GU and max(g.lower, d["lower"]) <= min(g.upper, d["upper"]) * (1 + 1e-12)
     assert np.min(sigma_min(A.T, D.T, np.linalg.eigvals(A))) == pytest.approx(margin, rel=1e-6)
     assert sigma_min(A.T, D.T, np.array([complex(*d["s"])]))[0] == pytest.approx(d["upper"], rel=1e-6)
     # and controllability: the acrobot with a light, short second link (72 g, 0.142 m under 2.4 kg, 0.9 m)
@@ -221,7 +240,7 @@ def test_a_bracket_closed_by_one_test_is_certified_despite_rounding():
 
     sets = {"links.1.mass": "2.4", "links.1.length": "0.9", "links.2.mass": "0.072", "links.2.length": "0.027", "gravity": "0.0981"}
     A, B, _ = analyze_request(Request("acrobot", sets=sets)).techniques["reference"].system()
-    d = distance(A, B)
+    d = distance(A, B, quick=0)
     assert d.certified and d.tests == 1 and d.reason == ""
 
 

@@ -61,10 +61,9 @@ def test_help_and_presets_do_not_import_heavy_libraries():
 
 def test_analyze_table_view_imports_only_what_it_needs():
     """``armrank analyze scara`` (the table view): no figures, no templates, no integrator, no optimizer
-    (the distance to uncontrollability has its own Nelder-Mead), no Textual.  scipy.linalg is not on the
-    list: Gu's test of the distance needs its QZ (generalized eigenvalues) and pivoted QR, and its import
-    brings numpy.testing, numpy.ma and numpy.f2py (scipy's array-API shim); the kernels' own promise not to
-    import those is the next test's."""
+    (the distance to uncontrollability has its own Nelder-Mead), no Textual, and no scipy.linalg: the short
+    branch and bound certifies the SCARA's distances, so Gu's test (its QZ and pivoted QR) does not run;
+    scipy.linalg's import would bring numpy.testing, numpy.ma and numpy.f2py (scipy's array-API shim)."""
     code = (
         "import sys\n"
         "from armrank.cli.main import cli\n"
@@ -72,7 +71,7 @@ def test_analyze_table_view_imports_only_what_it_needs():
         "    cli(['analyze', 'scara'], prog_name='armrank', standalone_mode=False)\n"
         "except SystemExit:\n"
         "    pass\n"
-        "heavy = ('scipy.integrate', 'scipy.optimize', 'matplotlib', 'jinja2', 'weasyprint', 'textual')\n"
+        "heavy = ('scipy.integrate', 'scipy.optimize', 'scipy.linalg', 'matplotlib', 'jinja2', 'weasyprint', 'textual')\n"
         "print(sorted(m for m in heavy if m in sys.modules))\n"
     )
     r = _run_clean(code)

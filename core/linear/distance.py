@@ -26,6 +26,10 @@ Both bounds are computed, and the bracket is certified to the relative accuracy 
   lower ``upper``), up to :data:`GU_TESTS` tests, then ``delta2`` is cut to ``upper/2, /8, /32`` until
   the test certifies one.  Its cost is ``O(N^6)``: above :data:`MAX_ORDER` (``2N^2``) it is not run
   and the bracket is not certified (said in ``reason``), unless the caller raises ``max_order``.
+- **first, a short branch and bound** (below, within :data:`QUICK` evaluations, a few milliseconds): it
+  closes the bracket of most small arms (the paper's SCARA and two-link arm, Lee's arm: 650-1800
+  evaluations), and then neither Gu's eigenproblem is solved nor scipy.linalg imported (0.15-0.2 s of
+  a whole ``armrank analyze``); where it does not, Gu's test runs from its upper bound.
 - **fallback**: past that size, the former branch and bound over the field of values (``sigma_min``
   moves by at most ``|s - s'|``; a minimiser lies in ``W(A)``, inside ``[lambda(Re A)] x
   [lambda(Im A)]``), within :data:`BUDGET` evaluations: a valid lower bound, certified only if it
@@ -47,6 +51,7 @@ import numpy as np
 from .simplex import nelder_mead
 
 REL = 2e-2  # certified relative accuracy: upper <= (1 + REL) * lower
+QUICK = 2_000  # sigma_min evaluations of the branch and bound tried before Gu's test (0 to go straight to it)
 MAX_ORDER = 288  # Gu's eigenproblem (order 2N^2) is solved by default up to this order: N <= 12 states
 GU_TESTS = 6  # Gu tests per distance: restarts of the local minimisation, then the halvings of delta2
 GU_TOL = 1e-6  # an eigenvalue within GU_TOL * ||H|| of the real (imaginary) axis counts as real (imaginary)
@@ -179,24 +184,26 @@ def gu_pairs(A: np.ndarray, B: np.ndarray, delta1: float, delta2: float, tol: fl
 
 
 def distance(A: np.ndarray, B: np.ndarray, rel: float = REL, budget: int | None = None,
-             max_order: int = MAX_ORDER) -> Distance:
-    """``tau(A, B)`` for a real pair, bracketed to relative accuracy ``rel`` (module docstring): Gu's test
-    when its eigenproblem's order ``2N^2`` is at most ``max_order``, else the branch and bound within
-    ``budget`` (default :func:`default_budget`) evaluations of ``sigma_min``.
+             max_order: int = MAX_ORDER, quick: int = QUICK) -> Distance:
+    """``tau(A, B)`` for a real pair, bracketed to relative accuracy ``rel`` (module docstring): the branch
+    and bound within ``quick`` evaluations, then Gu's test when its eigenproblem's order ``2N^2`` is at most
+    ``max_order``, else the branch and bound within ``budget`` (default :func:`default_budget`) evaluations.
 
     The last few pairs are remembered by their bytes: an analysis asks for the same pair more than
     once (the techniques that agree with the reference share ``(A0, B0)``, and all share ``(A0, D0)``)."""
     A, B = np.asarray(A, float), np.asarray(B, float)
-    return _remembered(A.tobytes(), A.shape, B.tobytes(), B.shape, rel, budget, max_order)
+    return _remembered(A.tobytes(), A.shape, B.tobytes(), B.shape, rel, budget, max_order, quick)
 
 
 @lru_cache(maxsize=32)
 def _remembered(a: bytes, a_shape: tuple[int, ...], b: bytes, b_shape: tuple[int, ...], rel: float,
-                budget: int | None, max_order: int) -> Distance:
-    return _distance(np.frombuffer(a).reshape(a_shape), np.frombuffer(b).reshape(b_shape), rel, budget, max_order)
+                budget: int | None, max_order: int, quick: int) -> Distance:
+    return _distance(np.frombuffer(a).reshape(a_shape), np.frombuffer(b).reshape(b_shape), rel, budget, max_order,
+                     quick)
 
 
-def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_order: int) -> Distance:
+def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_order: int,
+              quick: int = QUICK) -> Distance:
     N, m = A.shape[0], B.shape[1]
     budget = default_budget(N) if budget is None else budget
     scale = float(np.linalg.norm(np.hstack([A, B]), 2)) if N else 0.0
@@ -223,6 +230,13 @@ def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_
     if max_order < 2 * N * N:
         why = f"Gu's eigenproblem has order 2N^2 = {2 * N * N} > {max_order}, too costly here; "
         return _branch_and_bound(A, B, best_s, upper, count, rel, budget, scale, roundoff, why)
+    if quick > 0:
+        short = _branch_and_bound(A, B, best_s, upper, count, rel, count + quick, scale, roundoff, "")
+        if short.certified:
+            return short
+        count = short.evaluations
+        if short.upper < upper:  # Gu's test starts from the lower of the two upper bounds (s as reported, to 6 digits)
+            best_s, upper = complex(*short.s), short.upper
 
     tests = 0
     while tests < GU_TESTS:
