@@ -277,7 +277,8 @@ def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_
 def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: float, count: int, rel: float,
                       budget: int, scale: float, roundoff: Callable[[complex], float], why: str) -> Distance:
     """The fallback lower bound: a Lipschitz branch and bound over a box holding the field of values
-    (module docstring), within ``budget`` evaluations of ``sigma_min``; ``why`` says why Gu's test did not run."""
+    (module docstring), within ``budget`` evaluations of ``sigma_min``; ``why`` says why Gu's test did not run.
+    ``best_s`` is a local minimiser already (polished); a cell's centre below it is polished in turn."""
     x0, x1 = np.linalg.eigvalsh((A + A.T) / 2)[[0, -1]]
     y1 = max(float(np.linalg.eigvalsh((A - A.T) / 2j)[-1]), 0.0)
     wx, wy = max(x1 - x0, 0.0), y1
@@ -289,12 +290,13 @@ def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: floa
     centres = (cx[:, None] + 1j * cy[None, :]).ravel()
     dropped = np.inf  # the smallest lower bound of a dropped cell
     lower = 0.0
+    moved = False  # best_s comes polished: polished again only if a cell's centre beats it
     while True:
         f = sigma_min(A, B, centres)
         count += centres.size
         k = int(np.argmin(f))
         if f[k] < upper:
-            best_s, upper = complex(centres[k]), float(f[k])
+            best_s, upper, moved = complex(centres[k]), float(f[k]), True
         bound = f - np.hypot(hx, hy) - 4 * (A.shape[0] + B.shape[1]) * EPS * (scale + np.abs(centres))
         lower = max(0.0, float(min(bound.min(), dropped)))
         if upper <= roundoff(best_s):
@@ -304,10 +306,11 @@ def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: floa
             dropped = min(dropped, float(bound[~keep].min()))
         done = not np.any(keep)
         if done or count + 4 * int(keep.sum()) > budget:
-            s, fs, n = _polish(A, B, best_s, scale)
-            count += n
-            if fs < upper:
-                best_s, upper = s, fs
+            if moved:
+                s, fs, n = _polish(A, B, best_s, scale)
+                count += n
+                if fs < upper:
+                    best_s, upper = s, fs
             lower = max(0.0, float(min(dropped, upper))) if done else min(lower, upper)
             ok = upper <= (1 + rel) * lower
             return _result(best_s, upper, lower, scale, ok, rel, count, METHOD_BB,
