@@ -79,6 +79,30 @@ def test_analyze_table_view_imports_only_what_it_needs():
     assert "controllable" in r.stdout.lower() and r.stdout.strip().splitlines()[-1] == "[]"
 
 
+def test_urdf_commands_never_import_sympy(tmp_path):
+    """A URDF arm runs on the numeric engine: ``analyze`` and ``sweep`` of it load neither sympy nor mpmath
+    (0.25 s of every start-up); the verdicts are float64's, decided by the staircase."""
+    from armrank.core.build.urdf import planar_chain_urdf
+
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(planar_chain_urdf(2))
+    code = (
+        "import sys\n"
+        "from armrank.cli.main import cli\n"
+        f"for args in (['analyze', {str(urdf)!r}], ['sweep', {str(urdf)!r}, '--over', 'q1=-pi:pi:5', '--over', 'q2=-pi:pi:5',\n"
+        f"             '--sensed', 'ee', '--workers', '1', '-o', {str(tmp_path / 's.json')!r}]):\n"
+        "    try:\n"
+        "        cli(args, prog_name='armrank', standalone_mode=False)\n"
+        "    except SystemExit as e:\n"
+        "        assert not e.code, e.code\n"
+        "print(sorted(m for m in ('sympy', 'mpmath') if m in sys.modules))\n"
+    )
+    r = _run_clean(code)
+    assert r.returncode == 0, r.stderr
+    assert "controllable" in r.stdout.lower() and r.stdout.strip().splitlines()[-1] == "[]"
+    assert (tmp_path / "s.json").stat().st_size > 0
+
+
 def test_compiled_kernels_do_not_import_numpy_extras():
     """Compiling and evaluating a model's kernels does not run ``from numpy import *`` (which
     ``sympy.lambdify(modules="numpy")`` does, importing numpy.f2py, numpy.testing and numpy.ma)."""

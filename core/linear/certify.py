@@ -18,8 +18,10 @@ a kept singular value below ``scale * INEXACT_FLOOR`` may be the point's own rou
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mpmath
+if TYPE_CHECKING:  # imported where used: a float64 verdict (every numeric chain) never loads mpmath
+    import mpmath
 
 DIGITS = (50, 80)  # the two precisions of the re-decision
 AGREE = 1e-9  # the float64 and mpmath matrices of one technique must agree to this (relative)
@@ -73,6 +75,7 @@ class Certificate:
 
 def mp_staircase(A: mpmath.matrix, B: mpmath.matrix, digits: int) -> MpStaircase:
     """Orthogonal staircase of ``(A, B)`` at the current mpmath precision (``digits``)."""
+    import mpmath
     N, m = A.rows, B.cols
     scale = max(mpmath.mnorm(A, "f"), mpmath.mnorm(B, "f") if m else 0, mpmath.mpf(1) * 10 ** (-digits))
     tol = scale * mpmath.mpf(10) ** (-digits // 2)
@@ -111,6 +114,8 @@ def certify(pair_at, point: str, expected=None) -> Certificate:
     :data:`DIGITS` and judge the split (module docstring).  ``expected``, the float64 pair, guards
     against evaluating a different system: the mpmath pair rounded must match it to ``AGREE``."""
     import time
+
+    import mpmath
 
     t0 = time.perf_counter()
     runs = []
@@ -159,6 +164,8 @@ def _mismatch(M: mpmath.matrix, F) -> float:
 
 
 def _block(M: mpmath.matrix, r0: int, r1: int, c0: int, c1: int) -> mpmath.matrix:
+    import mpmath
+
     out = mpmath.matrix(r1 - r0, c1 - c0)
     for i in range(r1 - r0):
         for j in range(c1 - c0):

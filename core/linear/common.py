@@ -79,9 +79,11 @@ def assemble(
 
 def _refiner(tid: str, model, point, io: IO) -> tuple:
     """``(refine, point kind)`` for :func:`rank_tests`: the technique's ``(A0, B0, D0)`` in mpmath."""
+    if model is None or point is None or not model.symbolic:  # numeric chains: floats only (no sympy, no mpmath imported)
+        return None, "float64 value of q"
     from armrank.core.linear import precise
 
-    if model is None or point is None or not precise.supports(model):
+    if not precise.supports(model):
         return None, "float64 value of q"
     return (lambda d: precise.pair(tid, model, point, io, d)), precise.point_kind(point)
 

@@ -11,31 +11,21 @@ linearization (row-wise, eqs. 29-30) and the modified linear technique (eq. 25).
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mpmath
 import numpy as np
 import sympy as sp
 
+from armrank.core.linear.float64 import extended_allowed, float64_only
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
 from armrank.core.operating.point import OperatingPoint
 
+__all__ = ["MpEval", "evaluate", "float64_only", "pair", "point_kind", "supports"]
+
 _CACHE_KEY = "_mpmath_kernels"
-_FLOAT64_ONLY = contextvars.ContextVar("armrank_float64_only", default=False)
-
-
-@contextlib.contextmanager
-def float64_only() -> Iterator[None]:
-    """Within this block no rank test goes to extended precision (sweeps: a map of float64 points)."""
-    token = _FLOAT64_ONLY.set(True)
-    try:
-        yield
-    finally:
-        _FLOAT64_ONLY.reset(token)
 
 
 @dataclass(frozen=True)
@@ -55,7 +45,7 @@ class MpEval:
 
 def supports(model: ArmDynamics) -> bool:
     """Whether the model has symbolic expressions to evaluate in extended precision (and it is wanted here)."""
-    return not _FLOAT64_ONLY.get() and model.symbolic
+    return extended_allowed() and model.symbolic
 
 
 def point_kind(point: OperatingPoint) -> str:

@@ -27,9 +27,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from armrank.core.model.evaluated import Evaluated
 from armrank.core.model.pose import Pose, variable_names
 from armrank.core.model.stacked import StackedDynamics
-from armrank.core.model.symbolic import Evaluated
 
 H_STEP = 1e-30  # complex step
 

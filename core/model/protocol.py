@@ -17,8 +17,9 @@ from armrank.core.model.pose import Pose
 from armrank.core.model.stacked import StackedDynamics
 
 if TYPE_CHECKING:
+    from armrank.core.model.evaluated import Evaluated
     from armrank.core.model.numeric import LazyEvaluated, NumericChainModel
-    from armrank.core.model.symbolic import ArmModel, Evaluated, LazyEval
+    from armrank.core.model.symbolic import ArmModel, LazyEval
 
 
 class EvaluatedDynamics(Protocol):

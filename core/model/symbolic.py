@@ -18,10 +18,11 @@ from typing import Literal
 import numpy as np
 import sympy as sp
 
+from armrank.core.model.evaluated import Evaluated, JointType
 from armrank.core.model.pose import Pose, Skeleton
 from armrank.core.model.stacked import StackedDynamics
 
-JointType = Literal["R", "P"]
+__all__ = ["ArmModel", "Evaluated", "JointType", "Kernels", "joint_symbols", "lambdify_numpy"]
 
 
 def lambdify_numpy(args, expr) -> Callable:
@@ -209,22 +210,6 @@ class LazyEval:
         if "dW" in self.__dict__:
             return np.stack([self.dW[i, i, :] for i in range(self._n)])
         return np.asarray(self._k.dWdiag(self._q, self._p), dtype=float).reshape(self._n, self._n)
-
-
-@dataclass
-class Evaluated:
-    """Numeric model quantities at one configuration, velocities zero."""
-
-    W: np.ndarray  # (n, n)
-    dW: np.ndarray  # (n, n, n): dW[i, j, k] = d W_ij / d q_k
-    X: np.ndarray  # (n,)
-    dX: np.ndarray  # (n, n): d X_i / d q_k
-    Vlin: np.ndarray  # (n, n): d (V(q, dq) dq) / d dq at dq = 0 (zero for pure Coriolis terms)
-    F: np.ndarray  # (n, n) viscous friction
-
-    @property
-    def dW_diag(self) -> np.ndarray:  # (n, n): d W_ii / d q_k
-        return np.stack([self.dW[i, i, :] for i in range(self.dW.shape[0])])
 
 
 class Kernels:

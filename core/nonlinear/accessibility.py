@@ -36,15 +36,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import combinations_with_replacement
 from math import comb, factorial
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from armrank.core.linear.result import TechniqueResult
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics, has_expressions
-from armrank.core.model.symbolic import ArmModel
 from armrank.core.operating.point import OperatingPoint
+
+if TYPE_CHECKING:  # annotations only: the numeric engine never imports sympy
+    from armrank.core.model.symbolic import ArmModel
 
 DEFAULT_DEPTH = 4
 MAX_DEPTH = 12

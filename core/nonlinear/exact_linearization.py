@@ -22,16 +22,18 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from math import comb
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from armrank.core.errors import ComputationError
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics, has_expressions
-from armrank.core.model.symbolic import ArmModel, lambdify_numpy
 from armrank.core.nonlinear.outcome import NotComputed
 from armrank.core.operating.point import OperatingPoint
+
+if TYPE_CHECKING:  # annotations only: the numeric engine never imports sympy
+    from armrank.core.model.symbolic import ArmModel
 
 MAX_MINORS = 28
 MAX_MINOR_TERMS = 400  # a minor's expanded terms above which its simplification (seconds per hundred terms) is not tried
@@ -152,6 +154,8 @@ def _kinematics(model: ArmDynamics) -> tuple[Kernel, Kernel, Kernel]:
 
         return model.ee_position, model.ee_jacobian, Jdq_num
     import sympy as sp
+
+    from armrank.core.model.symbolic import lambdify_numpy
 
     built = _symbolic_parts(model)  # shared by every model with this h(q): a parameter edit re-uses it
     h, J = built["h"], built["J"]

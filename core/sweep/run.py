@@ -461,7 +461,7 @@ def evaluate_chunk(recipe: Recipe | None, axes: list[Axis], opts: SweepOptions, 
     nor computes the distance to uncontrollability within the rank test (the opt-in metric ``distance``
     computes it once per recorded test, :func:`_tau`)."""
     from armrank.core.linear import distance
-    from armrank.core.linear.precise import float64_only
+    from armrank.core.linear.float64 import float64_only
 
     with float64_only(), distance.skipped(), paused_gc():
         return _evaluate_chunk(recipe, axes, opts, indices, model, batched)
