@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import gc
 import os
 import sys
 
@@ -514,6 +515,12 @@ def main() -> None:
         cli(prog_name="armrank")
     except KeyboardInterrupt as e:
         _stopped(e)
+    finally:
+        # The command is done and its files are closed.  At exit the interpreter's last garbage collections
+        # would walk every object still alive (sympy's caches and expressions: 0.1 s of a 0.7 s analyze);
+        # frozen, they are freed by reference counting as modules are torn down, and cycles among them go
+        # with the process.  atexit handlers still run.
+        gc.freeze()
 
 
 if __name__ == "__main__":
