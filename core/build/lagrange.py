@@ -525,7 +525,7 @@ def _dh(key: tuple, gravity: bool) -> dict:
         os_.append(T[:3, 3])
         m.append(S(f"m{k}", f"mass of link {k} [kg]", nonnegative=True))
         b.append(S(f"b{k}", f"viscous friction of joint {k} [{'N m s/rad' if jt == 'R' else 'N s/m'}]", nonnegative=True))
-    W = sp.zeros(n, n)
+    bodies: list[Body] = []
     P = sp.S.Zero
     coms = []
     for i, (_jt, _alpha, _theta0, _has_a, _has_d, com_nz, inertia_nz) in enumerate(key):
@@ -549,11 +549,11 @@ def _dh(key: tuple, gravity: bool) -> dict:
         for j in range(i + 1):
             if key[j][0] == "R":
                 Jw[:, j] = zs[j]
-        W += m[i] * Jv.T * Jv + Jw.T * R * Ii * R.T * Jw
+        bodies.append(Body(m[i], Jv, Jw, R, Ii))
         P += m[i] * g * pc[2]
     trig = {x: f(th) for pair, th in zip([p for p in cs if p is not None], angles, strict=True)
             for x, f in zip(pair, (sp.cos, sp.sin), strict=True)}
-    W = W.applyfunc(lambda e: _tidy(_reduced(e, cs).xreplace(trig)))
+    W = _inertia_reduced(bodies, cs, n).applyfunc(lambda e: _tidy(e.xreplace(trig)))
     V = christoffel_V(W, q, dq)
     X = sp.Matrix([_tidy(_reduced(_d_dq(P, j, q, cs), cs).xreplace(trig)) for j in range(n)]) if gravity else sp.zeros(n, 1)
     F = sp.diag(*b)
@@ -579,6 +579,78 @@ def _dh(key: tuple, gravity: bool) -> dict:
         "source": "derived by Lagrange from DH geometry (" + "".join(k[0] for k in key) + ")",
         "skeleton": skeleton,
     }
+
+
+@dataclass(frozen=True)
+class Body:
+    """One link's share of ``W = sum_i (m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i)``: its mass, the Jacobians of its
+    centre of mass and angular velocity, its rotation and its inertia about the centre of mass (frame i)."""
+
+    m: sp.Symbol
+    Jv: sp.Matrix
+    Jw: sp.Matrix
+    R: sp.Matrix
+    I: sp.Matrix
+
+    def gram(self) -> sp.Matrix:
+        return self.m * self.Jv.T * self.Jv + self.Jw.T * self.R * self.I * self.R.T * self.Jw
+
+
+def _inertia_reduced(bodies: list[Body], cs: list, n: int) -> sp.Matrix:
+    """``W`` of the bodies, each entry reduced modulo ``s_k^2 + c_k^2 = 1`` (:func:`_reduced`): in the polynomial ring
+    ``QQ[s_k, c_k, parameters]`` (:func:`_inertia_in_ring`, seconds faster for twisted chains) when the entries have
+    rational coefficients, else by sympy's ``expand`` (:func:`_inertia_by_expand`); the same expressions either way."""
+    W = _inertia_in_ring(bodies, cs, n)
+    return W if W is not None else _inertia_by_expand(bodies, cs, n)
+
+
+def _inertia_by_expand(bodies: list[Body], cs: list, n: int) -> sp.Matrix:
+    """``W`` summed as sympy matrices, then each entry expanded and reduced by :func:`_reduced`."""
+    W = sp.zeros(n, n)
+    for body in bodies:
+        W += body.gram()
+    return W.applyfunc(lambda e: _reduced(e, cs))
+
+
+def _inertia_in_ring(bodies: list[Body], cs: list, n: int) -> sp.Matrix | None:
+    """``W`` computed in ``QQ[s_k, c_k, parameters]`` (sympy.polys.rings), each entry reduced to its remainder modulo
+    the Groebner basis ``{s_k^2 + c_k^2 - 1}`` (lex order, ``s_k`` first: the remainder has no ``s_k^2``, as in
+    :func:`_reduced`); ``None`` when an entry is not a polynomial over QQ (a twist like ``pi/4``: ``sqrt(2)/2``; a float)."""
+    from sympy.polys.domains import QQ
+    from sympy.polys.rings import ring as poly_ring
+
+    mats = [M for b in bodies for M in (b.Jv, b.Jw, b.R, b.I)]
+    if any(M.has(sp.Float) for M in mats):
+        return None
+    pairs = [(s, c) for p in cs if p is not None for c, s in [p]]
+    trig = [x for pair in pairs for x in pair]
+    others = sorted(set().union(*(M.free_symbols for M in mats), (b.m for b in bodies)) - set(trig), key=sp.default_sort_key)
+    R, *gens = poly_ring(trig + others, QQ)
+    circle = [gens[2 * k] ** 2 + gens[2 * k + 1] ** 2 - 1 for k in range(len(pairs))]
+
+    def ring_matrix(M: sp.Matrix) -> list[list[Any]]:
+        return [[R.from_expr(M[i, j]) for j in range(M.shape[1])] for i in range(M.shape[0])]
+
+    def mul(A: list[list[Any]], B: list[list[Any]]) -> list[list[Any]]:
+        return [[sum((A[i][k] * B[k][j] for k in range(len(B))), R.zero) for j in range(len(B[0]))] for i in range(len(A))]
+
+    def transpose(A: list[list[Any]]) -> list[list[Any]]:
+        return [list(r) for r in zip(*A, strict=True)]
+
+    try:
+        W = [[R.zero] * n for _ in range(n)]
+        for b in bodies:
+            Jv, Jw, Rot, I = (ring_matrix(M) for M in (b.Jv, b.Jw, b.R, b.I))
+            mass = R.from_expr(b.m)
+            linear = mul(transpose(Jv), Jv)
+            RIR = mul(mul(Rot, I), transpose(Rot))
+            angular = mul(mul(transpose(Jw), RIR), Jw)
+            for i in range(n):
+                for j in range(n):
+                    W[i][j] += mass * linear[i][j] + angular[i][j]
+    except ValueError:  # PolyRing.from_expr: not a polynomial over QQ in these generators
+        return None
+    return sp.Matrix([[(W[i][j].rem(circle) if circle else W[i][j]).as_expr() for j in range(n)] for i in range(n)])
 
 
 def _reduced(e: sp.Expr, cs: list) -> sp.Expr:

@@ -292,6 +292,35 @@ def _minor_2x2(a: Any, b: Any, c: Any, e: Any) -> Any:  # sympy expressions (sym
     return sp.factor_terms(sp.Add(*out))
 
 
+def expanded_det(sub):
+    """``expand(det sub)`` by sympy (``Matrix.det``, its ``dotprodsimp``, then ``expand``): the reference of
+    :func:`_general_minor`, and its path for entries that are not trigonometric polynomials over QQ."""
+    import sympy as sp
+
+    return sp.expand(sub.det())
+
+
+def _general_minor(sub, q: list) -> tuple[int, Callable[[], Any]]:
+    """``(terms, value)`` of a minor: the number of terms of ``expand(det sub)`` (what ``MAX_MINOR_TERMS`` caps)
+    and a function giving ``det sub`` (for :func:`simplify_minor`), both from :mod:`trigpoly` (the Leibniz formula in
+    polynomial rings, product-to-sum as it goes) when the entries are trigonometric polynomials over QQ, else by
+    :func:`expanded_det`.  ``simplify_minor`` of either value prints the same (tests/test_trigpoly.py)."""
+    import sympy as sp
+
+    from armrank.core.nonlinear import trigpoly
+
+    terms = trigpoly.expanded_term_count(sub, q)
+    if terms is None:
+        full = expanded_det(sub)
+        return len(sp.Add.make_args(full)), lambda: full
+
+    def value():
+        d = trigpoly.trig_det(sub, q)
+        return expanded_det(sub) if d is None else d
+
+    return terms, value
+
+
 def singular_configurations(model: ArmDynamics) -> SingularConfigurations:
     """Where ``J = dh/dq`` loses rank: every ``m x m`` minor zero (symbolic, simplified; computed once per ``h(q)``)."""
     m = model.ee_dim
@@ -330,13 +359,12 @@ def _singular_minors(J, model: ArmModel, out: SingularConfigurations) -> Singula
         sub = J[:, list(cols)]
         d = _minor_2x2(sub[0, 0], sub[0, 1], sub[1, 0], sub[1, 1]) if m == 2 else None
         if d is None:
-            full = sp.expand(sub.det())
-            terms = len(sp.Add.make_args(full))
+            terms, value = _general_minor(sub, model.q)
             if terms > MAX_MINOR_TERMS:
                 out.equations, out.reason = [], (f"not listed: a {m} x {m} minor has {terms} terms before simplification (cap "
                                                  f"{MAX_MINOR_TERMS}); the rank at the point is still decided numerically")
                 return out
-            d = simplify_minor(full)
+            d = simplify_minor(value())
         minors.append(d)
         out.equations.append(f"{sp.sstr(d)} = 0")
     out.listed = True
