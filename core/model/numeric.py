@@ -270,8 +270,9 @@ class NumericChainModel:
         return StackedDynamics(Q, W, X, dX, zeros, F, lambda: derivs()["dW"], lambda: derivs()["J"])
 
     def mass_matrix(self, q) -> np.ndarray:
-        W, _, _ = self._dynamics(np.asarray(q, dtype=float).reshape(1, self.n))
-        return W[0]
+        """``W(q)``, from the configuration's cached :meth:`eval` (the pass that ``bias`` and ``ee_jacobian`` at ``q``
+        share; the same numbers as a pass of its own)."""
+        return self.eval(q).W.copy()
 
     def gravity_torques(self, q) -> np.ndarray:
         _, X, _ = self._dynamics(np.asarray(q, dtype=float).reshape(1, self.n))
@@ -305,6 +306,17 @@ class NumericChainModel:
             raise ComputationError(f"model {self.name!r} has no end-effector kinematics")
         return J
 
+    def tip_jacobian(self, q) -> np.ndarray:
+        """:meth:`ee_jacobian` bit for bit, from the forward kinematics of the complex-step pass alone (no ``W``,
+        ``X``, nothing cached): for the one-off configurations ``q +- e q'`` of the closed loop's ``J' q'``."""
+        from armrank.core.errors import ComputationError
+
+        if self.end_effector is None:
+            raise ComputationError(f"model {self.name!r} has no end-effector kinematics")
+        q0 = np.array(q, dtype=float).reshape(self.n)
+        _, Rl, pl = self._frames(q0[None, :] + 1j * H_STEP * np.eye(self.n))
+        return (self._tip(Rl, pl).imag / H_STEP).T[list(self.end_effector.axes)]
+
     def pose(self, q) -> Pose:
         """The chain's forward kinematics at ``q``: each joint's origin and axis in the base frame (a prismatic
         joint's origin before its slide), each link's centre of mass, the tip (the end effector's offset in the
@@ -332,8 +344,9 @@ class NumericChainModel:
                     variables=variable_names(self.joint_labels, self.joint_types))
 
     # --- the algorithms ------------------------------------------------------------------------
-    def _dynamics(self, q: np.ndarray, need_tip: bool = False):
-        """Batch (B, n) of (possibly complex) configurations -> W (B,n,n), X (B,n), tip (B,3)."""
+    def _frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Batch (B, n) of (possibly complex) configurations -> the joints' motion axes S (B,n,6) (angular, linear
+        at the base origin), the links' rotations Rl (B,n,3,3) and origins pl (B,n,3) in the base frame."""
         P = self._pre
         B, n = q.shape
         dt = np.complex128 if np.iscomplexobj(q) else np.float64
@@ -359,6 +372,18 @@ class NumericChainModel:
                 p = p + z * qi[:, None]
             Rl[:, i] = R
             pl[:, i] = p
+        return S, Rl, pl
+
+    def _tip(self, Rl: np.ndarray, pl: np.ndarray) -> np.ndarray:
+        """The end effector's offset carried by the last link's frame: tip (B,3)."""
+        return pl[:, -1] + np.einsum("bij,j->bi", Rl[:, -1], self._pre["tip"])
+
+    def _dynamics(self, q: np.ndarray, need_tip: bool = False):
+        """Batch (B, n) of (possibly complex) configurations -> W (B,n,n), X (B,n), tip (B,3)."""
+        P = self._pre
+        B, n = q.shape
+        dt = np.complex128 if np.iscomplexobj(q) else np.float64
+        S, Rl, pl = self._frames(q)
         m = P["m"]  # (n,)
         c = pl + np.einsum("bnij,nj->bni", Rl, P["com"])  # com in the base frame
         Ic = np.einsum("bnij,njk,bnlk->bnil", Rl, P["I"], Rl)  # rotational inertia about com
@@ -382,7 +407,7 @@ class NumericChainModel:
         X = -np.einsum("bia,bia->bi", S, fcomp)
         tip = None
         if need_tip and self.end_effector is not None:
-            tip = pl[:, -1] + np.einsum("bij,j->bi", Rl[:, -1], P["tip"])
+            tip = self._tip(Rl, pl)
         return W, X, tip
 
 

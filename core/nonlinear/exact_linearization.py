@@ -28,6 +28,7 @@ import numpy as np
 
 from armrank.core.errors import ComputationError
 from armrank.core.model.io import IO
+from armrank.core.model.numeric import NumericChainModel
 from armrank.core.model.protocol import ArmDynamics, has_expressions
 from armrank.core.nonlinear.outcome import NotComputed
 from armrank.core.operating.point import OperatingPoint
@@ -148,9 +149,11 @@ def _kinematics(model: ArmDynamics) -> tuple[Kernel, Kernel, Kernel]:
     Numeric chains: ``h`` and ``J`` exact (forward kinematics, complex step), ``J' q' = (J(q + e q') -
     J(q - e q')) q' / (2 e)`` with ``e = FD_STEP`` (truncation ~ e^2, round-off ~ 1e-16 / e: about 1e-10)."""
     if not has_expressions(model):
+        jac = model.tip_jacobian if isinstance(model, NumericChainModel) else model.ee_jacobian  # one-off points: uncached
+
         def Jdq_num(q, v):
             q, v = np.asarray(q, float), np.asarray(v, float)
-            return (model.ee_jacobian(q + FD_STEP * v) - model.ee_jacobian(q - FD_STEP * v)) @ v / (2 * FD_STEP)
+            return (jac(q + FD_STEP * v) - jac(q - FD_STEP * v)) @ v / (2 * FD_STEP)
 
         return model.ee_position, model.ee_jacobian, Jdq_num
     import sympy as sp
@@ -208,19 +211,43 @@ def _symbolic_parts(model: ArmModel) -> dict:
 def linearizing_feedback(model: ArmDynamics) -> tuple[Kernel, Kernel, Kernel, Kernel]:
     """``tau(q, q', u)`` of eqs. (21)-(22) for the model's end effector (all joints actuated)."""
     hq, Jq, Jdq = _kinematics(model)
+    parts = _feedback_parts(model, Jq, Jdq)
+
+    def tau(q, dq, u):
+        return parts(q, dq, u)[0]
+
+    return tau, hq, Jq, Jdq
+
+
+def _feedback_parts(model: ArmDynamics, Jq: Kernel, Jdq: Kernel) -> Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """``(tau, W(q), b)`` at ``(q, q', u)``: the torque of eqs. (21)-(22) with the mass matrix and the bias
+    ``b = V q' + F q' + X`` it is made of, so the closed loop's ``W^-1 (tau - b)`` (eq. 19) needs no second evaluation."""
     n = model.n
     mass, bias = model.mass_matrix, model.bias
 
-    def tau(q, dq, u):
+    def parts(q, dq, u):
         J = Jq(q)
         rhs = np.asarray(u, float) - Jdq(q, dq)
         if J.shape[0] == n:  # noqa: SIM108 - one branch per equation of the paper, each with its reference
             xi = np.linalg.solve(J, rhs)  # eq. (23)
         else:
             xi = J.T @ np.linalg.solve(J @ J.T, rhs)  # minimum-norm solution of (22)
-        return mass(q) @ xi + bias(q, dq)  # eq. (21)
+        W, b = mass(q), bias(q, dq)
+        return W @ xi + b, W, b  # eq. (21)
 
-    return tau, hq, Jq, Jdq
+    return parts
+
+
+def accel_under_feedback(parts: Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]) -> Callable[..., np.ndarray]:
+    """``q''(q, q', u)`` of the arm under the feedback ``parts`` (:func:`_feedback_parts`): ``model.accel(q, q',
+    tau)`` with the ``W`` and ``b`` the feedback computed, the same arithmetic (``solve(W, tau - b)``, eq. 19;
+    tests/test_exact_linearization.py checks it bit for bit) with one evaluation of each instead of two."""
+
+    def accel(q, dq, u):
+        tau, W, b = parts(q, dq, u)
+        return np.linalg.solve(W, tau - b)
+
+    return accel
 
 
 def simplify_minor(d):
@@ -396,7 +423,8 @@ def closed_loop_check(model: ArmDynamics, point: OperatingPoint, t_final: float 
     """
     from scipy.integrate import solve_ivp
 
-    tau, hq, Jq, Jdq = linearizing_feedback(model)
+    hq, Jq, Jdq = _kinematics(model)
+    accel = accel_under_feedback(_feedback_parts(model, Jq, Jdq))
     n = model.n
     m = model.ee_dim
     a = np.array([0.3 * (-1) ** i / (1 + 0.5 * i) for i in range(m)])
@@ -409,7 +437,7 @@ def closed_loop_check(model: ArmDynamics, point: OperatingPoint, t_final: float 
 
     def rhs(t, z):
         q, dq = z[:n], z[n:]
-        return np.concatenate([dq, model.accel(q, dq, tau(q, dq, u(t)))])
+        return np.concatenate([dq, accel(q, dq, u(t))])
 
     def near_singular(t, z):
         sv = np.linalg.svd(Jq(z[:n]), compute_uv=False)
@@ -428,7 +456,7 @@ def closed_loop_check(model: ArmDynamics, point: OperatingPoint, t_final: float 
         J = Jq(q)
         errs.append(np.abs(hq(q) - pred).max())
         derrs.append(np.abs(J @ dq - dpred).max())
-        ddq = model.accel(q, dq, tau(q, dq, u(t)))
+        ddq = accel(q, dq, u(t))
         res.append(np.abs(J @ ddq + Jdq(q, dq) - u(t)).max())
         smin = min(smin, float(np.linalg.svd(J, compute_uv=False)[-1]))
     stopped = sol.status == 1

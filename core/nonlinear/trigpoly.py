@@ -19,7 +19,9 @@ or a non-integer coefficient): the caller then takes sympy's own path.
 
 from __future__ import annotations
 
+from functools import reduce
 from itertools import permutations
+from math import lcm as ilcm
 from typing import Any
 
 Key = tuple[str, tuple[int, ...]]  # ("c", k) for cos(k . q) (k = 0: the constant 1), ("s", k) for sin(k . q)
@@ -166,23 +168,29 @@ def trig_det(M: Any, q: list) -> Any | None:
 def expanded_term_count(M: Any, q: list) -> int | None:
     """The number of terms of ``sympy.expand(M.det())`` (``sin``/``cos`` atoms kept, as ``expand`` does; 1 for a
     zero determinant, ``Add.make_args(0)``), by the Leibniz formula in ``QQ[symbols, atoms]``; ``None`` when an
-    entry is not a polynomial with rational coefficients in its symbols and trigonometric atoms."""
+    entry is not a polynomial with rational coefficients in its symbols and trigonometric atoms.  Each row is scaled
+    to integer coefficients first (Python integers are faster than sympy's fractions without gmpy2)."""
     import sympy as sp
-    from sympy.polys.domains import QQ
+    from sympy.polys.domains import QQ, ZZ
     from sympy.polys.rings import ring as poly_ring
 
     if not _exact(M):
         return None
     atoms = sorted(M.atoms(sp.sin, sp.cos), key=sp.default_sort_key)
     ring = poly_ring(_symbols(M) + atoms, QQ)[0]
+    integers = ring.clone(domain=ZZ)
     m = M.shape[0]
     try:
-        P = [[ring.from_expr(M[i, j]) for j in range(m)] for i in range(m)]
+        rows = [[ring.from_expr(M[i, j]) for j in range(m)] for i in range(m)]
     except ValueError:
         return None
-    det = ring.zero
+    P = []  # each row times the lcm of its denominators (det times a nonzero constant: the same terms), over ZZ
+    for row in rows:
+        scale = reduce(ilcm, (p.clear_denoms()[0] for p in row), 1)
+        P.append([(p * scale).set_ring(integers) for p in row])
+    det = integers.zero
     for perm in permutations(range(m)):
-        prod = ring.one
+        prod = integers.one
         for i in range(m):
             prod = prod * P[i][perm[i]]
         det = det + prod if _sign(perm) > 0 else det - prod
