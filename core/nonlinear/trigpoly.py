@@ -70,6 +70,7 @@ def _terms(entry: Any, q: list, ring: Any) -> dict[Key, Any] | None:
         if t == 0:
             continue
         coeff, trig = t.as_independent(sp.sin, sp.cos, as_Add=False)
+        key: Key | None
         if trig == 1:
             sign, key = 1, ("c", zero)
         elif isinstance(trig, (sp.sin, sp.cos)):
