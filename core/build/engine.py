@@ -111,8 +111,8 @@ def choose(spec, engine: str = "auto") -> tuple[str, str]:
         twisted = [i + 1 for i, lk in enumerate(spec.links) if abs(math.remainder(float(lk.alpha), math.pi)) > 1e-12]
         if twisted:
             return "numeric", (f"auto: DH twist alpha not a multiple of pi at link(s) {', '.join(map(str, twisted))}, where the "
-                               "symbolic derivation takes seconds (n = 3: about 4 s whole process, n = 4: about 9 s); the numeric chain gives the "
-                               "same A0, B0, D0")
+                               "symbolic derivation costs seconds (whole process with twists of +-pi/2: n = 3 about 2 s, n = 4 about 5 s; "
+                               "--engine symbolic adds the singular configurations); the numeric chain gives the same A0, B0, D0")
         if spec.n > AUTO_NUMERIC_ABOVE:
             return "numeric", f"auto: n = {spec.n} > {AUTO_NUMERIC_ABOVE} links"
         return "symbolic", "auto: a DH chain with parallel or anti-parallel joint axes (symbolic model: printed W, V, X)"
