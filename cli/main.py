@@ -448,7 +448,8 @@ def equilibria(target, n, actuated, sets, fmt) -> None:
             "schema": "armrank.equilibria/1", "arm": model.name, "n": model.n, "actuated": [j + 1 for j in act],
             "count": eq.count, "isolated": eq.isolated, "listed": len(eq.points), "message": eq.message,
             "held": eq.held, "family_dim": eq.family_dim,
-            "points": [{"index": k, "q": [float(x) for x in p.q], "label": p.label} for k, p in enumerate(eq.points)],
+            "points": [{"index": k, "q": [float(x) for x in p.q], "label": p.label,
+                        "exact": None if p.exact is None else [x.text for x in p.exact]} for k, p in enumerate(eq.points)],
         }), nl=False)
         return
     click.echo(f"{model.name}: {eq.message}")
@@ -456,7 +457,8 @@ def equilibria(target, n, actuated, sets, fmt) -> None:
         click.echo("")
         click.echo(f"{'K':>3}  {'label':<24}  q")
         for k, p in enumerate(eq.points):
-            click.echo(f"{k:>3}  {p.label:<24}  [" + ", ".join(f"{x:.6g}" for x in p.q) + "]")
+            coords = [x.text for x in p.exact] if p.exact is not None else [f"{x:.6g}" for x in p.q]
+            click.echo(f"{k:>3}  {p.label:<24}  [" + ", ".join(coords) + "]")
 
 
 @cli.command()

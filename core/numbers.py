@@ -53,6 +53,18 @@ class Number:
     text: str
     value: float
 
+    @property
+    def exact(self) -> bool:
+        """Whether the text names its value exactly: integers, ``pi`` and their arithmetic (``pi/2``, ``1/3``,
+        ``2*pi/3``).  A decimal literal (``0.5``, ``1.5707963267948966``, ``3e-2``) is a measurement or a value
+        copied from a float: known to one unit in its 16th digit (the rule of :mod:`armrank.core.linear.inputs`)."""
+        try:
+            tree = _parse(self.text)
+        except _Refused:
+            return False
+        return all(not isinstance(n, ast.Constant) or isinstance(n.value, int) and not isinstance(n.value, bool)
+                   for n in ast.walk(tree))
+
     def mp(self, dps: int = 50) -> mpmath.mpf:
         """The same expression evaluated with mpmath at ``dps`` significant digits (pi and decimal
         literals such as ``0.1`` correct to that precision, not rounded through float64)."""

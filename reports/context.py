@@ -283,12 +283,12 @@ def comparison_rows(d: dict) -> list[dict]:
         if t["applicable"]:
             c, o = t["controllability"], t["observability"]
             vr = t.get("versus_reference") or {}
-            row.update(rank_c=f"{c['rank']}/{c['required']}", controllable=c["full"], gap_c=fmt(c["gap"], 3),
-                       rank_o=f"{o['rank']}/{o['required']}", observable=o["full"], method=c["method"],
+            row.update(rank_c=f"{c['rank']}/{c['required']}", controllable=_verdict(c), gap_c=fmt(c["gap"], 3),
+                       rank_o=f"{o['rank']}/{o['required']}", observable=_verdict(o), method=c["method"],
                        tau_c=_distance(c), tau_o=_distance(o),
                        dA=fmt(vr.get("max_abs_diff_A0"), 3) if vr else "—",
                        dB=fmt(vr.get("max_abs_diff_B0"), 3) if vr else "—",
-                       agrees=(vr.get("same_controllability") and vr.get("same_observability")) if vr else None)
+                       agrees=_agrees(vr))
         rows.append(row)
     return rows
 
@@ -307,13 +307,27 @@ def why_rows(d: dict) -> list[dict]:
             continue
         c, o = t["controllability"], t["observability"]
         vr = t.get("versus_reference") or {}
-        agrees = (vr.get("same_controllability") and vr.get("same_observability")) if vr else None
+        agrees = _agrees(vr)
         rows.append({"id": tid, "title": t["title"], "is_reference": tid == REFERENCE_ID, "agrees": agrees,
                      "verdict": t["verdict"],
                      "modes_c": modes_text(c["details"].get("modes_moved"), c["required"] // 2),
                      "modes_o": modes_text(o["details"].get("modes_moved"), o["required"] // 2),
                      "dropped": "(reference)" if tid == REFERENCE_ID else "; ".join(vr.get("dropped") or []) or "same A0, B0"})
     return rows
+
+
+def _verdict(rank_test: dict) -> bool | str:
+    """A JSON rank test's verdict: ``full``, or ``"undecided"`` (shown as that word, never as yes or no)."""
+    return "undecided" if rank_test.get("details", {}).get("decision") == "undecided" else bool(rank_test["full"])
+
+
+def _agrees(vr: dict) -> bool | str | None:
+    """Whether a technique agrees with the reference (``versus_reference``): None when not compared."""
+    from armrank.reports.terminal import agreement
+
+    if not vr or vr.get("max_abs_diff_A0") is None:
+        return None
+    return agreement(vr.get("same_controllability"), vr.get("same_observability"))
 
 
 def _distance(rank_test: dict) -> str:

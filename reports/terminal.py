@@ -101,9 +101,9 @@ def comparison_rows(a, mark: Callable[[bool, str, str], Text], compact: bool = F
             continue
         c, o = r.controllability, r.observability
         rows["rank C0"].append(Text(f"{c.rank} / {c.required}"))
-        rows["controllable"].append(mark(c.full, "controllable", "uncontrollable"))
+        rows["controllable"].append(mark(c.verdict, "controllable", "uncontrollable"))
         rows["rank O0"].append(Text(f"{o.rank} / {o.required}"))
-        rows["observable"].append(mark(o.full, "observable", "unobservable"))
+        rows["observable"].append(mark(o.verdict, "observable", "unobservable"))
         dc, do = decided_by(c, compact), decided_by(o, compact)
         rows["decided by"].append(Text(dc if dc == do else f"{dc} / {do}"))
         rows["dist. uncontr."].append(distance_cell(c))
@@ -156,11 +156,12 @@ def why_text(a) -> Text:
         if not r.applicable:
             continue
         cp = comps.get(tid)
-        agrees = None if cp is None else bool(cp.same_controllability and cp.same_observability)
+        agrees = None if cp is None or cp.max_abs_diff_A0 is None else agreement(cp.same_controllability, cp.same_observability)
         t.append(f"• {short(tid)}", style="bold")
         t.append(f": {r.verdict}")
         if agrees is not None:
-            t.append(" (agrees)" if agrees else " (disagrees with the reference)", style="green" if agrees else "bold red")
+            t.append({True: " (agrees)", False: " (disagrees with the reference)", "undecided": " (undecided)"}[agrees],
+                     style={True: "green", False: "bold red", "undecided": "yellow"}[agrees])
         t.append("\n")
         for label, rt in (("uncontrollable modes", r.controllability), ("unobservable modes", r.observability)):
             cell = modes_cell(rt, rt.required // 2)
@@ -178,6 +179,8 @@ def decided_by(rt, compact: bool = False) -> str:
     how = rt.details.get("decision") if isinstance(rt.details, dict) else None
     if how in (None, "float64 staircase"):
         return rt.method
+    if how == "deficient at the input's precision":
+        return "input precision"
     return how.replace("confirmed at ", "") if compact else how
 
 
@@ -192,7 +195,17 @@ def all_warnings(a) -> list[str]:
     return out
 
 
-def verdict_text(ok: bool, yes: str, no: str) -> Text:
+def agreement(same_c: bool | None, same_o: bool | None) -> bool | str:
+    """Whether a technique agrees with the reference: False when a decided verdict differs, ``"undecided"``
+    when none differs but one is undecided, True otherwise."""
+    if same_c is False or same_o is False:
+        return False
+    return "undecided" if same_c is None or same_o is None else True
+
+
+def verdict_text(ok: bool | None, yes: str, no: str) -> Text:
+    if ok is None:
+        return Text("undecided", style="bold yellow")
     return Text(yes if ok else no, style="bold green" if ok else "bold red")
 
 

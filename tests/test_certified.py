@@ -195,9 +195,10 @@ def test_a_small_but_real_margin_is_confirmed():
     B = np.array([[0.0], [1e-13]])
     t = rank.robust_test(A, B, "controllability", np.hstack([B, A @ B]), refine=_mp_pair(A, B), point="exact as typed")
     assert t.details["decision"] == "confirmed at 50 digits" and t.full and t.rank == 2
-    # the same matrices from a float64 point: a 1e-13 margin may be the point's round-off
+    # matrices are what they are, whatever the point was: whether a point's own 16 digits leave the rank
+    # standing is decided by the input-precision rule of the analysis (core/linear/inputs.py), not here
     t = rank.robust_test(A, B, "controllability", np.hstack([B, A @ B]), refine=_mp_pair(A, B))
-    assert t.details["decision"] == "undecided" and "round-off of a float64 point" in t.details["extended"]["note"]
+    assert t.details["decision"] == "confirmed at 50 digits" and t.full
 
 
 def test_mp_staircase_finds_the_uncontrollable_mode():
@@ -266,20 +267,25 @@ def test_certified_verdict_equals_exact_rank_long(arm):
     test_certified_verdict_equals_exact_rank.hypothesis.inner_test(arm)
 
 
-def test_a_float64_point_does_not_certify_its_own_round_off():
+def test_a_decimal_point_does_not_certify_its_own_round_off():
     """Lee's arm hanging down, motor 1, modified linear technique (A21 = -W^-1 X H = 0 where X = 0):
-    exactly rank 4 (A0 = [[0, I], [0, M]] gives dim K(M, b) + 1).  At the float64 point of
-    equilibrium:0, X(q) is 1e-17 instead of 0, and 50 digits see a real 3e-16 coupling there: no
-    certificate; typed exactly, the rank 4 is confirmed."""
+    exactly rank 4 (A0 = [[0, I], [0, M]] gives dim K(M, b) + 1).  At the decimal point, X(q) is 1e-17
+    instead of 0 and 50 digits see a real 3e-16 coupling there, far inside what the point's own 16 digits
+    allow: rank 4 at the input's precision.  Typed exactly, or chosen as equilibrium:0 (found in closed
+    form, so exact), the rank 4 is confirmed at the point itself."""
     from armrank.core.analysis.pipeline import build_analysis
 
     sets = {f"links.{i}.friction": "0.1" for i in (1, 2, 3)}
-    for at, want in (("equilibrium:0", "undecided"), ("q=-pi/2,-pi/2,-pi/2", "confirmed at 50 digits")):
+    d = repr(-np.pi / 2)
+    for at, want in ((f"q={d},{d},{d}", "deficient at the input's precision"),
+                     ("equilibrium:0", "confirmed at 50 digits"), ("q=-pi/2,-pi/2,-pi/2", "confirmed at 50 digits")):
         a = build_analysis("lee-3link", actuated="1", sensed="q1", at=at, sets=sets)
         c = a.techniques["modified_linear"].controllability
-        assert c.rank == 4 and c.details["decision"] == want, (at, c.warnings)
-        if want == "undecided":
-            assert "round-off of a float64 point" in c.details["extended"]["note"]
+        assert c.rank == 4 and not c.full and c.details["decision"] == want, (at, c.warnings)
+        if want.startswith("deficient"):
+            ip = c.details["input_precision"]
+            assert ip["decisive"] <= ip["perturbation"] and ip["before"]["rank"] > 4  # 50 digits see the decimal's own coupling
+            assert "q1" in ip["inexact"] and any("q=-pi/2,-pi/2,-pi/2" in w for w in c.warnings)
 
 
 def test_float64_only_blocks_extended_precision():

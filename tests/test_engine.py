@@ -44,7 +44,8 @@ def _same_analysis(sym, num, io, q):
         for part in ("controllability", "observability"):
             pa, pb = getattr(ra, part), getattr(rb, part)
             assert (pa.full, pa.rank) == (pb.full, pb.rank), (tid, part)
-        assert ra.verdict == rb.verdict, tid
+        if all(t.decided for t in ra.tests() + rb.tests()):  # a numeric chain has no 50 digits: undecided, and said so
+            assert ra.verdict == rb.verdict, tid
     assert a.exact_linearization.lel == b.exact_linearization.lel
     return a, b
 

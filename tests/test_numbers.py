@@ -121,14 +121,20 @@ def test_at_keeps_typed_coordinates_and_refuses_empty_ones():
         assert e.field == "at" and "coordinate 2" in e.message
 
 
-def test_equilibria_have_no_typed_coordinates():
+def test_equilibria_in_closed_form_are_exact():
+    """A gravity torque ``a cos phi`` (or ``b sin phi``) vanishes at multiples of pi/2: those equilibria keep their
+    exact coordinates (a rank decision at them is made at the point itself, not at its doubles)."""
     from armrank.core.build.targets import resolve
     from armrank.core.model.io import IO
     from armrank.core.operating.point import parse_at
 
     model = resolve("two-link")[0]
     p = parse_at("equilibrium:0", model, IO.default(model.n))
-    assert p.exact is None and p.free_equilibrium
+    assert p.free_equilibrium and [x.text for x in p.exact] == ["0", "-pi/2"] and all(x.exact for x in p.exact)
+    assert list(p.q) == [0.0, -math.pi / 2]
+    pend = resolve("pendubot")[0]
+    p = parse_at("equilibrium:3", pend, IO([0], ["q1"]))
+    assert [x.text for x in p.exact] == ["pi", "0"] and p.label == "equilibrium:3 (up-up)"
 
 
 def test_over_bounds_use_the_parser():

@@ -15,7 +15,8 @@ from armrank.core.model.protocol import ArmDynamics
 from armrank.core.nonlinear.accessibility import DEFAULT_DEPTH, AccessibilityResult, accessibility
 from armrank.core.nonlinear.exact_linearization import LELResult, exact_linearization
 from armrank.core.nonlinear.outcome import NotComputed
-from armrank.core.operating.point import OperatingPoint, operating_point
+from armrank.core.numbers import parse_number
+from armrank.core.operating.point import OperatingPoint, exact_hint, operating_point
 
 ORDER = IDS  # the paper's order, the reference last
 
@@ -73,6 +74,25 @@ def nonlinear_extras(a: Analysis, lie_depth: int | None = None, lel_check: bool 
         a.warnings.append(f"exact_linearization not computed: {e}")
 
 
+def at_input_precision(run, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> None:
+    """Decide ``r``'s full verdicts at the input's precision (:mod:`armrank.core.linear.inputs`): only where one
+    is close enough to losing rank for the inputs' 16 digits to matter."""
+    from armrank.core.linear import inputs, rank
+
+    if not inputs.needs_probe(r):
+        return
+    pert = inputs.perturbation(run, model, point, io, r)
+    A, B, D = r.system()
+    hint = exact_hint(point.q)
+    for t, (P, Q), delta, roundoff in ((r.controllability, (A, B), pert.controllability, pert.roundoff_controllability),
+                                       (r.observability, (A.T, D.T), pert.observability, pert.roundoff_observability)):
+        record = {"inexact": list(pert.inexact), "failed": list(pert.failed), "roundoff": roundoff}
+        rank.at_input_precision(t, P, Q, delta, record, hint)
+        typed = point.exact is not None and all(x.exact for x in point.exact)
+        if not t.decided and not typed and all(parse_number(x, "at").exact for x in hint[2:].split(",")):
+            t.warnings.append(f"{t.kind}: undecided at {point.label}; typed exactly, as {hint}, the point itself may be decided")
+
+
 def _compare(tid: str, r: TechniqueResult, ref: TechniqueResult) -> Comparison:
     """``max |A0 - A0,ref|``, ``max |B0 - B0,ref|`` and whether the verdicts agree (both applicable)."""
     (A0, B0, _), (A0r, B0r, _) = r.system(), ref.system()
@@ -80,7 +100,12 @@ def _compare(tid: str, r: TechniqueResult, ref: TechniqueResult) -> Comparison:
     from armrank.core.analysis.why import dropped_terms
 
     return Comparison(tid, float(np.abs(A0 - A0r).max()), float(np.abs(B0 - B0r).max()) if B0.size else 0.0,
-                      c.full == cr.full, o.full == orf.full, dropped_terms(A0, B0, A0r, B0r))
+                      _same(c, cr), _same(o, orf), dropped_terms(A0, B0, A0r, B0r))
+
+
+def _same(t, ref) -> bool | None:
+    """Whether two verdicts agree; ``None`` when either is undecided (neither agrees nor disagrees)."""
+    return None if t.verdict is None or ref.verdict is None else t.full == ref.full
 
 
 def analyze(model: ArmDynamics, point: OperatingPoint | None = None, io: IO | None = None,
@@ -97,6 +122,8 @@ def analyze(model: ArmDynamics, point: OperatingPoint | None = None, io: IO | No
             results[t.id] = t.run(model, point, io)
         except ComputationError as e:
             results[t.id] = TechniqueResult(t.id, t.id, "", False, f"cannot be evaluated: {e}")
+            continue
+        at_input_precision(t.run, model, point, io, results[t.id])
     ref = results[REFERENCE_ID]
     comps = []
     for tid in COMPARED:

@@ -10,9 +10,9 @@ A dimension is **certified** when both precisions give the same dimension, the s
 singular value is the same number at both (within ``10^-(d0/2)`` relative: a true nonzero does not
 move with precision) and larger than ``scale * 10^-(d0/2)``, and every dropped one shrinks with
 precision like ``10^-d`` (it is below ``scale * 10^-(d - SLACK)`` at each precision ``d``): round-off
-shrinks as digits are added, a real coupling does not.  A point not typed exactly is known only to
-float64 (``q`` off by ``eps`` relative moves every entry by about ``eps`` times its scale), so there
-a kept singular value below ``scale * INEXACT_FLOOR`` may be the point's own round-off: undecided.
+shrinks as digits are added, a real coupling does not.  This certifies the pair *as evaluated* (the point
+as typed, decimals as the decimals they are); whether the dimension holds for every arm within the
+precision of inputs known to 16 digits is decided afterwards, by :mod:`armrank.core.linear.inputs`.
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ if TYPE_CHECKING:  # imported where used: a float64 verdict (every numeric chain
 
 DIGITS = (50, 80)  # the two precisions of the re-decision
 AGREE = 1e-9  # the float64 and mpmath matrices of one technique must agree to this (relative)
-INEXACT_FLOOR = 1e-10  # relative size a kept singular value needs at a float64 point (far above eps * conditioning)
 SLACK = 15  # digits a dropped singular value may lose to conditioning and still count as round-off
 
 
@@ -126,18 +125,17 @@ def certify(pair_at, point: str, expected=None) -> Certificate:
             if expected is not None and d == DIGITS[0]:
                 mismatch = max(_mismatch(A, expected[0]), _mismatch(B, expected[1]))
             runs.append(mp_staircase(A, B, d))
-    ok, reason = judge(runs, exact_point=point == "exact as typed")
+    ok, reason = judge(runs)
     if mismatch > AGREE:
         ok, reason = False, f"the extended-precision matrices differ from float64's by {mismatch:.3e} (relative)"
     return Certificate(tuple(runs), ok, reason, point, time.perf_counter() - t0)
 
 
-def judge(runs: list[MpStaircase], exact_point: bool = True) -> tuple[bool, str]:
-    """Whether the staircases at increasing precision certify one dimension, and why not."""
+def judge(runs: list[MpStaircase]) -> tuple[bool, str]:
+    """Whether the staircases at increasing precision certify one dimension of the pair as evaluated, and why
+    not.  Whether the inputs' own precision (a point typed as a decimal) leaves that dimension standing is
+    decided afterwards, by :mod:`armrank.core.linear.inputs`."""
     lo, hi = runs[0], runs[-1]
-    if not exact_point and lo.margin is not None and lo.margin < lo.scale * INEXACT_FLOOR:
-        return False, (f"the smallest kept singular value {lo.margin:.3e} is within the round-off of a float64 point "
-                       f"(scale {lo.scale:.3e}); type the point exactly (q=pi/2,...) to decide it")
     if lo.dim != hi.dim:
         return False, f"the dimension moves with precision ({lo.dim} at {lo.digits} digits, {hi.dim} at {hi.digits})"
     for run in runs:

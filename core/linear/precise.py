@@ -49,7 +49,11 @@ def supports(model: ArmDynamics) -> bool:
 
 
 def point_kind(point: OperatingPoint) -> str:
-    return "exact as typed" if point.exact is not None else "float64 value of q"
+    """``exact as typed`` (integers and pi), ``decimals as typed`` (some coordinate a decimal, evaluated as that
+    decimal) or ``float64 value of q`` (a point found numerically)."""
+    if point.exact is None:
+        return "float64 value of q"
+    return "exact as typed" if all(x.exact for x in point.exact) else "decimals as typed"
 
 
 def pair(tid: str, model, point: OperatingPoint, io: IO, digits: int) -> tuple[mpmath.matrix, mpmath.matrix, mpmath.matrix]:

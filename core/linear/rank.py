@@ -41,7 +41,9 @@ RESOLVABLE = 1e-2  # a staircase tolerance at or above this cannot see the unit 
 UNSURE = 1e3  # a staircase decision within this factor of its tolerance is re-decided in extended precision
 FLOAT64, CONFIRMED, DECIDED, UNDECIDED = ("float64 staircase", f"confirmed at {DIGITS[0]} digits",
                                          f"decided at {DIGITS[0]} digits", "undecided")
-DECISIONS = (FLOAT64, CONFIRMED, DECIDED, UNDECIDED)
+AT_INPUT = "deficient at the input's precision"  # module armrank.core.linear.inputs
+DECISIONS = (FLOAT64, CONFIRMED, DECIDED, UNDECIDED, AT_INPUT)
+INPUT_DECIDER = "input precision"
 
 
 def controllability_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -124,18 +126,19 @@ class Pbh:
     eigenvalues_tested: int
 
 
-def staircase(A: np.ndarray, B: np.ndarray) -> Staircase:
+def staircase(A: np.ndarray, B: np.ndarray, rtol: float | None = None) -> Staircase:
     """Controllable subspace of ``(A, B)`` by SLICOT ``AB01ND`` (orthogonal staircase form).
 
     The tolerance reported is ``N^2 eps max(|A|_F, |B|_F)``: the absolute size of what AB01ND's
-    relative default tolerance ``N^2 eps`` drops."""
+    relative default tolerance ``N^2 eps`` drops (``rtol``, when given and larger, in its place)."""
     from slycot import ab01nd
 
     N = A.shape[0]
     m = B.shape[1]
     normA = float(np.linalg.norm(A, "fro"))
     normB = float(np.linalg.norm(B, "fro")) if B.size else 0.0
-    tol = N * N * EPS * max(normA, normB, EPS)
+    rel = max(N * N * EPS, rtol or 0.0)
+    tol = rel * max(normA, normB, EPS)
     if tol >= RESOLVABLE:
         # entries this large next to the unit identity block of A0 = [[0, I], ...] put the unit
         # coupling within a factor 100 of round-off: no rank test at double precision resolves it
@@ -151,7 +154,7 @@ def staircase(A: np.ndarray, B: np.ndarray) -> Staircase:
     # absolute N^2 eps |.|_F instead dropped real ranks once |B| >> 1 (a fully actuated arm with a
     # light link reported uncontrollable) and, past |A| ~ 1e15, crashed the process in DORMQR.
     Ac, Bc, ncont, indcon, nblk, Z, _tau = ab01nd(N, m, np.array(A, float, order="F"), np.array(B, float, order="F"),
-                                                 jobz="I", tol=N * N * EPS)
+                                                 jobz="I", tol=rel)
     blocks = [int(b) for b in nblk[:indcon]]
     # margins of the full-row-rank blocks: B1 (blocks[0] x m), A21, A32, ...
     T = Z.T @ A @ Z
@@ -382,6 +385,86 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
             f"the verdict shown is float64's and is not certified"
         )
     return t
+
+
+def decisive(t: RankTest) -> float | None:
+    """An upper bound of the distance to losing rank: the PBH margin (``sigma_min`` at the eigenvalues) or the
+    distance bracket's upper bound, whichever is smaller, plus what was rounded away (``None`` without either)."""
+    d = t.details if isinstance(t.details, dict) else {}
+    values = [d.get("pbh", {}).get("margin"), (d.get("distance") or {}).get("upper")]
+    finite = [float(v) for v in values if v is not None and np.isfinite(v)]
+    # both are of the pair as rounded (entries below 1e-13 of their block set to zero): the pair itself is at
+    # most that far further away (the distance is 1-Lipschitz in the pair)
+    rounded = float(d.get("staircase", {}).get("rounded_away") or 0.0)
+    return min(finite) + rounded if finite else None
+
+
+def deficiency_at(A: np.ndarray, B: np.ndarray, delta: float) -> tuple[int, list[list[float]]]:
+    """The dimension of ``(A, B)``'s controllable part at precision ``delta``, and the modes it loses: at each
+    distinct eigenvalue ``lambda`` of ``A``, the singular values of ``[lambda I - A, B]`` at or below ``delta``
+    (a pair within ``delta`` loses that many directions there).  When no eigenvalue loses one but the distance
+    (``s`` of its bracket) is within ``delta``, one mode at ``s`` is lost."""
+    N = A.shape[0]
+    lost: list[list[float]] = []
+    for lam in distinct_eigenvalues(A):
+        sv = np.linalg.svd(np.hstack([lam * np.eye(N) - A, B.astype(complex)]), compute_uv=False)
+        lost += [_cplx(lam)] * int(np.sum(sv[:N] <= delta))
+    # PBH counts the directions lost at each eigenvalue, not the length of a Jordan chain (the double
+    # integrator of a gravity-free point loses two states at one eigenvalue 0): the staircase that drops
+    # couplings up to delta sees those
+    scale = max(float(np.linalg.norm(A, "fro")), float(np.linalg.norm(B, "fro")) if B.size else 0.0, EPS)
+    try:
+        st = staircase(A, B, rtol=delta / scale)
+    except ComputationError:
+        return N - len(lost), lost
+    if st.dim < N - len(lost):
+        return st.dim, st.uncontrollable_modes
+    return N - len(lost), lost
+
+
+def at_input_precision(t: RankTest, A: np.ndarray, B: np.ndarray, delta: float, record: dict, hint: str) -> None:
+    """Decide a verdict at the input's precision (module :mod:`~armrank.core.linear.inputs`): a full one whose
+    :func:`decisive` number is at or below ``delta``, or one float64 could not settle whose pair loses more
+    directions within ``delta`` (:func:`deficiency_at`), becomes :data:`AT_INPUT` with that dimension; otherwise
+    it stands and ``record`` says by how much.  ``(A, B)`` is the pair tested (the dual ``(A0^T, D0^T)`` for
+    observability); ``hint`` names the point typed exactly."""
+    N = A.shape[0]
+    ub = decisive(t)
+    dist = t.details.get("distance") or {}
+    entry = {**record, "perturbation": delta, "decisive": ub}
+    subspace = "controllable" if t.kind == "controllability" else "observable"
+    modes_key = "uncontrollable_modes" if t.kind == "controllability" else "unobservable_modes"
+    lower = dist.get("lower")
+    if t.full and (ub is None or ub > delta):  # the claim of full rank, checked: by how much it stands
+        entry["holds"] = True
+        entry["proved"] = bool(dist.get("certified")) and lower is not None and lower > delta
+        t.details["input_precision"] = entry
+        return
+    if not t.full and t.details.get("decision") in (None, FLOAT64):
+        return  # float64's own deficiency, decided with room: no arm nearer loses more
+    dim, modes = deficiency_at(A, B, delta)
+    if t.full and dim >= N:
+        s = dist.get("s") or [0.0, 0.0]
+        dim, modes = N - 1, [[float(s[0]), float(s[1])]]
+    if dim >= t.rank:
+        return
+    modes = [_cplx(z) for z in distinct_modes(modes, float(np.linalg.norm(A, 2)))]  # a Jordan pair split by round-off, once
+    entry.update({"holds": False, "proved": True, "before": {"rank": t.rank, "decision": t.details.get("decision")},
+                  f"{subspace}_dim": dim, modes_key: modes})
+    t.details["input_precision"] = entry
+    t.details["decided_by"] = INPUT_DECIDER
+    t.details["decision"] = AT_INPUT
+    t.rank, t.full = dim, False
+    t.details["modes_moved"] = [{"eigenvalue": z, "states": moved_states(A, B, complex(*z))} for z in modes]
+    word = "uncontrollable" if t.kind == "controllability" else "unobservable"
+    inputs = ", ".join(record.get("inexact", ())) or "none; the float64 round-off alone"
+    shown = ", ".join(_fmt_mode(z) for z in modes)
+    before = entry["before"]["rank"]
+    t.warnings.append(
+        f"{t.kind}: {word} at the input's precision: {subspace} dimension {dim} of {N}, not {before}. Within the "
+        f"{delta:.3e} by which A0 may move when the inputs known to 16 digits ({inputs}) move by one unit in their last "
+        f"digit, the pair loses {before - dim} direction(s) (modes {shown}; distance to {word} at most "
+        f"{0.0 if ub is None else ub:.3e}). The point itself is decided only if typed exactly ({hint})")
 
 
 def _distance_details(d) -> dict:

@@ -27,6 +27,25 @@ class RankTest:
     details: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
 
+    @property
+    def decided(self) -> bool:
+        """False when neither float64 nor extended precision could decide the rank (``decision: undecided``):
+        ``rank`` and ``full`` are then float64's guess, and every view shows the verdict as undecided."""
+        return not (isinstance(self.details, dict) and self.details.get("decision") == "undecided")
+
+    @property
+    def verdict(self) -> bool | None:
+        """``full`` when decided, ``None`` when undecided."""
+        return self.full if self.decided else None
+
+    @property
+    def word(self) -> str:
+        """``controllable`` / ``uncontrollable`` / ``controllability undecided`` (and the same for observability)."""
+        if not self.decided:
+            return f"{self.kind} undecided"
+        yes = "controllable" if self.kind == "controllability" else "observable"
+        return yes if self.full else "un" + yes
+
 
 @dataclass
 class Step:
@@ -77,6 +96,4 @@ class TechniqueResult:
         if not self.applicable:
             return "not applicable"
         ctr, obs = self.tests()
-        c = "controllable" if ctr.full else "uncontrollable"
-        o = "observable" if obs.full else "unobservable"
-        return f"{c}, {o}"
+        return f"{ctr.word}, {obs.word}"

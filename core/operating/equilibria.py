@@ -26,14 +26,20 @@ import sympy as sp
 from armrank.core.model.io import IO, actuation_matrix
 from armrank.core.model.protocol import ArmDynamics, has_expressions
 from armrank.core.model.symbolic import ArmModel
+from armrank.core.numbers import Number
 
 CAP = 64  # most points listed; beyond it the count is reported
 
 
 @dataclass
 class EqPoint:
+    """One equilibrium: ``q`` (float64) and its label; ``exact`` the same coordinates as typed numbers when
+    every link direction sits at a multiple of pi/2 (gravity torques ``a cos phi`` or ``b sin phi``: the
+    hanging and upright points), so a rank decision at it is made at the point itself, not at its doubles."""
+
     q: np.ndarray
     label: str
+    exact: tuple[Number, ...] | None = None
 
 
 @dataclass
@@ -148,6 +154,14 @@ def _separate(model: ArmModel, Xn: sp.Matrix):
     return T, phi, G, len(forms)
 
 
+def _quarter_turns(gk: sp.Expr, ph: sp.Symbol) -> bool:
+    """Whether ``G_k = a cos phi`` or ``b sin phi`` exactly (no constant): its roots are multiples of pi/2."""
+    e = sp.expand(gk)
+    a, b = e.coeff(sp.cos(ph)), e.coeff(sp.sin(ph))
+    rest = sp.expand(e - a * sp.cos(ph) - b * sp.sin(ph))
+    return rest == 0 and not (a.has(ph) or b.has(ph)) and (a == 0) != (b == 0)
+
+
 def _roots(gk: sp.Expr, ph: sp.Symbol) -> list[tuple[float, str]] | None:
     """Roots of ``G_k(phi) = a cos phi + b sin phi + c`` on (-pi, pi], with 'down'/'up'; None: identically 0."""
     f = sp.lambdify(ph, gk, "math")
@@ -184,9 +198,12 @@ def _enumerate(model: ArmModel, sep):
     per: list[list[tuple[float, str]]] = []
     free: list[int] = []
     constant_nonzero: list[int] = []
+    quarter = True  # every root a multiple of pi/2 (then the points are exact)
     try:
         for k in range(n):
             r = _roots(G[k], phi[k])
+            if r is not None and r:
+                quarter = quarter and _quarter_turns(G[k], phi[k])
             if r is None:
                 per.append([(0.0, "any")])
                 free.append(k)
@@ -208,13 +225,17 @@ def _enumerate(model: ArmModel, sep):
     for r in per:
         count *= len(r)
     pts = []
+    Tinv_exact = T.inv() if quarter else None
     for combo in itertools.islice(itertools.product(*per), CAP):
         ph = np.array([x[0] for x in combo])
         qv = Tinv @ (ph - c)
         qv = np.array([_wrap(v) if model.joint_types[j] == "R" else v for j, v in enumerate(qv)]) + 0.0
         words = [x[1] for k, x in enumerate(combo) if k not in free]
         label = "-".join(words) if words else "any"
-        pts.append(EqPoint(qv, label))
+        exact = _exact_point(Tinv_exact, ph, model.joint_types) if Tinv_exact is not None else None
+        if exact is not None:
+            qv = np.array([x.value for x in exact]) + 0.0
+        pts.append(EqPoint(qv, label, exact))
     isolated = not free
     if free:
         coords = ", ".join(_form_name(T.row(k)) for k in free)
@@ -227,6 +248,34 @@ def _enumerate(model: ArmModel, sep):
                + ", each link direction at a root of its gravity torque (down: potential minimum, up: maximum).")
         count_out = count
     return pts, count_out, isolated, [_form_name(T.row(k)) for k in free], msg
+
+
+def _exact_point(Tinv: sp.Matrix, ph: np.ndarray, joint_types) -> tuple[Number, ...] | None:
+    """``q = T^-1 phi`` exactly, each ``phi_k`` a multiple of pi/2, the revolute joints wrapped to (-pi, pi]."""
+    quarters = [round(float(p) / (math.pi / 2)) for p in ph]
+    if any(abs(float(p) - k * math.pi / 2) > 1e-9 for p, k in zip(ph, quarters, strict=True)):
+        return None
+    out = []
+    for j in range(Tinv.rows):
+        r = sp.Rational(sum((Tinv[j, k] * sp.Rational(quarters[k], 2) for k in range(Tinv.cols)), sp.Integer(0)))  # units of pi
+        if joint_types[j] == "R":
+            r = r - 2 * sp.floor((r + 1) / 2)  # into [-1, 1)
+            if r == -1:
+                r = sp.Integer(1)
+        elif r != 0:
+            return None  # a prismatic coordinate is never a multiple of pi
+        out.append(_pi_number(r))
+    return tuple(out)
+
+
+def _pi_number(r: sp.Rational) -> Number:
+    """``r pi`` as a typed number: ``0``, ``pi``, ``-pi/2``, ``3*pi/4``."""
+    if r == 0:
+        return Number("0", 0.0)
+    k, d = int(r.p), int(r.q)
+    head = "pi" if k == 1 else "-pi" if k == -1 else f"{k}*pi"
+    text = head if d == 1 else f"{head}/{d}"
+    return Number(text, float(k) * math.pi / d + 0.0)
 
 
 def _held(model: ArmModel, Xn: sp.Matrix, io: IO, passive: list[int], pts: list[EqPoint]) -> tuple[str, int | None]:

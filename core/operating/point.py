@@ -111,7 +111,7 @@ def parse_at(text: str, model: ArmDynamics, io: IO) -> OperatingPoint:
         if not 0 <= k < len(eqs.points):
             raise InputError("at", f"equilibrium index {k} out of range", f"0..{len(eqs.points) - 1}")
         p = eqs.points[k]
-        return operating_point(model, p.q, io, f"equilibrium:{k} ({p.label})")
+        return operating_point(model, p.q, io, f"equilibrium:{k} ({p.label})", exact=p.exact)
     raise InputError("at", f"cannot read {text!r}", "origin | equilibrium:K | q=v1,v2,...")
 
 
@@ -128,6 +128,26 @@ def parse_coordinates(text: str, n: int) -> tuple[Number, ...]:
         except InputError as e:
             raise InputError("at", f"cannot read {text!r}: coordinate {i + 1}: {e.message}", allowed) from None
     return tuple(out)
+
+
+def exact_text(x: float, denominators: int = 12) -> str:
+    """``x`` as an exact expression when it is a multiple ``k pi / d`` (``d <= denominators``) to 12 digits
+    (``1.5707963267948966`` -> ``pi/2``), a whole number as itself, else its shortest decimal."""
+    from fractions import Fraction
+
+    if x == int(x) and abs(x) < 1e15:
+        return str(int(x))
+    f = Fraction(x / np.pi).limit_denominator(denominators)
+    if f != 0 and abs(float(f) * np.pi - x) <= 1e-12 * abs(x):
+        k, d = f.numerator, f.denominator
+        head = "pi" if k == 1 else "-pi" if k == -1 else f"{k}*pi"
+        return head if d == 1 else f"{head}/{d}"
+    return repr(float(x))
+
+
+def exact_hint(q) -> str:
+    """The point ``q`` as a user would type it exactly: ``q=pi/2,-pi/2``."""
+    return "q=" + ",".join(exact_text(float(v)) for v in np.asarray(q, dtype=float))
 
 
 def _vec(v: np.ndarray) -> str:

@@ -22,10 +22,10 @@ from armrank.reports.terminal import (  # noqa: F401 - all_warnings, why_text: f
 )
 
 
-def badge(ok: bool | None, yes: str, no: str) -> Text:
-    """A verdict badge that reads without colour too (NO_COLOR): a mark and a word."""
+def badge(ok: bool | None, yes: str, no: str, unknown: str = "n/a") -> Text:
+    """A verdict badge that reads without colour too (NO_COLOR): a mark and a word (``? undecided``)."""
     if ok is None:
-        return Text(" – n/a ", style="bold yellow")
+        return Text(f" – {unknown} " if unknown == "n/a" else f" ? {unknown} ", style="bold yellow")
     return Text(f" ✔ {yes} " if ok else f" ✘ {no} ", style="bold #ffffff on #1e7b34" if ok else "bold #ffffff on #a4161a")
 
 
@@ -33,8 +33,7 @@ def verdict_pair(r) -> tuple[str, str]:
     """("controllable"|"uncontrollable"|"n/a", "observable"|"unobservable"|"n/a") of a technique."""
     if not r.applicable:
         return "n/a", "n/a"
-    return ("controllable" if r.controllability.full else "uncontrollable",
-            "observable" if r.observability.full else "unobservable")
+    return r.controllability.word, r.observability.word
 
 
 def fill_summary(table: DataTable, a) -> None:
@@ -43,7 +42,7 @@ def fill_summary(table: DataTable, a) -> None:
     table.add_column("", key="row")
     for tid in order(a):
         table.add_column(short(tid), key=tid)
-    for k, cells in comparison_rows(a, lambda ok, yes, no: badge(ok, "yes", "no"), compact=True).items():
+    for k, cells in comparison_rows(a, lambda ok, yes, no: badge(ok, "yes", "no", "undecided"), compact=True).items():
         table.add_row(Text(k, style="bold"), *cells, key=k)
 
 
@@ -74,9 +73,9 @@ class TechniqueColumn(VerticalScroll):
             v.append("\n" + r.reason)
         else:
             c, o = r.controllability, r.observability
-            v.append_text(badge(c.full, "controllable", "uncontrollable"))
+            v.append_text(badge(c.verdict, "controllable", "uncontrollable", "controllability undecided"))
             v.append(f"  rank C0 {c.rank}/{c.required}\n")
-            v.append_text(badge(o.full, "observable", "unobservable"))
+            v.append_text(badge(o.verdict, "observable", "unobservable", "observability undecided"))
             v.append(f"  rank O0 {o.rank}/{o.required}")
         self.query_one(f"#verdict-{self.tid}", Static).update(v)
         b = Text(no_wrap=True, overflow="ignore")
@@ -115,7 +114,8 @@ def rank_text(a, tid: str, digits: int) -> Text:
         t.append("not applicable: " + r.reason + "\n", style="yellow")
         return t
     for name, rt in (("C0", r.controllability), ("O0", r.observability)):
-        t.append_text(badge(rt.full, f"{rt.kind}: rank {rt.rank}/{rt.required}", f"{rt.kind}: rank {rt.rank}/{rt.required}"))
+        t.append_text(badge(rt.verdict, f"{rt.kind}: rank {rt.rank}/{rt.required}", f"{rt.kind}: rank {rt.rank}/{rt.required}",
+                            f"{rt.kind}: undecided (float64 rank {rt.rank}/{rt.required})"))
         how = decided_by(rt)
         t.append(f"  decided by {rt.method}" + ("" if how == rt.method else f" — {how}"
                  + (" (float64's verdict shown, not certified)" if how == "undecided" else "")) + "\n")
