@@ -221,8 +221,11 @@ def test_an_arm_whose_pbh_margin_is_orders_above_its_distance():
     assert d["lower"] <= d["upper"] <= 1.02 * d["lower"] * (1 + 1e-9)
     assert margin > 100 * d["upper"]  # 3.5e-3 against 2.4e-5
     A, B, D = a.techniques["reference"].system()
-    g = distance(A.T, D.T, quick=0)  # and Gu's test alone brackets it too
-    assert g.certified and g.method == METHOD_GU and max(g.lower, d["lower"]) <= min(g.upper, d["upper"]) * (1 + 1e-12)
+    # and without the short branch and bound first: Gu's test cannot decide here at its numerical margins (an
+    # eigenvalue of its pencil has condition ~1e17), so the fallback branch and bound certifies the same bracket
+    g = distance(A.T, D.T, quick=0)
+    assert g.certified and g.method in (METHOD_GU, METHOD_BB) and g.tests >= 1
+    assert max(g.lower, d["lower"]) <= min(g.upper, d["upper"]) * (1 + 1e-12)
     assert np.min(sigma_min(A.T, D.T, np.linalg.eigvals(A))) == pytest.approx(margin, rel=1e-6)
     assert sigma_min(A.T, D.T, np.array([complex(*d["s"])]))[0] == pytest.approx(d["upper"], rel=1e-6)
     # and controllability: the acrobot with a light, short second link (72 g, 0.142 m under 2.4 kg, 0.9 m)

@@ -7,8 +7,10 @@ uncontrollable; the distance to unobservability of ``(A, D)`` is ``tau(A^T, D^T)
 Both bounds are computed, and the bracket is certified to the relative accuracy :data:`REL`
 (``upper <= (1 + REL) lower``):
 
-- **upper**: ``sigma_min`` at any ``s`` bounds ``tau`` from above; the best of the eigenvalues and a
-  local minimisation (Nelder-Mead) from the best of them, and from every point Gu's test returns.
+- **upper**: ``sigma_min`` at any ``s`` bounds ``tau`` from above; a local minimisation started at every
+  eigenvalue, its real part, 0 and the best local minima of a coarse polar grid scaled to the spectrum (a
+  batched compass search, then Nelder-Mead from the best point: :func:`_upper`; one start, the eigenvalue
+  of least ``sigma_min``, stops in a local basin of a badly scaled arm), and from the points Gu's test returns.
 - **lower**: Gu's test (M. Gu, SIAM J. Matrix Anal. Appl. 21 (2000) 989-1003; the form of Gu, Mengi,
   Overton, Xia and Zhu, SIMAX 28 (2006) 477-502, Theorem 2.1).  For ``delta1 > delta2`` and
   ``eta = 2 (delta1 - delta2)``: if ``tau <= delta2`` there are real ``x, y`` at which ``delta1`` is a
@@ -34,8 +36,15 @@ Both bounds are computed, and the bracket is certified to the relative accuracy 
   moves by at most ``|s - s'|``; a minimiser lies in ``W(A)``, inside ``[lambda(Re A)] x
   [lambda(Im A)]``), within :data:`BUDGET` evaluations: a valid lower bound, certified only if it
   closes the bracket, which it rarely does from 24 states.  Each bound allows the round-off of the
-  computed singular values, ``4 (N + m) eps (||[A B]|| + |s|)``; the test's decisions use a relative
-  tolerance :data:`GU_TOL` (a doubtful eigenvalue counts as real, which can only cost a certificate).
+  computed singular values, ``4 (N + m) eps (||[A B]|| + |s|)`` (also below the computed upper bound).
+- **the test's margins**: each decision of Gu's test allows the computed eigenvalue's own error, its
+  condition (from its left and right eigenvectors) times ``eps`` times the norm, never a tolerance in ``eta``
+  (:func:`gu_pairs`): a doubtful eigenvalue counts as imaginary (real), which can only cost a certificate.
+  "No pair" is a proof only so; when an eigenvalue of the pencil cannot be placed, or the errors of
+  ``H(y)``'s eigenvalues exceed ``eta/4``, the test says it cannot decide, the fallback branch and bound
+  gives the lower bound, and the bracket is certified only if that closes it (``reason`` says so).  A badly
+  scaled arm (masses over four decades: ``||H||`` 2e5 against ``eta`` 1e-3) is then ``certified: false``
+  rather than wrong.
 """
 
 from __future__ import annotations
@@ -54,7 +63,8 @@ REL = 2e-2  # certified relative accuracy: upper <= (1 + REL) * lower
 QUICK = 2_000  # sigma_min evaluations of the branch and bound tried before Gu's test (0 to go straight to it)
 MAX_ORDER = 288  # Gu's eigenproblem (order 2N^2) is solved by default up to this order: N <= 12 states
 GU_TESTS = 6  # Gu tests per distance: restarts of the local minimisation, then the halvings of delta2
-GU_TOL = 1e-6  # an eigenvalue within GU_TOL * ||H|| of the real (imaginary) axis counts as real (imaginary)
+GU_TOL = 1e-6  # besides its error radius, a pencil eigenvalue within GU_TOL (||A|| + delta1) of the imaginary axis counts
+PAIR_STARTS = 6  # points of Gu's pairs (the lowest sigma_min) from which the local minimisation restarts
 BUDGET = 10_000  # sigma_min evaluations of the branch and bound before it gives up certifying (up to BUDGET_N states)
 BUDGET_N = 12  # past this many states the budget shrinks like N^-3, the cost of one evaluation growing like N^3
 EPS = float(np.finfo(float).eps)
@@ -124,18 +134,24 @@ def default_budget(N: int) -> int:
 @dataclass(frozen=True)
 class GuTest:
     """One run of Gu's test at ``(delta1, delta2)``: ``pairs`` the points ``(x + iy, x + eta + iy)`` found
-    (none: ``tau > delta2``); ``solvable`` is false when the equations of the diagonal blocks ``X11, X22``
-    are dependent (the deflation fails, the pencil may be singular), and the test then decides nothing."""
+    (none: ``tau > delta2``); ``solvable`` is false when the test decides nothing (``why``): the equations
+    of the diagonal blocks ``X11, X22`` are dependent (the deflation fails, the pencil may be singular), or
+    an eigenvalue of the pencil is too ill-conditioned to place.  ``doubtful`` counts the pairs accepted
+    although the error radius of one of their eigenvalues exceeds ``eta/4`` (the test cannot resolve
+    ``eta`` there), ``spread`` the largest such radius over ``eta``."""
 
     delta1: float
     delta2: float
     pairs: list[tuple[complex, complex]]
     solvable: bool = True
+    doubtful: int = 0
+    spread: float = 0.0
+    why: str = ""
 
 
 def gu_pairs(A: np.ndarray, B: np.ndarray, delta1: float, delta2: float, tol: float = GU_TOL) -> GuTest:
     """Gu's test (module docstring): the pairs of points ``eta = 2 (delta1 - delta2)`` apart on one
-    horizontal line at which ``delta1`` is a singular value of ``[A - sI, B]``; none proves ``tau > delta2``.
+    horizontal line at which ``delta1`` may be a singular value of ``[A - sI, B]``; none proves ``tau > delta2``.
 
     ``H0 = [[A, P], [qI, A^T]]`` is ``H(0)`` balanced by a diagonal similarity (``P = c (BB^T/delta1 -
     delta1 I)``, ``q = -delta1/c``, both of norm ``sqrt(delta1 ||BB^T/delta1 - delta1 I||)``); with
@@ -145,7 +161,21 @@ def gu_pairs(A: np.ndarray, B: np.ndarray, delta1: float, delta2: float, tol: fl
     pencil of order ``2N^2`` ``(Q2^T L[:, X12 X21], Q2^T E[:, X12 X21])`` (QZ), with no inversion: the
     Sylvester operators of the diagonal blocks are far from normal for arms (condition 1e8 at 12 states),
     and eliminating them by solves loses the imaginary eigenvalues.  For each ``y`` found, the real
-    eigenvalues of ``H(y)`` ``eta`` apart are the pairs."""
+    eigenvalues of ``H(y)`` ``eta`` apart are the pairs.
+
+    Every decision allows the eigenvalue's own error, not a tolerance in ``eta``: a computed eigenvalue of
+    the pencil (of ``H(y)``) moves by at most about ``c eps ||.|| kappa`` (``kappa`` its condition, from its
+    left and right eigenvectors; ``c`` = 10 x the order), and of ``H(y)`` also by ``kappa |dy|`` for the error
+    ``dy`` of ``y``.  An eigenvalue whose disc of that radius reaches the imaginary segment ``|y| <= ||A|| +
+    delta1`` (where every singular value of ``[A - sI, B]`` is at most ``delta1``... the only place a pair can
+    lie) counts as imaginary, one whose disc reaches the real axis as real, and two real ones whose distance
+    is within the sum of their radii of ``eta`` as a pair: a doubtful eigenvalue is a pair, which can only
+    cost a certificate.  ``doubtful`` counts the pairs so accepted only through their radii (``spread`` the
+    largest radius of one, relative to ``eta``); an eigenvalue of the pencil so ill-conditioned that its
+    ``y`` is unknown (its disc, in the chordal metric, reaches infinity and the segment) makes the test
+    undecided (``solvable`` false)."""
+    from scipy.linalg import eig, qr  # here, not at import: the QZ and pivoted QR only Gu's test needs (0.2-0.3 s)
+
     A, B = np.asarray(A, float), np.asarray(B, float)
     N = A.shape[0]
     eta = 2.0 * (delta1 - delta2)
@@ -157,30 +187,149 @@ def gu_pairs(A: np.ndarray, B: np.ndarray, delta1: float, delta2: float, tol: fl
     H0 = np.block([[A, P], [q * eye, A.T]])
     e = np.r_[np.ones(N), -np.ones(N)]
     E0 = np.diag(e)
-    h = float(np.linalg.norm(H0, 2)) + eta  # the size of the problem, for the tolerances
+    Y = float(np.linalg.norm(A, 2)) + delta1  # |s| of any point where delta1 is a singular value
     I2 = np.eye(2 * N)
     L = np.kron(I2, H0) - np.kron(H0.T, I2) + eta * np.eye(4 * N * N)
     ediag = (e[:, None] - e[None, :]).ravel(order="F")  # I (x) E0 - E0 (x) I: e_i - e_j at vec index (i, j)
     zero = ediag == 0  # the blocks X11, X22: no y in their equations
     k = int(zero.sum())
-    from scipy.linalg import eigvals, qr  # here, not at import: the QZ and pivoted QR only Gu's test needs (0.2-0.3 s)
-
     Q, R, _ = qr(L[:, zero], mode="full", pivoting=True)
     if abs(R[k - 1, k - 1]) < 1e-13 * abs(R[0, 0]):  # the equations of X11, X22 are dependent: the pencil may be singular
-        return GuTest(delta1, delta2, [], solvable=False)
+        return GuTest(delta1, delta2, [], solvable=False, why="the equations of the diagonal blocks of Gu's pencil are dependent")
     Q2t = Q[:, k:].T  # orthogonal to the equations of X11, X22: deflates the 2N^2 infinite eigenvalues
-    mu = eigvals(Q2t @ L[:, ~zero], Q2t[:, ~zero] * ediag[~zero][None, :])
-    mu = mu[np.isfinite(mu)]
-    ys = np.unique(np.round(np.abs(mu[np.abs(mu.real) <= tol * h].imag), 12))
+    Ls = Q2t @ L[:, ~zero] / Y  # the variable nu = iy / Y: the segment that matters is [-i, i]
+    Es = Q2t[:, ~zero] * ediag[~zero][None, :]
+    order = Ls.shape[0]
+    w, vl, vr = eig(Ls, Es, left=True, right=True, homogeneous_eigvals=True)
+    al, be = w
+    nrm = np.hypot(np.abs(al), np.abs(be))
+    al, be = al / nrm, be / nrm
+    yLx = np.einsum("ij,ik,kj->j", vl.conj(), Ls, vr)
+    yEx = np.einsum("ij,ik,kj->j", vl.conj(), Es, vr)
+    scale_le = np.hypot(np.linalg.norm(Ls), np.linalg.norm(Es))
+    cols = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
+    kappa = cols * scale_le / np.maximum(np.hypot(np.abs(yLx), np.abs(yEx)), 1e-300)
+    chord = 10 * order * EPS * kappa  # first-order chordal radius of each eigenvalue (Stewart and Sun, VI.2)
+    finite = np.abs(be) > 0
+    nu = np.where(finite, al / np.where(finite, be, 1), np.inf)
+    on = 1j * np.clip(np.where(finite, nu.imag, 0), -1, 1)
+    d_seg = np.where(finite, np.abs(nu - on) / (np.sqrt(2) * np.sqrt(1 + np.abs(np.where(finite, nu, 0)) ** 2)), 0.0)
+    d_inf = np.sqrt(0.5) - np.abs(be)  # chordal distance from the segment, through infinity: at least this
+    reach = np.maximum(d_seg, d_inf) <= chord  # the eigenvalue may lie on the segment
+    reach |= finite & (np.abs(nu.real) <= tol) & (np.abs(nu.imag) <= 1 + tol)  # and, as before, any within tol of it
+    if not np.any(reach):
+        return GuTest(delta1, delta2, [])
+    rad = chord[reach] * (1 + np.abs(np.where(finite, nu, 0)[reach]) ** 2)  # its radius in nu, when small
+    if np.any(~finite[reach]) or np.any(chord[reach] * np.abs(nu[reach]) > 0.25) or np.any(rad > 0.5):
+        return GuTest(delta1, delta2, [], solvable=False,
+                      why=f"an eigenvalue of Gu's pencil is too ill-conditioned to locate (condition {kappa[reach].max():.1e})")
+    ys, dys = np.abs(np.clip(nu[reach].imag, -1, 1)) * Y, rad * Y
+    o = np.argsort(ys)
+    ys, dys = ys[o], dys[o]
+    keep = np.r_[True, np.diff(ys) > 1e-12 * Y]
     pairs: list[tuple[complex, complex]] = []
-    near = min(np.sqrt(tol) * h, eta / 4)  # a real double eigenvalue splits by sqrt(error); never pairs x with itself
-    for y in ys:
-        x = np.linalg.eigvals(H0 - 1j * y * E0)
-        xr = np.sort(x[np.abs(x.imag) <= near].real)
-        d = xr[None, :] - xr[:, None] - eta
-        for i, j in zip(*np.nonzero(np.abs(d) <= near), strict=True):
+    doubtful, spread = 0, 0.0
+    for y, dy in zip(ys[keep], dys[keep], strict=True):
+        H = H0 - 1j * y * E0
+        x, ul, ur = eig(H, left=True, right=True)
+        kx = np.linalg.norm(ul, axis=0) * np.linalg.norm(ur, axis=0) / np.maximum(np.abs(np.einsum("ij,ij->j", ul.conj(), ur)), 1e-300)
+        err = kx * (10 * 2 * N * EPS * np.linalg.norm(H) + dy)
+        real = (np.abs(x.imag) <= err) & (np.abs(x.real) <= Y + err)
+        xr, er = x.real[real], err[real]
+        d = np.abs(xr[None, :] - xr[:, None] - eta)
+        ok = d <= er[None, :] + er[:, None]
+        np.fill_diagonal(ok, False)  # never pairs x with itself
+        for i, j in zip(*np.nonzero(ok), strict=True):
             pairs.append((complex(xr[i], y), complex(xr[j], y)))
-    return GuTest(delta1, delta2, pairs)
+            if max(er[i], er[j]) > eta / 4:
+                doubtful += 1
+                spread = max(spread, float(max(er[i], er[j]) / eta))
+    return GuTest(delta1, delta2, pairs, doubtful=doubtful, spread=spread)
+
+
+SPREAD = 9  # angles of the coarse polar grid over the upper half plane (0 .. pi)
+STARTS = 3  # best local minima of the coarse grid added to the starts of the local minimisation
+PATTERN = 12  # iterations of the batched compass search over all starts (it only has to find the basin)
+
+
+def _starts(ev: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """The points the local minimisation starts from, and the coarse grid: the eigenvalues of ``A`` (upper
+    half plane), their real parts, 0, and a polar grid scaled to the spectrum (radii geometric from a quarter
+    of the least nonzero ``|lambda|`` to twice the largest, 4 a decade; :data:`SPREAD` angles)."""
+    mags = np.abs(ev)
+    mags = mags[mags > 1e-12 * max(scale, 1.0)]
+    if mags.size:
+        lo, hi = float(mags.min()) / 4, 2 * float(mags.max())
+    else:
+        lo, hi = 1e-3 * max(scale, 1.0), max(scale, 1.0)
+    hi = max(hi, 10 * lo)
+    k = min(48, int(np.ceil(4 * np.log10(hi / lo))) + 1)
+    r = np.geomspace(lo, hi, k)
+    grid = r[:, None] * np.exp(1j * np.linspace(0.0, np.pi, SPREAD))[None, :]
+    return np.concatenate([ev, ev.real.astype(complex), [0.0]]), grid
+
+
+def _grid_minima(grid: np.ndarray, f: np.ndarray, k: int) -> np.ndarray:
+    """Up to ``k`` nodes of the polar ``grid`` (values ``f``, same shape) below their 4 neighbours, best first."""
+    pad = np.pad(f, 1, constant_values=np.inf)
+    core = pad[1:-1, 1:-1]
+    low = (core <= pad[:-2, 1:-1]) & (core <= pad[2:, 1:-1]) & (core <= pad[1:-1, :-2]) & (core <= pad[1:-1, 2:])
+    idx = np.flatnonzero(low.ravel())
+    idx = idx[np.argsort(f.ravel()[idx])][:k]
+    return grid.ravel()[idx]
+
+
+def _compass(A: np.ndarray, B: np.ndarray, s: np.ndarray, f: np.ndarray, scale: float,
+             iters: int = PATTERN) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """A batched compass search from every point of ``s`` (values ``f``): each iteration evaluates the 4
+    neighbours ``s +- h, s +- ih`` of every point at once, moves to the best when it is lower, else halves
+    ``h``; the upper half plane is kept (``sigma_min`` is even in ``Im s`` for a real pair).  Returns the
+    points, their values, their last steps and the evaluations."""
+    h = np.maximum(np.abs(s), max(scale, 1.0) * 1e-3) * 0.05
+    count = 0
+    steps = np.array([1, -1, 1j, -1j])
+    for _ in range(iters):
+        cand = s[:, None] + h[:, None] * steps[None, :]
+        cand = cand.real + 1j * np.abs(cand.imag)
+        fc = sigma_min(A, B, cand.ravel()).reshape(cand.shape)
+        count += fc.size
+        j = np.argmin(fc, axis=1)
+        best = fc[np.arange(s.size), j]
+        better = best < f
+        s = np.where(better, cand[np.arange(s.size), j], s)
+        f = np.where(better, best, f)
+        h = np.where(better, h, h / 2)
+        if np.all(h < 1e-7 * np.maximum(np.abs(s), max(scale, 1.0))):
+            break
+    return s, f, h, count
+
+
+def _upper(A: np.ndarray, B: np.ndarray, ev: np.ndarray, scale: float) -> tuple[complex, float, int]:
+    """The upper bound: local minimisation from every start of :func:`_starts` (and the best local minima of
+    the coarse grid) by the batched compass search, then Nelder-Mead from the best point, and from the next
+    distinct one when it is within REL of it."""
+    starts, grid = _starts(ev, scale)
+    fg = sigma_min(A, B, grid.ravel()).reshape(grid.shape)
+    starts = np.concatenate([starts, _grid_minima(grid, fg, STARTS)])
+    starts = np.unique(np.round(starts.real, 12) + 1j * np.round(np.abs(starts.imag), 12))
+    f0 = sigma_min(A, B, starts)
+    count = grid.size + starts.size
+    s, f, h, n = _compass(A, B, starts, f0, scale)
+    count += n
+    order = np.argsort(f)
+    best_s, upper = complex(s[order[0]]), float(f[order[0]])
+    polished = []
+    for i in order:
+        if len(polished) == 2 or (polished and not upper * (1 + 1e-9) < f[i] <= (1 + REL) * upper):  # nearly as low, not a tie
+            break
+        if any(abs(s[i] - p) <= 1e-3 * (abs(p) + max(scale, 1.0) * 1e-6) for p in polished):
+            continue
+        polished.append(complex(s[i]))
+        p, fp, n = _polish(A, B, complex(s[i]), scale, step=max(4 * float(h[i]), 1e-9 * max(abs(s[i]), scale, 1.0)))
+        count += n
+        if fp < upper:
+            best_s, upper = p, fp
+    return best_s, upper, count
 
 
 def distance(A: np.ndarray, B: np.ndarray, rel: float = REL, budget: int | None = None,
@@ -218,13 +367,7 @@ def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_
     def roundoff(s: complex) -> float:
         return 4 * (N + m) * EPS * (scale + abs(s))
 
-    count = ev.size
-    f_ev = sigma_min(A, B, ev)
-    best_s, upper = complex(ev[int(np.argmin(f_ev))]), float(f_ev.min())
-    s, fp, n = _polish(A, B, best_s, scale)
-    count += n
-    if fp < upper:
-        best_s, upper = s, fp
+    best_s, upper, count = _upper(A, B, ev, scale)
     if upper <= roundoff(best_s):
         return _result(best_s, upper, 0.0, scale, True, rel, count, METHOD_GU)
     if max_order < 2 * N * N:
@@ -239,48 +382,73 @@ def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_
             best_s, upper = complex(*short.s), short.upper
 
     tests = 0
+    last: GuTest | None = None
     while tests < GU_TESTS:
         r = roundoff(best_s)
-        t = gu_pairs(A, B, upper / (1 + rel / 2), min(upper / (1 + rel) + r, upper / (1 + 3 * rel / 4)))
+        t = last = gu_pairs(A, B, upper / (1 + rel / 2), min(upper / (1 + rel) + r, upper / (1 + 3 * rel / 4)))
         tests += 1
         if not t.solvable:
             return _branch_and_bound(A, B, best_s, upper, count, rel, budget, scale, roundoff,
-                                     "Gu's pencil could not be deflated (the equations of its diagonal blocks are dependent); ")
+                                     f"Gu's test cannot decide ({t.why}); ", tests)
         if not t.pairs:
             lower = max(0.0, t.delta2 - r)
             return _result(best_s, upper, lower, scale, upper <= (1 + rel) * lower * (1 + 1e-12), rel, count, METHOD_GU,
                            "the round-off of sigma_min is above the accuracy asked", tests)
         improved = False
-        for z1, z2 in t.pairs:
-            for z0 in (z1, (z1 + z2) / 2, z2):
-                s, fs, n = _polish(A, B, z0, scale)
-                count += n
-                if fs < upper * (1 - 1e-6):
-                    best_s, upper, improved = s, fs, True
+        z = np.array([z0 for z1, z2 in t.pairs for z0 in (z1, (z1 + z2) / 2, z2)])
+        z = np.unique(z.real + 1j * np.abs(z.imag))
+        fz = sigma_min(A, B, z)
+        count += z.size
+        for i in np.argsort(fz)[:PAIR_STARTS]:  # the lowest points of the pairs restart the local minimisation
+            s, fs, n = _polish(A, B, complex(z[i]), scale, step=max(t.delta1 - t.delta2, 1e-9 * max(abs(z[i]), 1.0)))
+            count += n
+            if fs < upper * (1 - 1e-6):
+                best_s, upper, improved = s, fs, True
         if upper <= roundoff(best_s):
             return _result(best_s, upper, 0.0, scale, True, rel, count, METHOD_GU, tests=tests)
         if not improved:
             break
     lower, delta2 = 0.0, upper / 2
-    while tests < GU_TESTS + 3 and delta2 > roundoff(best_s):  # a smaller delta2 the test certifies: upper/2, /8, /32
+    hopeless = last is not None and last.doubtful > 0 and last.spread * 2 * (last.delta1 - last.delta2) > upper
+    while not hopeless and tests < GU_TESTS + 3 and delta2 > roundoff(best_s):  # a smaller delta2 the test certifies: upper/2, /8, /32
         t = gu_pairs(A, B, upper / (1 + rel / 2), delta2)
         tests += 1
         if t.solvable and not t.pairs:
             lower = delta2 - roundoff(best_s)
             break
+        last = t
+        if not t.solvable or t.spread > 1:  # the test cannot resolve even this eta: a smaller delta2 will not help
+            break
         delta2 /= 4
-    why = (f"after {tests} tests Gu's test still finds points on one line where delta1 = upper/(1 + {rel / 2:g}) is a "
-           f"singular value, and local minimisation from them no longer lowers the upper bound")
+    if last is not None and (not last.solvable or last.doubtful):  # the branch and bound's lower bound, valid if loose
+        why = ("Gu's test cannot decide (" + (last.why if not last.solvable else
+               f"the computed eigenvalues of H(y) may be off by up to {last.spread:.2g} x eta = 2 (delta1 - delta2), their "
+               f"condition times eps ||H||, so that 'no pair' would prove nothing") + "); ")
+        bb = _branch_and_bound(A, B, best_s, upper, count, rel, budget, scale, roundoff, why, tests)
+        if bb.certified or (bb.lower or 0.0) >= lower:
+            return bb
+    if last is not None and not last.solvable:
+        why = f"after {tests} tests Gu's test cannot decide: {last.why}"
+    elif last is not None and last.doubtful:
+        why = (f"after {tests} tests Gu's test cannot decide: the computed eigenvalues of H(y) may be off by up to "
+               f"{last.spread:.2g} x eta = 2 (delta1 - delta2) (their condition times eps ||H||), so 'no pair' would prove "
+               f"nothing and a pair found may be spurious")
+    else:
+        why = (f"after {tests} tests Gu's test still finds points on one line where delta1 = upper/(1 + {rel / 2:g}) is a "
+               f"singular value, and local minimisation from them no longer lowers the upper bound")
     return _result(best_s, upper, max(0.0, lower), scale, upper <= (1 + rel) * lower, rel, count, METHOD_GU, why, tests)
 
 
 def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: float, count: int, rel: float,
-                      budget: int, scale: float, roundoff: Callable[[complex], float], why: str) -> Distance:
+                      budget: int, scale: float, roundoff: Callable[[complex], float], why: str,
+                      tests: int = 0) -> Distance:
     """The fallback lower bound: a Lipschitz branch and bound over a box holding the field of values
     (module docstring), within ``budget`` evaluations of ``sigma_min``; ``why`` says why Gu's test did not run.
     ``best_s`` is a local minimiser already (polished); a cell's centre below it is polished in turn."""
+    pad = roundoff(0.0)  # the box's edges are eigenvalues computed to within about eps ||A||: widened by that
     x0, x1 = np.linalg.eigvalsh((A + A.T) / 2)[[0, -1]]
-    y1 = max(float(np.linalg.eigvalsh((A - A.T) / 2j)[-1]), 0.0)
+    x0, x1 = x0 - pad, x1 + pad
+    y1 = max(float(np.linalg.eigvalsh((A - A.T) / 2j)[-1]), 0.0) + pad
     wx, wy = max(x1 - x0, 0.0), y1
     h = max(wx, wy, roundoff(best_s)) / 16
     nx, ny = max(1, int(np.ceil(wx / h))), max(1, int(np.ceil(wy / h)))
@@ -300,7 +468,7 @@ def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: floa
         bound = f - np.hypot(hx, hy) - 4 * (A.shape[0] + B.shape[1]) * EPS * (scale + np.abs(centres))
         lower = max(0.0, float(min(bound.min(), dropped)))
         if upper <= roundoff(best_s):
-            return _result(best_s, upper, 0.0, scale, True, rel, count, METHOD_BB)
+            return _result(best_s, upper, 0.0, scale, True, rel, count, METHOD_BB, tests=tests)
         keep = bound < upper / (1 + rel)
         if np.any(~keep):
             dropped = min(dropped, float(bound[~keep].min()))
@@ -311,10 +479,11 @@ def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: floa
                 count += n
                 if fs < upper:
                     best_s, upper = s, fs
-            lower = max(0.0, float(min(dropped, upper))) if done else min(lower, upper)
+            top = upper - roundoff(best_s)  # the computed upper bound may sit above tau by its round-off
+            lower = max(0.0, float(min(dropped, top))) if done else max(0.0, min(lower, top))
             ok = upper <= (1 + rel) * lower
             return _result(best_s, upper, lower, scale, ok, rel, count, METHOD_BB,
-                           "" if ok else why + f"the branch and bound's {budget} evaluations do not close the bracket")
+                           "" if ok else why + f"the branch and bound's {budget} evaluations do not close the bracket", tests)
         hx, hy = hx / 2, hy / 2
         c = centres[keep]
         centres = np.concatenate([c + dx * hx + 1j * dy * hy for dx in (-1, 1) for dy in (-1, 1)])
@@ -343,9 +512,12 @@ def nearest_text(kind: str, upper: float, s: list[float], relative: float, certi
             f"({relative:.2g} of ||[A0 B0]||; in the units of the state: rad, rad/s, m, m/s)")
 
 
-def _polish(A: np.ndarray, B: np.ndarray, s0: complex, scale: float) -> tuple[complex, float, int]:
-    """A local minimum of ``sigma_min`` from ``s0`` (Nelder-Mead over ``(re, im)``): an upper bound."""
-    step = max(abs(s0), scale, 1.0) * 1e-2
+def _polish(A: np.ndarray, B: np.ndarray, s0: complex, scale: float, step: float | None = None) -> tuple[complex, float, int]:
+    """A local minimum of ``sigma_min`` from ``s0`` (Nelder-Mead over ``(re, im)``): an upper bound.  The
+    first simplex is ``step`` wide, by default 1% of ``|s0|`` (at least ``1e-5 max(scale, 1)``): a step of
+    the size of ``||[A B]||`` jumps out of the basins of a badly scaled pair (1 wide against 2e5)."""
+    if step is None:
+        step = max(abs(s0), 1e-3 * max(scale, 1.0)) * 1e-2
     base = np.hstack([A, B]).astype(complex)
     eye = np.hstack([np.eye(A.shape[0]), np.zeros(B.shape)])
 
