@@ -1,7 +1,10 @@
 """Canonical JSON of an analysis (schema ``armrank.analysis/1``): sorted keys, fixed float format.
 
-Floats are written with 12 significant digits, ``-0`` as ``0``, non-finite values as the strings
-``"inf"``, ``"-inf"``, ``"nan"``; no timestamps.  The same input gives the same bytes.
+Floats are written with 12 significant digits at most, ``-0`` as ``0``, non-finite values as the strings
+``"inf"``, ``"-inf"``, ``"nan"``; no timestamps.  The same input gives the same bytes, on every machine:
+each number is written only to the digits its method determines, by the table of field paths in
+:mod:`armrank.reports.precision` (a minimiser's location left out, a bracket's bounds rounded outward to
+about 3 digits, round-off residuals to their absolute error); every other float keeps 12 digits.
 """
 
 from __future__ import annotations
@@ -27,30 +30,43 @@ def _num(x: float) -> Any:
     return float(f"{x:.{DIGITS}g}")
 
 
-def plain(obj: Any) -> Any:
-    """Recursively turn numpy arrays, numbers and dataclasses into JSON-ready values."""
+def _exact(x: float) -> Any:
+    return x + 0.0  # a built-in float, unrounded (the precision table rounds it before :func:`plain` does)
+
+
+def plain(obj: Any, num=_num) -> Any:
+    """Recursively turn numpy arrays, numbers and dataclasses into JSON-ready values (floats through ``num``:
+    12 significant digits by default)."""
     t = type(obj)  # exact built-in types first: a sweep's JSON is a million of them
     if t is float:
-        return _num(obj)
+        return num(obj)
     if t is dict:
-        return {str(k): plain(v) for k, v in obj.items()}
+        return {str(k): plain(v, num) for k, v in obj.items()}
     if t is list:
-        return [plain(v) for v in obj]
+        return [plain(v, num) for v in obj]
     if t is str or t is bool or t is int or obj is None:
         return obj
     if isinstance(obj, dict):
-        return {str(k): plain(v) for k, v in obj.items()}
+        return {str(k): plain(v, num) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [plain(v) for v in obj]
+        return [plain(v, num) for v in obj]
     if isinstance(obj, np.ndarray):
-        return plain(obj.tolist())
+        return plain(obj.tolist(), num)
     if isinstance(obj, (bool, np.bool_)):
         return bool(obj)
     if isinstance(obj, (int, np.integer)):
         return int(obj)
     if isinstance(obj, (float, np.floating)):
-        return _num(obj)
+        return num(float(obj))
     return obj
+
+
+def determined(obj: Any, prefix: tuple[str, ...] = ()) -> Any:
+    """``obj`` made plain with each float rounded to the digits its method determines (the table of
+    :mod:`armrank.reports.precision`; ``prefix`` is ``obj``'s path within an analysis), then to 12 digits."""
+    from armrank.reports.precision import apply
+
+    return plain(apply(plain(obj, _exact), prefix))
 
 
 def rank_dict(t) -> dict | None:
@@ -141,7 +157,7 @@ def analysis_dict(a) -> dict:
         "accessibility": None if a.accessibility is None else a.accessibility.to_json(),
         "exact_linearization": None if a.exact_linearization is None else a.exact_linearization.to_json(),
     }
-    return plain(out)
+    return determined(out)
 
 
 def dumps(obj: Any) -> str:

@@ -9,6 +9,7 @@ from rich.console import Console, Group
 from rich.table import Table
 from rich.text import Text
 
+from armrank.reports.precision import upper_bound
 from armrank.reports.terminal import short
 
 SCHEMA = "armrank.placement/1"
@@ -25,10 +26,13 @@ def _search_dict(s) -> dict:
 
 
 def placement_dict(p) -> dict:
-    """The canonical JSON of a placement (schema :data:`SCHEMA`)."""
-    return {"schema": SCHEMA, "arm": p.arm, "n": p.n, "points": list(p.points),
-            "actuated_for_sensors": list(p.actuated_for_sensors),
-            "motors": _search_dict(p.motors), "sensors": _search_dict(p.sensors)}
+    """The canonical JSON of a placement (schema :data:`SCHEMA`), its numbers to their determined digits
+    (reports/precision.py: a distance is an upper bound, rounded up to about 3 digits)."""
+    from armrank.reports.canonical import determined
+
+    return determined({"schema": SCHEMA, "arm": p.arm, "n": p.n, "points": list(p.points),
+                       "actuated_for_sensors": list(p.actuated_for_sensors),
+                       "motors": _search_dict(p.motors), "sensors": _search_dict(p.sensors)}, ("placement",))
 
 
 def _name(kind: str, members) -> str:
@@ -40,7 +44,7 @@ def _tau(search, members) -> str:
     if not rows:
         return "tau not evaluated"
     worst = min(rows, key=lambda r: r.distance)
-    return (f"tau {'<= ' if not worst.certified else ''}{worst.distance:.3g}" + ("" if worst.certified else " (not certified)")
+    return (f"tau {'<= ' if not worst.certified else ''}{upper_bound(worst.distance):.3g}" + ("" if worst.certified else " (not certified)")
             + (" (smallest over the points)" if len(rows) > 1 else ""))
 
 
@@ -75,7 +79,7 @@ def search_cells(s, name: Callable[[str], str] = short) -> tuple[list[str], list
     headers = ["motors" if s.kind == "motors" else "sensors", "point", *[name(t) for t in techs], "reference", "distance", "Lie"]
     rows = []
     for r in s.rows:
-        dist = "—" if r.distance is None else ("" if r.certified else "<=") + f"{r.distance:.3g}"
+        dist = "—" if r.distance is None else ("" if r.certified else "<=") + f"{upper_bound(r.distance):.3g}"
         rows.append([",".join(r.members), r.point,
                      *[_mark(r.techniques.get(t, True if not r.evaluated else None), r.evaluated) for t in techs],
                      _mark(r.reference, r.evaluated), dist, _lie_mark(r.lie, r.evaluated)])
