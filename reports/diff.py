@@ -1,6 +1,9 @@
 """``armrank diff OLD.json NEW.json``: what changed between two canonical JSON reports.
 
-Tolerance-aware (a number moved when ``|new - old| > atol + rtol * |old|``).  The changes come
+Tolerance-aware (a number moved when ``|new - old| > atol + rtol * |old|``), and each field at its own
+precision (reports/precision.py): a field known to 3 digits moved only when it changed by more than one
+unit of its 3rd digit, whatever ``--rtol`` says; a field left out of canonical files (the minimiser
+``details.distance.s``) is not compared, so reports written before it was left out still compare.  The changes come
 in order of consequence: verdict flips (rank tests of eqs. 6-7), then changed matrices with the
 entries that moved, then applicability changes, then new or gone warnings, then any other field.
 Both shapes of a report are read: one analysis, or ``{"schema", "analyses": [...]}``.
@@ -15,6 +18,7 @@ from dataclasses import asdict, dataclass, field
 from armrank.core.errors import InputError
 from armrank.core.readcap import read_capped_json_text
 from armrank.reports.canonical import SCHEMA
+from armrank.reports.precision import ignored, resolution
 
 MATRICES = ("A0", "B0", "D0")
 VERDICT_KEYS = ("controllability", "observability")
@@ -104,24 +108,29 @@ def analyses_of(doc: dict) -> dict[str, dict]:
     return out
 
 
-def _moved(a, b, rtol: float, atol: float) -> bool:
+def _moved(a, b, rtol: float, atol: float, field: str = "", anc_a: tuple = (), anc_b: tuple = ()) -> bool:
+    """Whether ``a`` -> ``b`` is a change: beyond the user's tolerances and beyond the field's own precision
+    (:func:`armrank.reports.precision.resolution` of its path ``field``; ``anc_*`` its enclosing containers)."""
     if isinstance(a, bool) or isinstance(b, bool) or not isinstance(a, (int, float)) or not isinstance(b, (int, float)):
         return a != b
     try:
         if not (math.isfinite(a) and math.isfinite(b)):  # NaN, inf: only the same non-finite value is no change
             return not (a == b or (math.isnan(a) and math.isnan(b)))
-        return abs(b - a) > atol + rtol * abs(a)
+        step = abs(b - a)
+        return step > atol + rtol * abs(a) and (not field or step > resolution(field, a, b, anc_a, anc_b) * (1 + 1e-9))
     except OverflowError:  # an integer beyond float64 (a hand-edited 10**400): compared exactly
         return a != b
 
 
-def _matrix_changes(a, b, rtol, atol) -> dict | None:
+def _matrix_changes(a, b, rtol, atol, field: str = "", anc: tuple = ((), ())) -> dict | None:
     if a is None or b is None:
         return None if a is b else {"shape": [_shape(a), _shape(b)], "entries": []}
     if _shape(a) != _shape(b):
         return {"shape": [_shape(a), _shape(b)], "entries": []}
+    f = f"{field}.#.#" if field else ""
     entries = [{"row": i + 1, "col": j + 1, "old": x, "new": y}
-               for i, (ra, rb) in enumerate(zip(a, b, strict=True)) for j, (x, y) in enumerate(zip(ra, rb, strict=True)) if _moved(x, y, rtol, atol)]
+               for i, (ra, rb) in enumerate(zip(a, b, strict=True)) for j, (x, y) in enumerate(zip(ra, rb, strict=True))
+               if _moved(x, y, rtol, atol, f, anc[0] + (a, ra), anc[1] + (b, rb))]
     return {"shape": None, "entries": entries} if entries else None
 
 
@@ -129,19 +138,28 @@ def _shape(m):
     return None if m is None else [len(m), len(m[0]) if m else 0]
 
 
-def _walk(a, b, path: str, rtol, atol, out: list[dict]) -> None:
+def _walk(a, b, path: str, rtol, atol, out: list[dict], field: str = "", anc_a: tuple = (), anc_b: tuple = (),
+          whole: tuple | None = None) -> None:
+    """Compare ``a`` and ``b`` at ``path`` (as printed); ``field`` is the path in the precision table's form
+    (keys joined by ".", a list index as "#") and ``anc_*`` the containers enclosing ``a``, ``b``; ``whole``
+    the dicts that ``a``, ``b`` are filtered copies of (the precision rules read their siblings there)."""
     if isinstance(a, dict) and isinstance(b, dict):
+        pa, pb = whole or (a, b)
         for k in sorted(set(a) | set(b)):
+            f = f"{field}.{k}" if field else str(k)
+            if ignored(f):
+                continue
             if k not in a:
                 out.append({"path": f"{path}.{k}", "old": None, "new": b[k], "what": "added"})
             elif k not in b:
                 out.append({"path": f"{path}.{k}", "old": a[k], "new": None, "what": "removed"})
             else:
-                _walk(a[k], b[k], f"{path}.{k}", rtol, atol, out)
+                _walk(a[k], b[k], f"{path}.{k}", rtol, atol, out, f, anc_a + (pa,), anc_b + (pb,))
     elif isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        f = f"{field}.#"
         for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            _walk(x, y, f"{path}[{i}]", rtol, atol, out)
-    elif _moved(a, b, rtol, atol):
+            _walk(x, y, f"{path}[{i}]", rtol, atol, out, f, anc_a + (a,), anc_b + (b,))
+    elif _moved(a, b, rtol, atol, field, anc_a, anc_b):
         out.append({"path": path, "old": a, "new": b, "what": "changed"})
 
 
@@ -174,7 +192,8 @@ def diff_analyses(key: str, a: dict, b: dict, d: Diff) -> None:
                                    "old": {"rank": rx.get("rank"), "required": rx.get("required"), "full": rx.get("full")},
                                    "new": {"rank": ry.get("rank"), "required": ry.get("required"), "full": ry.get("full")}})
         for mname in MATRICES:
-            ch = _matrix_changes(x.get(mname), y.get(mname), d.rtol, d.atol)
+            ch = _matrix_changes(x.get(mname), y.get(mname), d.rtol, d.atol, f"techniques.{tid}.{mname}",
+                                 ((a, ta, x), (b, tb, y)))
             if ch:
                 d.matrices.append({"analysis": key, "technique": tid, "matrix": mname, **ch})
         rest_x = {k: v for k, v in x.items() if k not in MATRICES + ("warnings", "applicable", "verdict")}
@@ -183,12 +202,12 @@ def diff_analyses(key: str, a: dict, b: dict, d: Diff) -> None:
             for r in (rest_x, rest_y):
                 if r.get(k):
                     r[k] = {kk: vv for kk, vv in r[k].items() if kk not in ("warnings", "rank", "full")}
-        _walk(rest_x, rest_y, f"{key}: techniques.{tid}", d.rtol, d.atol, d.other)
+        _walk(rest_x, rest_y, f"{key}: techniques.{tid}", d.rtol, d.atol, d.other, f"techniques.{tid}", (a, ta), (b, tb), (x, y))
     wa, wb = _warnings_of(a), _warnings_of(b)
     d.warnings += [{"analysis": key, "what": "new", "warning": w} for w in sorted(wb - wa)]
     d.warnings += [{"analysis": key, "what": "gone", "warning": w} for w in sorted(wa - wb)]
     _walk({k: v for k, v in a.items() if k not in HANDLED}, {k: v for k, v in b.items() if k not in HANDLED},
-          key + ":", d.rtol, d.atol, d.other)
+          key + ":", d.rtol, d.atol, d.other, "", (), ())
 
 
 def diff_docs(old: dict, new: dict, rtol: float = 1e-9, atol: float = 1e-12, names=("OLD", "NEW")) -> Diff:

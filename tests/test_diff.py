@@ -107,3 +107,42 @@ def test_bad_input_exit_2(tmp_path, content, needle):
 def test_negative_tolerance_rejected():
     r = run_cli("diff", str(GOLDEN), str(GOLDEN), "--rtol", "-1")
     assert r.returncode == 2
+
+
+def _distance(doc: dict) -> dict:
+    return doc["analyses"][0]["techniques"]["linearization"]["observability"]["details"]["distance"]
+
+
+def test_each_field_is_compared_at_its_own_precision(base):
+    """reports/precision.py: a bracket's bound is known to ~3 digits (accuracy 2e-2), so a move in its 5th
+    digit is no change even at rtol 0; the minimiser s is not compared at all (older reports still hold it);
+    a 12-digit field still follows --rtol/--atol, and a bound that moves by more than a unit of its 3rd
+    digit is reported."""
+    from armrank.reports.diff import diff_docs
+
+    new = copy.deepcopy(base)
+    d = _distance(new)
+    d["lower"] = d["lower"] * (1 + 3e-5)
+    d["upper"] = d["upper"] * (1 - 3e-5)
+    d["s"] = [x * 1.001 + 1e-4 for x in d.get("s", [0.5, 0.1])]
+    assert not diff_docs(base, new, rtol=0, atol=0).changed
+    del d["s"]
+    assert not diff_docs(base, new, rtol=0, atol=0).changed
+    d["upper"] = _distance(base)["upper"] * 1.05
+    paths = [o["path"] for o in diff_docs(base, new, rtol=0, atol=0).other]
+    assert paths == ["scara@origin: techniques.linearization.observability.details.distance.upper"]
+    new = copy.deepcopy(base)
+    new["analyses"][0]["techniques"]["linearization"]["observability"]["details"]["distance"]["scale"] *= 1 + 1e-6
+    assert diff_docs(base, new, rtol=1e-9, atol=0).changed and not diff_docs(base, new, rtol=1e-5, atol=0).changed
+
+
+def test_a_round_off_residual_is_compared_in_absolute_terms(base):
+    from armrank.reports.diff import diff_docs
+
+    pend = json.loads((GOLDEN.parent / "placement-pendubot.json").read_text())
+    st = pend["techniques"]["modified_linear"]["controllability"]["details"]["staircase"]
+    new = copy.deepcopy(pend)
+    new["techniques"]["modified_linear"]["controllability"]["details"]["staircase"]["neglected"] = st["tolerance"] / 3
+    assert not diff_docs(pend, new, rtol=0, atol=0).changed  # both below the tolerance: round-off, no change
+    new["techniques"]["modified_linear"]["controllability"]["details"]["staircase"]["neglected"] = st["tolerance"] * 50
+    assert diff_docs(pend, new, rtol=0, atol=0).changed
