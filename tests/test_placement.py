@@ -57,10 +57,12 @@ def _printed(p) -> str:
 
 def test_pendubot_minimal_sets_agree_with_separate_analyses(pendubot_placement):
     p = pendubot_placement
-    # the answer first, with the distances: "{joint 1} tau 0.376; {joint 2} tau 0.0555"
+    # the answer first, with the distances as upper bounds rounded up (reports/precision.py): "{joint 1} tau 0.377; {joint 2} tau 0.0555"
     out = _printed(p)
     line = out.splitlines()[1]
-    d1, d2 = (next(r.distance for r in p.motors.rows if r.members == m) for m in (("1",), ("2",)))
+    from armrank.reports.precision import upper_bound
+
+    d1, d2 = (upper_bound(next(r.distance for r in p.motors.rows if r.members == m)) for m in (("1",), ("2",)))
     bound = r"tau (<= )?{}( \(not certified\))?"
     assert re.fullmatch(r"minimal motor sets \(exact reference controllable\): \{joint 1\} " + bound.format(re.escape(f"{d1:.3g}"))
                         + r"; \{joint 2\} " + bound.format(re.escape(f"{d2:.3g}")), line), line
