@@ -174,10 +174,30 @@ def report_json(analyses: list, placements: list | None = None) -> str:
     (schema ``armrank.placement/1``); without, the JSON is unchanged."""
     ds = [analysis_dict(a) for a in analyses]
     if placements:
-        from armrank.reports.placement import placement_dict
-
         for d, p in zip(ds, placements, strict=True):
             d["placement"] = placement_dict(p)
     if len(ds) == 1:
         return dumps(ds[0])
     return dumps({"schema": SCHEMA, "analyses": ds})
+
+
+PLACEMENT_SCHEMA = "armrank.placement/1"
+
+
+def _search_dict(s) -> dict:
+    return {
+        "kind": s.kind, "candidates": list(s.candidates), "exhaustive": s.exhaustive, "note": s.note,
+        "minimal": [list(m) for m in s.minimal],
+        "rows": [{"members": list(r.members), "point": r.point, "evaluated": r.evaluated, "reference": r.reference,
+                  "techniques": r.techniques, "distance": r.distance, "certified": r.certified, "lie": r.lie,
+                  "free_equilibrium": r.free_equilibrium} for r in s.rows],
+    }
+
+
+def placement_dict(p) -> dict:
+    """The canonical JSON of a placement (schema :data:`SCHEMA`), its numbers to their determined digits
+    (reports/precision.py: a distance is an upper bound, rounded up to about 3 digits)."""
+
+    return determined({"schema": PLACEMENT_SCHEMA, "arm": p.arm, "n": p.n, "points": list(p.points),
+                       "actuated_for_sensors": list(p.actuated_for_sensors),
+                       "motors": _search_dict(p.motors), "sensors": _search_dict(p.sensors)}, ("placement",))

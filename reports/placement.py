@@ -9,30 +9,10 @@ from rich.console import Console, Group
 from rich.table import Table
 from rich.text import Text
 
+from armrank.reports.canonical import PLACEMENT_SCHEMA as SCHEMA  # noqa: F401 - the placement JSON is canonical.py's
+from armrank.reports.canonical import placement_dict  # noqa: F401
 from armrank.reports.precision import upper_bound
 from armrank.reports.terminal import short
-
-SCHEMA = "armrank.placement/1"
-
-
-def _search_dict(s) -> dict:
-    return {
-        "kind": s.kind, "candidates": list(s.candidates), "exhaustive": s.exhaustive, "note": s.note,
-        "minimal": [list(m) for m in s.minimal],
-        "rows": [{"members": list(r.members), "point": r.point, "evaluated": r.evaluated, "reference": r.reference,
-                  "techniques": r.techniques, "distance": r.distance, "certified": r.certified, "lie": r.lie,
-                  "free_equilibrium": r.free_equilibrium} for r in s.rows],
-    }
-
-
-def placement_dict(p) -> dict:
-    """The canonical JSON of a placement (schema :data:`SCHEMA`), its numbers to their determined digits
-    (reports/precision.py: a distance is an upper bound, rounded up to about 3 digits)."""
-    from armrank.reports.canonical import determined
-
-    return determined({"schema": SCHEMA, "arm": p.arm, "n": p.n, "points": list(p.points),
-                       "actuated_for_sensors": list(p.actuated_for_sensors),
-                       "motors": _search_dict(p.motors), "sensors": _search_dict(p.sensors)}, ("placement",))
 
 
 def _name(kind: str, members) -> str:

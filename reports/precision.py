@@ -16,6 +16,9 @@ thread count) cannot change the bytes:
   ``1 + ceil(-log10(acc))`` significant digits (3 for 2e-2); it is rounded outward to them (an upper bound
   up, a lower bound down), so the written bracket still holds.  A bound below ``1e-12 * scale`` (the
   round-off of ``sigma_min``, ``4 (N + m) eps ||[A B]||``, with room) is round-off: written as 0.
+- **estimate**: a first-order error estimate (``details.input_precision.perturbation``: eps times central
+  differences of the technique, plus a norm-wise round-off bound): rounded up to 2 significant digits,
+  never to 0.
 - **absolute**: a value whose error is absolute, not relative: a round-off residual (a neglected coupling,
   the singular values of a rank-deficient matrix, a difference of two float64 computations), or an
   eigenvalue of a defective block.  With ``u`` its error bound (from the report itself: the test's
@@ -77,7 +80,19 @@ def _defective_eigenvalue(anc: Ancestors) -> float | None:
     tol = _num(_near(anc, "tolerance"))
     if tol is None:  # the extended staircase's modes: the float64 staircase beside it
         tol = _num((_near(anc, "staircase", 2) or {}).get("tolerance"))
-    return None if tol is None else math.sqrt(tol * tol / EPS)
+    if tol is None:
+        return None
+    split = math.sqrt(tol * tol / EPS)
+    # a simple eigenvalue (no other mode of the list within the split radius) is known far better: to its
+    # backward error times a condition number, taken as 1e3 (its digits above that are the same on every kernel)
+    pair, modes = (anc[-1], anc[-2]) if len(anc) >= 2 and isinstance(anc[-2], list) else (None, None)
+    if isinstance(pair, list) and len(pair) == 2 and all(_num(v) is not None for v in pair):
+        z = complex(pair[0], pair[1])
+        others = [complex(m[0], m[1]) for m in modes if m is not pair and isinstance(m, list) and len(m) == 2
+                  and all(_num(v) is not None for v in m)]
+        if abs(z) > 4 * split and all(abs(z - o) > 4 * split and abs(z - o.conjugate()) > 4 * split for o in others):
+            return 1e3 * tol
+    return split
 
 
 def _extended_run(anc: Ancestors) -> float | None:
@@ -117,6 +132,8 @@ _ROUNDOFF = Rule("absolute", "round-off residual, known to the test's tolerance"
 _MODES = Rule("absolute", "eigenvalue of the trailing block (a defective double eigenvalue): sqrt of the tolerance",
               _defective_eigenvalue)
 _RUN = Rule("absolute", "round-off of a staircase run at `digits` digits", _extended_run)
+_ESTIMATE = Rule("estimate", "a first-order error estimate (central differences, norms): rounded up to 2 digits, never to 0")
+ESTIMATE_DIGITS = 2
 
 # Field paths (dict keys joined by ".", a list index as "#"; "*" matches any run of characters) -> rule.
 # The first pattern that matches decides; a field matching none is written to 12 significant digits.
@@ -139,6 +156,12 @@ RULES: tuple[tuple[str, Rule], ...] = (
     ("*.details.staircase.unobservable_modes.#.#", _MODES),
     ("*.details.extended.uncontrollable_modes.#.#", _MODES),
     ("*.details.extended.unobservable_modes.#.#", _MODES),
+    ("*.details.input_precision.perturbation", _ESTIMATE),
+    ("*.details.input_precision.roundoff", _ESTIMATE),
+    ("*.details.input_precision.decisive", Rule("absolute", "a distance bound of float64 matrices: known to the test's "
+                                                "staircase tolerance", lambda anc: _num((_near(anc, "staircase", 2) or {}).get("tolerance")))),
+    ("*.details.input_precision.uncontrollable_modes.#.#", _MODES),
+    ("*.details.input_precision.unobservable_modes.#.#", _MODES),
     ("*.details.extended.runs.#.neglected", _RUN),
     ("*.details.extended.runs.#.margin", _RUN),
     ("techniques.*.A0.#.#", Rule("absolute", "entry of a float64 matrix: known to eps * its largest entry", _own_matrix)),
@@ -219,6 +242,8 @@ def written(x: float, rule: Rule, anc: Ancestors) -> float:
     if rule.kind == "absolute":
         u = rule.error(anc) if rule.error else None
         return x if not u or not math.isfinite(u) or u <= 0 else to_quantum(x, u)
+    if rule.kind == "estimate":
+        return outward(x, ESTIMATE_DIGITS, True)
     return x
 
 
@@ -265,6 +290,9 @@ def resolution(path: str, a: float, b: float, anc_a: Ancestors, anc_b: Ancestors
     r = rule_for(path)
     if r is None or not (math.isfinite(a) and math.isfinite(b)):
         return 0.0
+    if r.kind == "estimate":
+        top = max(abs(a), abs(b))
+        return 0.0 if top == 0 else 10.0 ** (math.floor(math.log10(top)) - ESTIMATE_DIGITS + 1)
     if r.kind in ("up", "down"):
         top = max(abs(a), abs(b))
         floor = FLOOR * max(_scale(anc_a), _scale(anc_b))

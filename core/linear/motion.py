@@ -54,8 +54,17 @@ def _motion(A: np.ndarray, Q: np.ndarray, lam: complex) -> np.ndarray | None:
         return None
     U = np.linalg.svd(Q, full_matrices=True)[0] if Q.shape[1] else np.eye(N)
     Qu = U[:, Q.shape[1]:]
-    ev, V = np.linalg.eig(Qu.T @ A @ Qu)
-    v = Qu @ V[:, int(np.argmin(np.abs(ev - lam)))]
+    M = Qu.T @ A @ Qu
+    ev = np.linalg.eigvals(M)
+    mu = complex(ev[int(np.argmin(np.abs(ev - lam)))])
+    # the null vector of M - mu I by its SVD, not eig's eigenvector: at a defective eigenvalue (the double zero of
+    # a rigid mode, a Jordan block) eig returns two nearly parallel vectors whose mix of positions and velocities
+    # depends on the CPU's kernels; the smallest singular vector is the eigenvector itself
+    _, sv, Vh = np.linalg.svd(M - mu * np.eye(M.shape[0]))
+    k = max(1, int(np.sum(sv <= np.sqrt(np.finfo(float).eps) * max(1.0, float(np.abs(M).max(initial=0.0))))))
+    E = Qu @ Vh[-k:].conj().T  # the eigenspace (several directions where the mode is repeated, M ~ mu I)
+    # of several, the one that displaces the joints most (a drawable motion, the same on every machine)
+    v = E @ np.linalg.svd(E[: N // 2])[2][0].conj() if k > 1 else E[:, 0]
     k = int(np.argmax(np.abs(v)))
     r = np.real(v * np.exp(-1j * np.angle(v[k])))
     return r / np.linalg.norm(r)
