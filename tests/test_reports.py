@@ -58,7 +58,8 @@ def test_placement_section_puts_the_answer_before_the_tables(placement_report):
     an, pls = placement_report
     md = make_golden.render(an, "md", pls)
     head = md.index("### E. Which motors and sensors suffice")
-    answer = md.index("- **minimal motor sets (exact reference controllable): {joint 1} tau 0.377; {joint 2} tau 0.0555**", head)  # tau 0.3762: an upper bound, rounded up
+    # tau 0.3762: an upper bound, rounded up
+    answer = md.index("- **minimal motor sets (exact reference controllable): {joint 1} tau 0.377; {joint 2} tau 0.0555**", head)
     assert head < answer < md.index("| motors | point |", head) < md.index("| sensors | point |", head) < md.index("### Warnings", head)
     h = render_html(an, view=report_view(an, figures=False, stamp="x", placements=pls))
     i = h.index("<h3>E. Which motors and sensors suffice</h3>")

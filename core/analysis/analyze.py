@@ -83,9 +83,10 @@ def at_input_precision(run, model: ArmDynamics, point: OperatingPoint, io: IO, r
         return
     pert = inputs.perturbation(run, model, point, io, r)
     A, B, D = r.system()
+    ctr, obs = r.tests()
     hint = exact_hint(point.q)
-    for t, (P, Q), delta, roundoff in ((r.controllability, (A, B), pert.controllability, pert.roundoff_controllability),
-                                       (r.observability, (A.T, D.T), pert.observability, pert.roundoff_observability)):
+    for t, (P, Q), delta, roundoff in ((ctr, (A, B), pert.controllability, pert.roundoff_controllability),
+                                       (obs, (A.T, D.T), pert.observability, pert.roundoff_observability)):
         record = {"inexact": list(pert.inexact), "failed": list(pert.failed), "roundoff": roundoff}
         rank.at_input_precision(t, P, Q, delta, record, hint)
         typed = point.exact is not None and all(x.exact for x in point.exact)

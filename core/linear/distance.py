@@ -318,7 +318,7 @@ def _upper(A: np.ndarray, B: np.ndarray, ev: np.ndarray, scale: float) -> tuple[
     count += n
     order = np.argsort(f)
     best_s, upper = complex(s[order[0]]), float(f[order[0]])
-    polished = []
+    polished: list[complex] = []
     for i in order:
         if len(polished) == 2 or (polished and not upper * (1 + 1e-9) < f[i] <= (1 + REL) * upper):  # nearly as low, not a tie
             break
