@@ -65,7 +65,7 @@ def equilibria(model, actuated: list[int], sensed: list[str]) -> Equilibria:
     except ImportError:
         return Equilibria([], "equilibrium enumeration is not available in this build")
     eqs = find_equilibria(model, IO(list(actuated), list(sensed)))
-    pts = [(f"equilibrium {k} (--at equilibrium:{k})  {p.label}  q=[{','.join(f'{v:.3g}' for v in p.q)}]", f"equilibrium:{k}")
+    pts = [(f"equilibrium {k} (--at equilibrium:{k})  {p.label}  q=[{_coords(p)}]", f"equilibrium:{k}")
            for k, p in enumerate(eqs.points)]
     message = getattr(eqs, "message", "") or ("" if pts else "no isolated equilibria")
     if pts:
@@ -173,3 +173,8 @@ def export_sweep(result, path: str, margin: str, progress=None, cancel=None) -> 
         return os.path.abspath(write_sweep(result, path, cancel))
     tech = REFERENCE_ID if REFERENCE_ID in result.options.techniques else result.options.techniques[0]
     return os.path.abspath(write_sweep_report(result, path, tech, margin, progress=progress, cancel=cancel))
+
+
+def _coords(p) -> str:
+    """An equilibrium's coordinates as listed: exact (``pi``, ``-pi/2``) where it was found in closed form."""
+    return ",".join(x.text for x in p.exact) if p.exact is not None else ",".join(f"{v:.3g}" for v in p.q)
