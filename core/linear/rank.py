@@ -460,11 +460,14 @@ def at_input_precision(t: RankTest, A: np.ndarray, B: np.ndarray, delta: float, 
     inputs = ", ".join(record.get("inexact", ())) or "none; the float64 round-off alone"
     shown = ", ".join(_fmt_mode(z) for z in modes)
     before = entry["before"]["rank"]
+    tol = float(t.details.get("staircase", {}).get("tolerance") or 0.0)
+    # numbers at round-off level differ between CPUs' kernels: said as such, the rest to 2 digits (warnings are canonical JSON)
+    at_most = "round-off" if ub is None or ub <= tol else f"{ub:.2g}"
     t.warnings.append(
         f"{t.kind}: {word} at the input's precision: {subspace} dimension {dim} of {N}, not {before}. Within the "
-        f"{delta:.3e} by which A0 may move when the inputs known to 16 digits ({inputs}) move by one unit in their last "
-        f"digit, the pair loses {before - dim} direction(s) (modes {shown}; distance to {word} at most "
-        f"{0.0 if ub is None else ub:.3e}). The point itself is decided only if typed exactly ({hint})")
+        f"{delta:.2g} by which A0 may move when the inputs known to 16 digits ({inputs}) move by one unit in their last "
+        f"digit, the pair loses {before - dim} direction(s) (modes {shown}; distance to {word} at most {at_most}). "
+        f"The point itself is decided only if typed exactly ({hint})")
 
 
 def _distance_details(d) -> dict:

@@ -82,5 +82,7 @@ def test_equilibria_say_they_count_from_0_as_the_command_line_does():
     for k, (label, at) in enumerate(eqs.points):
         assert at == f"equilibrium:{k}" and label.startswith(f"equilibrium {k} (--at equilibrium:{k})  ")
         p = parse_at(at, model, IO(act, ["q1", "q2"]))
-        q = [float(x) for x in label.split("q=[")[1].rstrip("]").split(",")]
+        from armrank.core.numbers import parse_number
+
+        q = [parse_number(x, "q").value for x in label.split("q=[")[1].rstrip("]").split(",")]  # pi, 0: found in closed form
         assert np.allclose(q, p.q, atol=5e-3)
