@@ -39,9 +39,9 @@ test-all: $(STAMP)
 # ruff's rules and mypy's files are in pyproject.toml; import-linter checks the layers and that no cycle returns
 lint: $(STAMP)
 	$(BIN)/ruff check .
-	mkdir -p build/mypy-src/armrank && ln -sfn ../../../core build/mypy-src/armrank/core  # mypy finds armrank.core here
+	sh tests/layout.sh build/mypy-src  # the tree as installed (armrank/ with links to the folders): mypy and import-linter read it
 	$(BIN)/mypy
-	$(BIN)/lint-imports
+	PYTHONPATH=build/mypy-src $(BIN)/lint-imports
 
 report: $(STAMP)
 	mkdir -p out

@@ -13,7 +13,7 @@ from setuptools import find_namespace_packages, setup
 ROOTS = {"armrank.core": "core", "armrank.cli": "cli", "armrank.tui": "tui", "armrank.reports": "reports",
          "armrank.templates": "templates"}
 
-# cli/toplevel is the namespace's own folder (below), not a package of the command line
+# cli/toplevel is the armrank package's own folder (below: the public API and __main__), not a package of the command line
 NOT_PACKAGES = ["toplevel", "toplevel.*", "__pycache__", "*.__pycache__"]
 
 
@@ -24,5 +24,6 @@ def packages_under(name: str, folder: str) -> list[str]:
 
 packages = [pkg for name, folder in ROOTS.items() for pkg in packages_under(name, folder)]
 
-# ``python -m armrank``: cli/toplevel holds the namespace's own __main__.py (no __init__.py: armrank stays a namespace)
+# cli/toplevel holds ``armrank`` itself: __init__.py, the public API (lazy: the console script starts through it),
+# and __main__.py (``python -m armrank``)
 setup(packages=["armrank", *packages], package_dir={"armrank": "cli/toplevel", **ROOTS})

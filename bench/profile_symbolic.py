@@ -18,7 +18,7 @@ def main() -> None:
     ap.add_argument("--lines", type=int, default=25)
     a = ap.parse_args()
     from armrank.core.analysis.analyze import analyze
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
     from armrank.core.model.numeric import planar_chain
 
     analyze(planar_chain(2))  # imports outside the profile

@@ -47,7 +47,7 @@ def _clear_caches() -> None:
     """sympy's cache and armrank's own (model cache, derived structures, LEL parts): every run derives afresh."""
     from sympy.core.cache import clear_cache
 
-    from armrank.core.build import engine, lagrange
+    from armrank.core.arms import engine, lagrange
     from armrank.core.nonlinear import exact_linearization
 
     clear_cache()
@@ -61,7 +61,7 @@ def armrank_symbolic(n: int) -> dict:
     """armrank's symbolic path: derive the planar chain, all techniques + reference + robust ranks + the
     nonlinear tests (accessibility, theorem LEL with its singular configurations) at hanging-down."""
     from armrank.core.analysis.analyze import analyze
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
 
     t0 = time.perf_counter()
     m = load_model("planar-chain", n, engine="symbolic")
@@ -143,7 +143,7 @@ def _median(f, repeat: int) -> float:
 
 def numeric_table(ns, results: dict) -> list[str]:
     from armrank.core.analysis.analyze import analyze
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
     from armrank.core.model.io import IO
     from armrank.core.operating.point import operating_point
     try:

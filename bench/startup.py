@@ -84,7 +84,7 @@ def analyze_case(runs: int) -> list[str]:
 
 
 def sweep_case(runs: int) -> list[str]:
-    from armrank.core.build.urdf import planar_chain_urdf
+    from armrank.core.arms.urdf import planar_chain_urdf
 
     d = tempfile.mkdtemp(prefix="armrank-bench-")
     urdf = os.path.join(d, "planar2r.urdf")

@@ -28,7 +28,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
 
-    from armrank.core.build.urdf import planar_chain_urdf
+    from armrank.core.arms.urdf import planar_chain_urdf
     from armrank.core.sweep.run import TECHNIQUE_IDS, Recipe, SweepOptions, run_sweep
 
     path = os.path.join(tempfile.mkdtemp(prefix="armrank-bench-"), "planar2r.urdf")

@@ -107,7 +107,7 @@ def agreement(a: dict, b: dict, key: str) -> str:
 
 
 def compare(label: str, n: int, axes: dict[int, int], repeat: int, lines: list[str]) -> None:
-    from armrank.core.build.urdf import planar_chain_urdf
+    from armrank.core.arms.urdf import planar_chain_urdf
 
     path = os.path.join(tempfile.mkdtemp(prefix="armrank-bench-"), f"chain{n}.urdf")
     with open(path, "w") as f:
@@ -129,7 +129,7 @@ def compare(label: str, n: int, axes: dict[int, int], repeat: int, lines: list[s
 def compare_panda(k: int, repeat: int, lines: list[str]) -> None:
     """The Panda of example-robot-data, tip panda_hand_tcp, fingers locked; grid q2 x q4 over their limits, the
     other joints at a working pose."""
-    from armrank.core.build.urdf import example_urdf, load_urdf
+    from armrank.core.arms.urdf import example_urdf, load_urdf
 
     path = example_urdf("panda_description/urdf/panda.urdf")
     if path is None:

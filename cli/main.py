@@ -129,7 +129,7 @@ def tui(target, base, tip) -> None:
         if (base or tip) and not target.lower().endswith(".urdf"):
             raise InputError("--base" if base else "--tip", "only a URDF target has links to choose", "a path ending in .urdf")
         if target.lower().endswith(".urdf"):
-            from armrank.core.build.urdf import load_urdf
+            from armrank.core.arms.urdf import load_urdf
 
             load_urdf(target, base=base, tip=tip)  # bad files and links fail here, with exit 2
     try:
@@ -144,7 +144,7 @@ def tui(target, base, tip) -> None:
 @click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
 def presets(fmt: str) -> None:
     """List the built-in arms."""
-    from armrank.core.build.presets import all_presets
+    from armrank.core.arms.presets import all_presets
 
     ps = all_presets()
     if fmt == "json":
@@ -160,7 +160,7 @@ def presets(fmt: str) -> None:
 
 def _check_n(n):
     if n is not None and n < 1:
-        from armrank.core.build.presets import MAX_N
+        from armrank.core.arms.presets import MAX_N
         from armrank.core.errors import InputError
 
         raise InputError("--n", f"{n} links is out of range", f"1..{MAX_N}")
@@ -181,7 +181,7 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
 
     with stages(quiet) as st:
         from armrank.core.analysis.pipeline import Request, analyze_request
-        from armrank.core.build.targets import parse_sets
+        from armrank.core.arms.targets import parse_sets
 
         st.target(1, 1, target)
         a = analyze_request(Request(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=parse_sets(sets), base=base, tip=tip,
@@ -240,7 +240,7 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
 
     with stages(quiet) as st:
         from armrank.core.analysis.pipeline import Request, analyze_request
-        from armrank.core.build.targets import parse_sets
+        from armrank.core.arms.targets import parse_sets
         from armrank.reports.pdf import PdfUnavailable
 
         sets_d = parse_sets(sets)
@@ -344,7 +344,7 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
           output, plot, plot_technique, margin, report_path) -> None:
     """Evaluate verdicts and margins of TARGET over a grid of configurations and parameters."""
     _check_n(n)
-    from armrank.core.build.targets import parse_sets
+    from armrank.core.arms.targets import parse_sets
     from armrank.core.errors import InputError
     from armrank.core.sweep.run import DEFAULT_METRICS, TECHNIQUE_IDS, Recipe, SweepOptions, run_sweep
 
@@ -434,7 +434,7 @@ TOLERANCE = _Tolerance()
 def equilibria(target, n, actuated, sets, fmt) -> None:
     """List the equilibria of TARGET: index K (for --at equilibrium:K), q, label."""
     _check_n(n)
-    from armrank.core.build.targets import parse_sets, resolve
+    from armrank.core.arms.targets import parse_sets, resolve
     from armrank.core.model.io import IO, parse_actuated
     from armrank.core.operating.equilibria import find_equilibria
 
@@ -476,7 +476,7 @@ def placement(target, n, at, sensors, actuated, sets, fmt) -> None:
     verdict, the reference's distance to uncontrollability / unobservability; the minimal sets first."""
     _check_n(n)
     from armrank.core.analysis.placement import placement as find
-    from armrank.core.build.targets import parse_sets
+    from armrank.core.arms.targets import parse_sets
 
     p = find(target, at, sensors, n=n, sets=parse_sets(sets), actuated=actuated)
     if fmt == "json":

@@ -44,7 +44,7 @@ _HAO: dict = {}
 
 def hao_model(n: int, **params: float):
     """The verbatim eq. (9) chain, built once per n for the whole session (kernels shared by with_params)."""
-    from armrank.core.build.paper_models import hao
+    from armrank.core.arms.paper_models import hao
 
     if n not in _HAO:
         _HAO[n] = hao(n)

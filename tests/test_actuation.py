@@ -9,8 +9,8 @@ import itertools
 import numpy as np
 import pytest
 
-from armrank.core.build.lagrange import derive
-from armrank.core.build.spec import spec_from_dict
+from armrank.core.arms.lagrange import derive
+from armrank.core.arms.spec import spec_from_dict
 from armrank.core.linear.reference import reference
 from armrank.core.model.io import IO
 from armrank.core.operating.point import operating_point, parse_at
@@ -71,7 +71,7 @@ def test_link_torques_are_lee_eq_29():
 
 
 def test_the_lee_preset_keeps_link_torques():
-    from armrank.core.build.arm_specs import lee_3link_spec
+    from armrank.core.arms.arm_specs import lee_3link_spec
 
     assert lee_3link_spec().torques == "link"
 

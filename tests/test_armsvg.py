@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from armrank.core.build.targets import load_model
+from armrank.core.arms.targets import load_model
 from armrank.reports.armdraw import Marks, panels
 from armrank.reports.armsvg import MOTOR, SENSOR, arm_svg
 

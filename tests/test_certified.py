@@ -13,8 +13,8 @@ import sympy as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from armrank.core.build.lagrange import derive
-from armrank.core.build.spec import spec_from_dict
+from armrank.core.arms.lagrange import derive
+from armrank.core.arms.spec import spec_from_dict
 from armrank.core.linear import certify, rank
 from armrank.core.linear.reference import reference
 from armrank.core.model.io import IO

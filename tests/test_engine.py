@@ -1,4 +1,4 @@
-"""The symbolic and numeric engines (armrank.core.build.engine): same matrices and verdicts, the dispatch, the model cache."""
+"""The symbolic and numeric engines (armrank.core.arms.engine): same matrices and verdicts, the dispatch, the model cache."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.build import engine
-from armrank.core.build.targets import resolve
+from armrank.core.arms import engine
+from armrank.core.arms.targets import resolve
 from armrank.core.errors import InputError
 from armrank.core.model.io import IO
 from armrank.core.operating.point import operating_point
@@ -104,9 +104,9 @@ def test_auto_threshold_and_refusals():
 
 
 def test_cache_returns_the_fresh_derivation():
-    from armrank.core.build.arm_specs import planar_chain_spec
-    from armrank.core.build.lagrange import derive as model_from_spec
-    from armrank.core.build.spec import apply_sets
+    from armrank.core.arms.arm_specs import planar_chain_spec
+    from armrank.core.arms.lagrange import derive as model_from_spec
+    from armrank.core.arms.spec import apply_sets
 
     engine.clear_cache()
     first = engine.model_for_spec(planar_chain_spec(3), "symbolic")
@@ -132,8 +132,8 @@ def test_cache_returns_the_fresh_derivation():
 
 def test_the_analysis_path_uses_the_core_cache():
     from armrank.core.analysis import pipeline
-    from armrank.core.build.arm_specs import planar_chain_spec
-    from armrank.core.build.spec import apply_sets
+    from armrank.core.arms.arm_specs import planar_chain_spec
+    from armrank.core.arms.spec import apply_sets
 
     engine.clear_cache()
     spec = planar_chain_spec(2)
@@ -184,7 +184,7 @@ def test_equation_cache_on_disk_gives_the_same_drawing(tmp_path, monkeypatch):
 
 # --- DH specs: the numeric chain against the symbolic derivation and an independent computation --------------
 def _dh_spec(rng, alphas, joints):
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.spec import spec_from_dict
 
     links = [{"joint": jt, "mass": float(rng.uniform(0.2, 1.0)), "a": float(rng.uniform(0.1, 0.4)), "alpha": al,
               "d": float(rng.uniform(0.0, 0.2)), "theta": float(rng.choice([0.0, np.pi / 2, -0.7])),

@@ -7,7 +7,7 @@ import pytest
 from conftest import run_cli
 
 from armrank.core.analysis.pipeline import build_analysis
-from armrank.core.build.targets import resolve
+from armrank.core.arms.targets import resolve
 from armrank.core.model.io import IO
 from armrank.core.operating.equilibria import find_equilibria
 

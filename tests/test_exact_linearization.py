@@ -66,7 +66,7 @@ def test_more_outputs_than_joints_and_passive_joints():
 
 
 def test_model_without_kinematics():
-    from armrank.core.build.presets import build_preset
+    from armrank.core.arms.presets import build_preset
 
     m = build_preset("two-link")
     io = IO.default(2)

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from armrank.core.build.lagrange import derive
-from armrank.core.build.spec import spec_from_dict
+from armrank.core.arms.lagrange import derive
+from armrank.core.arms.spec import spec_from_dict
 
 RNG = np.random.default_rng(7)
 
@@ -148,7 +148,7 @@ def test_legible_two_link_entries():
 
 def test_hao_equals_derived_absolute_chain_from_upright():
     """Eq. (9) (the verbatim `hao`) is a planar chain in absolute angles from upright with lc = l/2."""
-    from armrank.core.build.paper_models import hao
+    from armrank.core.arms.paper_models import hao
 
     n = 3
     h = hao(n)
@@ -168,7 +168,7 @@ def test_hao_equals_derived_absolute_chain_from_upright():
 
 
 def test_lee_friction_matrix_eq_32_34():
-    from armrank.core.build.arm_specs import lee_3link_spec
+    from armrank.core.arms.arm_specs import lee_3link_spec
 
     m = derive(lee_3link_spec())
     k1, k2, k3 = (next(s for s in m.params if s.name == f"b{i}") for i in (1, 2, 3))
@@ -186,7 +186,7 @@ def test_absolute_friction_in_relative_angles():
 
 
 def test_derivation_time_4_links():
-    from armrank.core.build import lagrange as geometry
+    from armrank.core.arms import lagrange as geometry
 
     geometry._planar.cache_clear()
     t = time.perf_counter()
@@ -212,7 +212,7 @@ def spong_scara(q, p):
 
 
 def test_scara_dh_against_hand_derivation():
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
 
     m = load_model("scara-dh")
     p = (0.3, 0.3, 0.3, 0.3, 0.3, 0.15, 0.15, 0.0208, 0.0127, 0.0127, 9.81)
@@ -231,7 +231,7 @@ def test_scara_dh_against_hand_derivation():
 
 def test_scara_dh_versus_printed_eq35():
     """What separates the derived SCARA from the printed one (eq. 35), entry by entry."""
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
 
     d, pr = load_model("scara-dh"), load_model("scara")
     q = np.array([0.4, -1.1, 0.05])

@@ -9,8 +9,8 @@ import pytest
 from conftest import hao_model
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.build.lagrange import derive
-from armrank.core.build.spec import spec_from_dict
+from armrank.core.arms.lagrange import derive
+from armrank.core.arms.spec import spec_from_dict
 from armrank.core.errors import ComputationError, InputError
 from armrank.core.linear import TECHNIQUES
 from armrank.core.linear.rank import RESOLVABLE, robust_test, staircase, svd_rank

@@ -80,7 +80,7 @@ def test_the_json_memory_estimate_bounds_what_parsing_takes():
 
 @needs_zero
 def test_every_loader_is_capped(tmp_path):
-    from armrank.core.build.spec import load_spec
+    from armrank.core.arms.spec import load_spec
     from armrank.reports.diff import load_report
 
     for ext in ("toml", "json", "urdf"):
@@ -90,7 +90,7 @@ def test_every_loader_is_capped(tmp_path):
     with pytest.raises(InputError, match="larger than") as e:
         load_report(str(tmp_path / "z.json"), "NEW")
     assert e.value.field == "NEW"
-    from armrank.core.build.urdf import load_urdf
+    from armrank.core.arms.urdf import load_urdf
 
     with pytest.raises(InputError, match="larger than"):
         load_urdf(str(tmp_path / "z.urdf"))
@@ -127,7 +127,7 @@ def _urdf(tmp_path, text: str, name: str = "r.urdf") -> str:
 
 
 def _chain(n: int = 2) -> str:
-    from armrank.core.build.urdf import planar_chain_urdf
+    from armrank.core.arms.urdf import planar_chain_urdf
 
     return planar_chain_urdf(n)
 
@@ -149,7 +149,7 @@ CYCLE = ('<link name="a"/><link name="b"/><joint name="ab" type="fixed"><parent 
     (lambda t: t.replace('ixx="0.00225"', 'ixx="5"', 1), "r.urdf: link 'link1' inertia", "principal moments"),
 ])
 def test_urdf_bad_topology_and_inertials_name_the_link(tmp_path, edit, field, words):
-    from armrank.core.build.urdf import load_urdf
+    from armrank.core.arms.urdf import load_urdf
 
     text = _chain()
     assert 'ixx="0.00225"' in text  # the edits above find what they replace
@@ -159,14 +159,14 @@ def test_urdf_bad_topology_and_inertials_name_the_link(tmp_path, edit, field, wo
 
 
 def test_urdf_axis_is_normalized(tmp_path):
-    from armrank.core.build.urdf import load_urdf
+    from armrank.core.arms.urdf import load_urdf
 
     m = load_urdf(_urdf(tmp_path, _chain().replace('<axis xyz="0 1 0"/>', '<axis xyz="0 2 0"/>', 1)))
     assert m.joints[0].axis == (0.0, 1.0, 0.0)
 
 
 def test_urdf_chain_longer_than_30_moving_joints_is_refused(tmp_path):
-    from armrank.core.build.urdf import MAX_JOINTS, load_urdf
+    from armrank.core.arms.urdf import MAX_JOINTS, load_urdf
 
     assert load_urdf(_urdf(tmp_path, _chain(MAX_JOINTS))).n == MAX_JOINTS
     with pytest.raises(InputError, match=f"has {MAX_JOINTS + 1} moving joints") as e:
@@ -258,7 +258,7 @@ def test_cli_tampered_grid_exits_2_not_a_report(grid_dict, tmp_path):
 def test_huge_axis_count_is_refused_before_allocating():
     import resource
 
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
     from armrank.core.sweep.run import MAX_POINTS, parse_over
 
     m = load_model("pendubot")
@@ -333,7 +333,7 @@ def test_large_but_physical_gravity_gives_json_on_stdout():
 
 
 def test_huge_coordinates_are_refused():
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
     from armrank.core.model.io import IO
     from armrank.core.operating.point import parse_at
 
@@ -411,8 +411,8 @@ def test_diff_of_a_broken_report_names_the_field(tmp_path, doc, field):
      "p.toml", "nested too deeply"),
 ])
 def test_absurd_spec_numbers_name_the_field(tmp_path, edit, field, words):
-    from armrank.core.build.presets import get_preset
-    from armrank.core.build.spec import load_spec, spec_to_toml
+    from armrank.core.arms.presets import get_preset
+    from armrank.core.arms.spec import load_spec, spec_to_toml
 
     text = spec_to_toml(get_preset("pendubot").spec())
     assert "mass = 0.3" in text and "length = 0.3" in text and 'zero = "down"' in text
@@ -494,7 +494,7 @@ def test_a_preset_wins_over_a_same_named_directory(tmp_path):
 
 
 def test_is_path():
-    from armrank.core.build.targets import is_path
+    from armrank.core.arms.targets import is_path
 
     assert not is_path("pendubot") and is_path("./pendubot") and is_path("arms/pendubot") and is_path("pendubot.toml")
 
@@ -502,8 +502,8 @@ def test_is_path():
 def test_the_audit_goes_by_identity_not_by_name(tmp_path):
     """A user's 2-link spec saved as scara.toml is not the paper's SCARA: no audit rows; the preset keeps its audit."""
     from armrank.core.analysis.pipeline import Request, analyze_request
-    from armrank.core.build.presets import get_preset
-    from armrank.core.build.spec import spec_to_toml
+    from armrank.core.arms.presets import get_preset
+    from armrank.core.arms.spec import spec_to_toml
 
     (tmp_path / "scara.toml").write_text(spec_to_toml(get_preset("pendubot").spec()).replace('name = "pendubot"', 'name = "scara"'))
     mine = analyze_request(Request(str(tmp_path / "scara.toml")))
@@ -525,7 +525,7 @@ def test_empty_actuated_is_refused():
 def test_cli_and_tui_agree_on_the_papers_parameters():
     """scara --set J1=0: the CLI refuses it, so the TUI's check and a Request's params do too (one rule)."""
     from armrank.core.analysis.pipeline import Request, analyze_request
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
     from armrank.tui.session import check_param
 
     with pytest.raises(InputError) as cli:

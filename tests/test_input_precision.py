@@ -123,8 +123,8 @@ def test_no_row_pairs_a_full_rank_with_a_zero_distance(target, at):
 def test_no_full_rank_at_zero_distance_over_presets_examples_and_their_equilibria():
     from importlib.resources import files
 
-    from armrank.core.build.presets import all_presets
-    from armrank.core.build.targets import resolve
+    from armrank.core.arms.presets import all_presets
+    from armrank.core.arms.targets import resolve
     from armrank.core.model.io import IO
     from armrank.core.operating.equilibria import find_equilibria
 
@@ -151,8 +151,8 @@ def test_random_two_link_arms_at_decimal_multiples_of_pi_over_12(k1, k2, m1, m2)
     from test_certified import exact_ranks, link, planar
 
     from armrank.core.analysis.analyze import analyze
-    from armrank.core.build.lagrange import derive
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.lagrange import derive
+    from armrank.core.arms.spec import spec_from_dict
     from armrank.core.linear.reference import reference  # noqa: F401
     from armrank.core.model.io import IO
     from armrank.core.operating.point import parse_at

@@ -76,7 +76,7 @@ def _planar(offset="0.0", sensed=None):
 
 
 def test_spec_angles_and_set_values_use_the_parser():
-    from armrank.core.build.spec import apply_sets, spec_from_dict
+    from armrank.core.arms.spec import apply_sets, spec_from_dict
 
     assert spec_from_dict(_planar("pi/2")).links[0].offset == math.pi / 2
     assert _refused_quickly(spec_from_dict, _planar("9**9**9**9")).field == "links.1.offset"
@@ -89,7 +89,7 @@ def test_spec_angles_and_set_values_use_the_parser():
 
 
 def test_set_on_a_printed_model_and_the_tui_parameter_inputs_use_the_parser():
-    from armrank.core.build.targets import resolve
+    from armrank.core.arms.targets import resolve
     from armrank.tui.session import check_param
 
     model = resolve("scara", sets={"m1": "2*0.25"})[0]
@@ -101,7 +101,7 @@ def test_set_on_a_printed_model_and_the_tui_parameter_inputs_use_the_parser():
 
 
 def test_at_keeps_typed_coordinates_and_refuses_empty_ones():
-    from armrank.core.build.targets import resolve
+    from armrank.core.arms.targets import resolve
     from armrank.core.model.io import IO
     from armrank.core.operating.point import parse_at
 
@@ -124,7 +124,7 @@ def test_at_keeps_typed_coordinates_and_refuses_empty_ones():
 def test_equilibria_in_closed_form_are_exact():
     """A gravity torque ``a cos phi`` (or ``b sin phi``) vanishes at multiples of pi/2: those equilibria keep their
     exact coordinates (a rank decision at them is made at the point itself, not at its doubles)."""
-    from armrank.core.build.targets import resolve
+    from armrank.core.arms.targets import resolve
     from armrank.core.model.io import IO
     from armrank.core.operating.point import parse_at
 
@@ -138,7 +138,7 @@ def test_equilibria_in_closed_form_are_exact():
 
 
 def test_over_bounds_use_the_parser():
-    from armrank.core.build.presets import build_preset
+    from armrank.core.arms.presets import build_preset
     from armrank.core.sweep.run import parse_over
 
     m = build_preset("two-link")
@@ -151,7 +151,7 @@ def test_over_bounds_use_the_parser():
 
 # --- one sensed parser -----------------------------------------------------------------------------------------
 def test_sensed_has_one_grammar_for_specs_and_options():
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.spec import spec_from_dict
     from armrank.core.model.io import parse_sensed, sensed_outputs
 
     assert parse_sensed("q1, dq2,ee", 2) == ["q1", "dq2", "ee"] and parse_sensed(None, 2) == ["q1", "q2"]

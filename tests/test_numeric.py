@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.build.paper_models import hao
+from armrank.core.arms.paper_models import hao
 from armrank.core.model.io import IO
 from armrank.core.model.numeric import ChainJoint, EndEffector, NumericChainModel, planar_chain
 from armrank.core.operating.point import operating_point

@@ -32,12 +32,14 @@ def test_core_is_headless():
     assert r.stdout.strip() == "[]"
 
 
-def test_import_contracts():
+def test_import_contracts(tmp_path):
     import os
     import re
 
     lint = os.path.join(os.path.dirname(sys.executable), "lint-imports")
-    r = subprocess.run([lint], capture_output=True, text=True, cwd=REPO)
+    tree = tmp_path / "src"
+    subprocess.run(["sh", os.path.join(REPO, "tests", "layout.sh"), str(tree)], check=True)  # the tree as installed
+    r = subprocess.run([lint, "--no-cache"], capture_output=True, text=True, cwd=REPO, env={**os.environ, "PYTHONPATH": str(tree)})
     assert r.returncode == 0, r.stdout + r.stderr
     kept = re.search(r"Contracts: (\d+) kept, 0 broken", r.stdout)
     assert kept and int(kept.group(1)) >= 5, r.stdout  # headless core, CLI without Textual, two layer stacks, no cycles
@@ -82,7 +84,7 @@ def test_analyze_table_view_imports_only_what_it_needs():
 def test_urdf_commands_never_import_sympy(tmp_path):
     """A URDF arm runs on the numeric engine: ``analyze`` and ``sweep`` of it load neither sympy nor mpmath
     (0.25 s of every start-up); the verdicts are float64's, decided by the staircase."""
-    from armrank.core.build.urdf import planar_chain_urdf
+    from armrank.core.arms.urdf import planar_chain_urdf
 
     urdf = tmp_path / "arm.urdf"
     urdf.write_text(planar_chain_urdf(2))
@@ -108,7 +110,7 @@ def test_compiled_kernels_do_not_import_numpy_extras():
     ``sympy.lambdify(modules="numpy")`` does, importing numpy.f2py, numpy.testing and numpy.ma)."""
     code = (
         "import sys\n"
-        "from armrank.core.build.presets import build_preset\n"
+        "from armrank.core.arms.presets import build_preset\n"
         "m = build_preset('scara')\n"
         "m.kernels.compile_analysis()\n"
         "e = m.eval([0.1, 0.2, 0.3])\n"

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.build.presets import build_preset
+from armrank.core.arms.presets import build_preset
 
 
 def sig(x, digits=4):

@@ -54,7 +54,7 @@ def test_defaults_come_from_the_arm_and_choices_override_them(tmp_path):
     assert c.io.actuated == [0] and c.io.sensed == []
     spec = tmp_path / "s.toml"
     shutil.copy(os.path.join(EXAMPLES, "underactuated_3link.toml"), spec)
-    from armrank.core.build.spec import load_spec
+    from armrank.core.arms.spec import load_spec
 
     on_disk, in_memory = analyze_request(Request(str(spec))), analyze_request(Request(spec=load_spec(str(spec))))
     assert analysis_json(on_disk) == analysis_json(in_memory)
@@ -72,7 +72,7 @@ def test_a_request_checks_its_choices_with_the_one_grammar():
     assert str(e.value) == "m9: not a parameter of 'two-link' (allowed: J1, J2, g, l2, m2)"
     with pytest.raises(InputError):
         Request()
-    from armrank.core.build.spec import load_spec
+    from armrank.core.arms.spec import load_spec
 
     rrp = load_spec(os.path.join(EXAMPLES, "planar_rrp.toml"))
     with pytest.raises(InputError):

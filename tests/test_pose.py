@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from armrank.core.build.engine import model_for_spec
-from armrank.core.build.spec import spec_from_dict
-from armrank.core.build.targets import load_model
+from armrank.core.arms.engine import model_for_spec
+from armrank.core.arms.spec import spec_from_dict
+from armrank.core.arms.targets import load_model
 from armrank.core.model.pose import variable_names
 
 RNG = np.random.default_rng(17)
@@ -96,7 +96,7 @@ def _dh_fk(spec, q):
     pytest.param("symbolic", [0.0, math.pi, 0.0], marks=pytest.mark.slow),  # the derivation of this DH table takes ~40 s
     ("symbolic", None), ("numeric", None), ("numeric", [0.0, math.pi, 0.0]), ("numeric", [math.pi / 2, -math.pi / 2, 0.4])])
 def test_dh_pose_is_forward_kinematics(engine, alphas):
-    from armrank.core.build.arm_specs import scara_dh_spec
+    from armrank.core.arms.arm_specs import scara_dh_spec
 
     spec = scara_dh_spec() if alphas is None else _dh_spec(alphas)
     m = model_for_spec(spec, engine, cache=False)
@@ -163,7 +163,7 @@ def test_variable_names():
 @pytest.mark.oracle
 def test_urdf_pose_agrees_with_pinocchio(tmp_path):
     pin = pytest.importorskip("pinocchio")
-    from armrank.core.build.urdf import example_urdf, load_urdf
+    from armrank.core.arms.urdf import example_urdf, load_urdf
 
     path = example_urdf("panda_description/urdf/panda.urdf")
     if path is None:

@@ -7,7 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.build.presets import build_preset
+from armrank.core.arms.presets import build_preset
 from armrank.core.model.io import IO
 from armrank.core.operating.point import operating_point
 from armrank.reports.canonical import analysis_dict, analysis_json, plain

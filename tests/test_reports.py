@@ -316,7 +316,7 @@ def test_long_model_entries_break_after_whole_terms():
     lines joined again are the entry itself (nothing dropped, nothing shrunk to fit)."""
     import sympy as sp
 
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
     from armrank.reports.mathsvg import LINE_CHARS, _visible, entry_equations, sym_latex
 
     m = load_model("planar-chain", n=4)

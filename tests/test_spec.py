@@ -7,7 +7,7 @@ import tomllib
 import pytest
 from conftest import REPO, run_cli
 
-from armrank.core.build.spec import apply_sets, load_spec, spec_from_dict, spec_to_toml
+from armrank.core.arms.spec import apply_sets, load_spec, spec_from_dict, spec_to_toml
 from armrank.core.errors import InputError
 
 EXAMPLES = sorted(glob.glob(os.path.join(REPO, "core", "examples", "*.toml")))

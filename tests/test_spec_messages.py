@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from armrank.core.build.engine import model_for_spec, numeric_supported
-from armrank.core.build.spec import spec_from_dict
+from armrank.core.arms.engine import model_for_spec, numeric_supported
+from armrank.core.arms.spec import spec_from_dict
 from armrank.core.errors import InputError
 from armrank.core.linear.reference import reference
 from armrank.core.model.io import IO

@@ -1,6 +1,6 @@
 """Property tests (Hypothesis) on random valid *spec* arms: planar, n <= 4, mixed R/P joints, both planes.
 
-Each arm is a random spec dict validated by ``armrank.core.build.spec`` and derived by ``armrank.core.build.lagrange``.
+Each arm is a random spec dict validated by ``armrank.core.arms.spec`` and derived by ``armrank.core.arms.lagrange``.
 Models are cached by geometry (joint types, plane, angles, zero, friction model): a new arm of a
 known geometry reuses the compiled kernels through ``with_params``, so only the numbers change.
 
@@ -29,8 +29,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.build.lagrange import derive
-from armrank.core.build.spec import spec_from_dict
+from armrank.core.arms.lagrange import derive
+from armrank.core.arms.spec import spec_from_dict
 from armrank.core.model.io import IO
 from armrank.core.operating.point import operating_point
 from armrank.reports.canonical import analysis_json, dumps

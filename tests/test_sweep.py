@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.build.urdf import planar_chain_urdf
+from armrank.core.arms.urdf import planar_chain_urdf
 from armrank.core.errors import InputError
 from armrank.core.model.io import IO
 from armrank.core.model.numeric import planar_chain
@@ -57,7 +57,7 @@ def test_lel_and_observability_maps_of_the_2r_arm(p2):
 
 def test_margins_equal_a_direct_analysis(p2):
     res = run_sweep(Recipe(p2), ["m2=0.2,0.6", "q2=0.4,1.1"], SweepOptions(sensed="ee", actuated="1", hold="any", at="q=0.3,0"))
-    from armrank.core.build.urdf import load_urdf
+    from armrank.core.arms.urdf import load_urdf
 
     base = load_urdf(p2)
     io = IO([0], ["ee"])
@@ -251,7 +251,7 @@ def test_181_by_181_map_of_the_2r_arm(p2):
 def test_end_effector_kernels_compile_once_and_follow_the_parameters():
     """``h`` and ``J`` are compiled once per model and shared by ``with_params`` copies; ``J`` agrees with
     central differences of ``h`` and ``h`` with the 2R arm's closed form for each length."""
-    from armrank.core.build.targets import resolve
+    from armrank.core.arms.targets import resolve
 
     base = resolve("planar-chain", 2, {})[0]
     assert base.symbolic

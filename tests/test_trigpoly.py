@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from armrank.core.build import lagrange
-from armrank.core.build.spec import spec_from_dict
+from armrank.core.arms import lagrange
+from armrank.core.arms.spec import spec_from_dict
 from armrank.core.nonlinear import exact_linearization as el
 from armrank.core.nonlinear import trigpoly
 
@@ -142,7 +142,7 @@ def test_inertia_matrix_in_the_ring_equals_expand_and_reduce(monkeypatch, alphas
 
 
 def _feedback_models():
-    from armrank.core.build.engine import model_for_spec
+    from armrank.core.arms.engine import model_for_spec
 
     spec = _dh(["pi/2", "-pi/2", 0.0], "RRR")
     return [model_for_spec(spec, "numeric", cache=False), model_for_spec(spec, "symbolic", cache=False)]

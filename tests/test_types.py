@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from armrank.core.build.targets import resolve
+from armrank.core.arms.targets import resolve
 from armrank.core.linear.info import IDS, IN_ORDER
 from armrank.core.linear.registry import REGISTRY
 from armrank.core.model.io import IO

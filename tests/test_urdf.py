@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.build.urdf import _mat_to_xyz_rpy, example_urdf, load_urdf, planar_chain_urdf
+from armrank.core.arms.urdf import _mat_to_xyz_rpy, example_urdf, load_urdf, planar_chain_urdf
 from armrank.core.errors import InputError
 from armrank.core.model.io import IO
 from armrank.core.model.numeric import planar_chain, rpy_matrix
@@ -135,7 +135,7 @@ def _yourdfpy_robot(path: str):
 
 def _same_as_yourdfpy(path: str) -> None:
     """Every field load_urdf reads is the same as yourdfpy's reading, to the bit."""
-    from armrank.core.build.urdf_xml import parse_urdf
+    from armrank.core.arms.urdf_xml import parse_urdf
 
     with open(path, "rb") as f:
         ours = parse_urdf(f.read(), "x.urdf")

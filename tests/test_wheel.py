@@ -86,7 +86,7 @@ def test_every_source_package_is_a_package_of_the_wheel(wheel):
             if rel.startswith(TOPLEVEL) or "__pycache__" in rel:
                 continue
             assert target.replace("/", ".") + rel[len(folder):].replace("/", ".") in packages, rel
-    assert {"armrank.core.build", "armrank.core.linear", "armrank.tui.screens"} <= packages
+    assert {"armrank.core.arms", "armrank.core.linear", "armrank.tui.screens"} <= packages
 
 
 def test_wheel_data_files(wheel):
@@ -212,8 +212,19 @@ def test_installed_report_pdf(installed):
 
 
 @pytest.mark.slow
+def test_installed_public_api_runs_its_examples(installed):
+    """``import armrank; armrank.analyze(...)`` from the wheel: every example of the API's docstrings."""
+    code = ("import doctest, armrank; r = doctest.testmod(armrank); print(r.attempted, r.failed, armrank.__version__, "
+            "armrank.__file__)")
+    r = run_user(installed, "python", "-c", code)
+    assert r.returncode == 0, r.stderr
+    attempted, failed, version, path = r.stdout.split()
+    assert int(attempted) >= 20 and failed == "0" and version == "0.1.0" and "site-packages" in path, r.stdout
+
+
+@pytest.mark.slow
 def test_installed_python_m_armrank_presets(installed):
-    from armrank.core.build.presets import all_presets
+    from armrank.core.arms.presets import all_presets
 
     r = run_user(installed, "python", "-m", "armrank", "presets")
     assert r.returncode == 0, r.stderr

@@ -49,7 +49,7 @@ class ArmrankApp(App[int]):
 
     # ---- navigation ----------------------------------------------------------------------------
     def open_preset(self, name: str, n: int | None = None) -> None:
-        from armrank.core.build.presets import all_presets
+        from armrank.core.arms.presets import all_presets
         from armrank.tui.screens.results import ResultsScreen
 
         p = {p.name: p for p in all_presets()}.get(name)
@@ -144,7 +144,7 @@ class ArmrankApp(App[int]):
     # ---- command palette -----------------------------------------------------------------------
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
         yield from super().get_system_commands(screen)
-        from armrank.core.build.presets import all_presets
+        from armrank.core.arms.presets import all_presets
 
         for p in all_presets():
             yield SystemCommand(f"Analyse {p.name}", p.description, lambda name=p.name: self.open_preset(name))

@@ -15,11 +15,11 @@ from dataclasses import dataclass
 def check_param(name: str, text: str, values: dict[str, float] | None = None, strict: bool = False) -> float:
     """A parameter value typed by the user; raises ``InputError`` naming the parameter.
 
-    The rule is the core's, the one ``--set`` applies (:func:`~armrank.core.build.targets.check_param_value`):
+    The rule is the core's, the one ``--set`` applies (:func:`~armrank.core.arms.targets.check_param_value`):
     ``strict`` for the paper's printed models (every parameter but ``g`` positive), else masses and lengths
     positive, friction, inertia and centre of mass (at most the link length in ``values``) >= 0.
     """
-    from armrank.core.build.targets import check_param_value, parse_float
+    from armrank.core.arms.targets import check_param_value, parse_float
 
     return check_param_value(name, parse_float(name, text.strip()), strict=strict, values=values)
 
@@ -32,7 +32,7 @@ def spec_with_params(spec: dict, params: dict[str, float]) -> tuple[dict, set[in
     length does not move the centre of mass, a new mass does not change the inertia.  Raises
     ``InputError`` for a name that is no field of the spec.
     """
-    from armrank.core.build.spec import field_path, param_field, set_field
+    from armrank.core.arms.spec import field_path, param_field, set_field
     from armrank.core.errors import InputError
 
     out, links = copy.deepcopy(spec), set()

@@ -16,8 +16,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from armrank.core.build.spec import ArmSpec
-from armrank.core.build.targets import check_param_value, resolve, resolve_spec
+from armrank.core.arms.spec import ArmSpec
+from armrank.core.arms.targets import check_param_value, resolve, resolve_spec
 from armrank.core.errors import Cancelled, InputError
 
 if TYPE_CHECKING:  # the stages import sympy and numpy when they run: stating a Request (the TUI's start) costs nothing
@@ -78,7 +78,7 @@ class Arm:
 
     @classmethod
     def of(cls, model: ArmDynamics, actuated: Sequence[int] | None, sensed: Sequence[str] | None) -> Arm:
-        """An arm from :func:`~armrank.core.build.targets.resolve`'s triple.  A spec's empty ``sensed`` list
+        """An arm from :func:`~armrank.core.arms.targets.resolve`'s triple.  A spec's empty ``sensed`` list
         is no choice (all positions); an empty ``actuated`` set is one (no motors)."""
         return cls(model, tuple(actuated) if actuated is not None else None, tuple(sensed) if sensed else None)
 
@@ -96,7 +96,7 @@ class Run:
 
 
 def build(request: Request) -> Arm:
-    """The model of a request and its own defaults (core/build/targets.resolve: the one place they come from)."""
+    """The model of a request and its own defaults (core/arms/targets.resolve: the one place they come from)."""
     if request.spec is not None:
         model, act, sens = resolve_spec(request.spec, dict(request.sets), request.engine)
     else:

@@ -127,7 +127,7 @@ class NumericChainModel:
     factory: Callable[[dict[str, float]], NumericChainModel] | None = None  # rebuild for geometric params
     factory_params: dict[str, float] | None = None
     kind: str = "derived"
-    engine_reason: str = ""  # why the numeric engine built this model (armrank.core.build.engine)
+    engine_reason: str = ""  # why the numeric engine built this model (armrank.core.arms.engine)
     actuation: None = None  # the motors act on the chain's own joint coordinates (S = identity)
     paper_preset: str | None = None  # always None: never one of the paper's printed models (those are symbolic, verbatim)
 

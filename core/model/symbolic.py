@@ -68,7 +68,7 @@ class ArmModel:
     param_info: dict[str, str] = field(default_factory=dict)  # symbol name -> description/unit
     notes: list[str] = field(default_factory=list)
     joint_labels: list[str] | None = None
-    engine_reason: str = ""  # why the symbolic engine built this model (armrank.core.build.engine)
+    engine_reason: str = ""  # why the symbolic engine built this model (armrank.core.arms.engine)
     actuation: sp.Matrix | None = None  # S: motor torques -> generalized forces (n x n); None: the identity
     paper_preset: str | None = None  # the paper's preset this model is, verbatim (set by paper_models only; the audit's key)
     skeleton: Skeleton | None = None  # the kinematics a drawing is made from (core/model/pose.py)

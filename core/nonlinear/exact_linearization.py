@@ -259,7 +259,7 @@ def simplify_minor(d):
     import sympy as sp
     from sympy.simplify.fu import TR8
 
-    from armrank.core.build.lagrange import _tidy
+    from armrank.core.arms.lagrange import _tidy
 
     return sp.factor_terms(_tidy(TR8(sp.expand(d))))
 
@@ -396,7 +396,7 @@ def _singular_minors(J, model: ArmModel, out: SingularConfigurations) -> Singula
         out.equations.append(f"{sp.sstr(d)} = 0")
     out.listed = True
     if m == n:
-        from armrank.core.build.lagrange import _pairs
+        from armrank.core.arms.lagrange import _pairs
 
         terms = len(_pairs(minors[0]))
         if terms > MAX_SOLVED_TERMS:

@@ -75,9 +75,9 @@ class Recipe:
         return self.resolve()[0]
 
     def resolve(self):
-        """``(model, default_actuated, default_sensed)`` as :func:`~armrank.core.build.targets.resolve` gives them
+        """``(model, default_actuated, default_sensed)`` as :func:`~armrank.core.arms.targets.resolve` gives them
         (an under-actuated preset such as ``pendubot`` brings its own actuation)."""
-        from armrank.core.build.targets import resolve
+        from armrank.core.arms.targets import resolve
 
         return resolve(self.target, self.n, dict(self.sets), base=self.base, tip=self.tip)
 

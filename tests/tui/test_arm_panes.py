@@ -10,7 +10,7 @@ pytest.importorskip("pytest_textual_snapshot")
 
 from tuihelp import make_app, sync, wait_analysis
 
-from armrank.core.build.targets import load_model
+from armrank.core.arms.targets import load_model
 from armrank.reports.armdraw import Marks
 from armrank.tui.widgets.armcanvas import render_arm
 

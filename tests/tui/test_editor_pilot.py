@@ -118,7 +118,7 @@ async def test_save_and_load_toml(tmp_path):
 async def test_inertia_and_com_follow_mass_and_length_until_typed():
     """The defaults a spec file gives (com = l/2, inertia = m l^2/12) hold in the editor, follow mass
     and length edits, and stop following once the user types a value."""
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.spec import spec_from_dict
     from armrank.tui.screens.editor import check_planar
 
     app = make_app()

@@ -6,7 +6,7 @@ import shutil
 import pytest
 from conftest import REPO
 
-from armrank.core.build.spec import check_field
+from armrank.core.arms.spec import check_field
 from armrank.core.errors import InputError
 from armrank.tui.screens.editor import check_planar, default_spec, load_editable, typed
 from armrank.tui.session import check_param
@@ -70,7 +70,7 @@ def test_equilibria_say_they_count_from_0_as_the_command_line_does():
     next to joints counted from 1; picking K analyses the point --at equilibrium:K gives."""
     import numpy as np
 
-    from armrank.core.build.targets import resolve
+    from armrank.core.arms.targets import resolve
     from armrank.core.model.io import IO
     from armrank.core.operating.point import parse_at
     from armrank.tui.session import equilibria

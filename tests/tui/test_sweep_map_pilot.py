@@ -12,7 +12,7 @@ from tuihelp import make_app, sync
 async def test_two_axis_sweep_draws_a_map_with_the_singular_lines():
     from textual.widgets import Input, Select, Static
 
-    from armrank.core.build.targets import load_model
+    from armrank.core.arms.targets import load_model
     from armrank.tui.screens.sweep import SweepScreen
 
     app = make_app(show_timings=False)

@@ -14,7 +14,7 @@ from tuihelp import export_through_dialog, make_app, sync, wait_analysis
 
 @pytest.fixture()
 def urdf2(tmp_path):
-    from armrank.core.build.urdf import planar_chain_urdf
+    from armrank.core.arms.urdf import planar_chain_urdf
 
     p = tmp_path / "p2.urdf"
     p.write_text(planar_chain_urdf(2))
@@ -102,7 +102,7 @@ async def test_sweep_of_the_pendubot_family_and_stop():
 
     app = make_app()
     async with app.run_test(size=(110, 40)) as pilot:
-        from armrank.core.build.presets import all_presets
+        from armrank.core.arms.presets import all_presets
 
         idx = [p.name for p in all_presets()].index("pendubot")
         await pilot.press(*(["down"] * idx), "enter")
@@ -136,7 +136,7 @@ async def _sweep_and_export(pilot, tmp_path, names):
     """Pendubot with l2 edited in the Parameters tab, a 31-point sweep of q1, then ctrl+s to each name."""
     from textual.widgets import Input
 
-    from armrank.core.build.presets import all_presets
+    from armrank.core.arms.presets import all_presets
 
     app = pilot.app
     await pilot.press(*(["down"] * [p.name for p in all_presets()].index("pendubot")), "enter")

@@ -1,7 +1,7 @@
 """The arm editor: links in a table (add, remove, reorder, R/P, motor), the selected link's
 parameters with inline validation, what is measured, the plane and mode, TOML load/save.
 
-The editor holds a plain dict in the spec schema of :mod:`armrank.core.build.spec` and names its fields
+The editor holds a plain dict in the spec schema of :mod:`armrank.core.arms.spec` and names its fields
 by that module's paths (``name``, ``gravity``, ``links.K.mass`` with K 1-based); every typed value is
 checked as it is typed by the spec's one validator and a bad one is refused with the allowed range shown.
 """
@@ -18,7 +18,7 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Button, DataTable, Footer, Header, Input, Label, Select, SelectionList, Static
 
-from armrank.core.build.spec import (
+from armrank.core.arms.spec import (
     ANGLES,
     KINDS,
     PLANES,
@@ -407,7 +407,7 @@ class EditorScreen(Screen):
         self._summary()
 
     def action_add_link(self) -> None:
-        from armrank.core.build.presets import MAX_N
+        from armrank.core.arms.presets import MAX_N
 
         links = self.spec["links"]
         if len(links) >= MAX_N:
@@ -515,7 +515,7 @@ class EditorScreen(Screen):
         def done(path: str | None) -> None:
             if not path:
                 return
-            from armrank.core.build.spec import spec_to_toml
+            from armrank.core.arms.spec import spec_to_toml
             from armrank.reports.files import write_atomic
 
             try:

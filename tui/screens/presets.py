@@ -23,7 +23,7 @@ class PresetScreen(Screen):
     ]
 
     def compose(self) -> ComposeResult:
-        from armrank.core.build.presets import all_presets
+        from armrank.core.arms.presets import all_presets
 
         yield Header(icon="◆")
         yield Static("Pick an arm and press [b]enter[/b] to analyse it, [b]n[/b] to build one, or [b]o[/b] to open a URDF or TOML file.", id="intro")

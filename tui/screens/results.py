@@ -450,7 +450,7 @@ class ResultsScreen(Screen):
 
     def action_links(self) -> None:
         """Change the number of links of a preset that takes it (re-derives the model)."""
-        from armrank.core.build.presets import MAX_N, all_presets
+        from armrank.core.arms.presets import MAX_N, all_presets
         from armrank.tui.screens.modals import PathPrompt
 
         p = {p.name: p for p in all_presets()}.get(self.request.target or "")
@@ -462,7 +462,7 @@ class ResultsScreen(Screen):
         def done(text: str | None) -> None:
             if text is None:
                 return
-            from armrank.core.build.presets import check_n
+            from armrank.core.arms.presets import check_n
             from armrank.core.errors import InputError
 
             try:

@@ -53,7 +53,7 @@ class ArmPane(Vertical):
 def spec_model(spec):
     """The model an editor's spec is drawn from: the numeric chain where it represents the spec exactly (no
     derivation to wait for), the symbolic derivation otherwise (the engine's geometry cache keeps it)."""
-    from armrank.core.build.engine import model_for_spec, numeric_supported
+    from armrank.core.arms.engine import model_for_spec, numeric_supported
 
     return model_for_spec(spec, "numeric" if numeric_supported(spec) is None else "symbolic")
 
@@ -86,7 +86,7 @@ class SpecArmPane(Vertical):
 
     @work(thread=True, exclusive=True, group="spec-drawing")
     def _build(self, gen: int, spec_dict: dict) -> None:
-        from armrank.core.build.spec import spec_from_dict
+        from armrank.core.arms.spec import spec_from_dict
         from armrank.core.errors import InputError
 
         try:

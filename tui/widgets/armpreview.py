@@ -17,8 +17,8 @@ from armrank.tui.widgets.armcanvas import ArmCanvas
 
 def preview_model(name: str):
     """The model a preset is drawn from, and its motors (0-based) by default."""
-    from armrank.core.build.engine import model_for_spec, numeric_supported
-    from armrank.core.build.presets import build_preset, get_preset
+    from armrank.core.arms.engine import model_for_spec, numeric_supported
+    from armrank.core.arms.presets import build_preset, get_preset
 
     p = get_preset(name)
     if p.spec is not None:

@@ -14,7 +14,7 @@ def _rod(actuated: bool = True, friction: float = 0.0, m: float = ROD_M, l: floa
 
 
 def planar_chain_spec(n: int = 3):
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.spec import spec_from_dict
 
     return spec_from_dict({
         "name": "planar-chain", "kind": "planar", "plane": "vertical", "angles": "relative", "zero": "down",
@@ -30,7 +30,7 @@ def scara_dh_spec():
     along z2.  Centres of mass at half the link (lc = l/2, i.e. x = -l/2 in the distal frame);
     J1, J2, J3 are the moments about the vertical axis (Izz).  Gravity along -z0.
     """
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.spec import spec_from_dict
 
     l1 = l2 = 0.3
     return spec_from_dict({
@@ -52,7 +52,7 @@ def lee_3link_spec():
     CG at mid-link, viscous joint friction on relative rates (eq. 31), inputs the link torques of
     eq. (29) (``torques = "link"``: u_i acts on link i's absolute angle).  Lee prints no numbers;
     armrank uses uniform rods of 1 kg and 0.5 m and k_i = 0.1 N m s/rad."""
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.spec import spec_from_dict
 
     return spec_from_dict({
         "name": "lee-3link", "kind": "planar", "plane": "vertical", "angles": "absolute", "zero": "horizontal",
@@ -63,7 +63,7 @@ def lee_3link_spec():
 
 
 def pendubot_spec():
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.spec import spec_from_dict
 
     return spec_from_dict({
         "name": "pendubot", "kind": "planar", "plane": "vertical", "angles": "relative", "zero": "down",
@@ -73,7 +73,7 @@ def pendubot_spec():
 
 
 def acrobot_spec():
-    from armrank.core.build.spec import spec_from_dict
+    from armrank.core.arms.spec import spec_from_dict
 
     return spec_from_dict({
         "name": "acrobot", "kind": "planar", "plane": "vertical", "angles": "relative", "zero": "down",

@@ -27,7 +27,7 @@ from typing import Any, cast
 import sympy as sp
 from sympy.simplify.fu import TR8
 
-from armrank.core.build.spec import ArmSpec
+from armrank.core.arms.spec import ArmSpec
 from armrank.core.model.pose import Skeleton
 from armrank.core.model.symbolic import ArmModel, JointType, joint_symbols
 

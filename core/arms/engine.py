@@ -60,7 +60,7 @@ def geometry_key(spec, engine: str) -> str:
     """What fixes the derived ``W, V, X, F`` and end effector up to parameter values: the spec without
     its motors (``actuated``), sensors (``sensed``) and numeric values (a DH value counts only as zero
     or not, like the derivation's own structure key), plus the engine."""
-    from armrank.core.build.spec import spec_to_dict
+    from armrank.core.arms.spec import spec_to_dict
 
     d = spec_to_dict(spec)
     d.pop("sensed", None)
@@ -90,7 +90,7 @@ def spec_values(spec) -> dict[str, float]:
     """The parameter values of a spec under the model's names (planar: ``m1, l1, lc1, I1, b1, g``)."""
     if spec.kind == "planar":
         return chain_values(spec)
-    from armrank.core.build.lagrange import _dh_values
+    from armrank.core.arms.lagrange import _dh_values
 
     return _dh_values(spec)
 
@@ -162,7 +162,7 @@ def clear_cache() -> None:
 def _build(spec, engine: str):
     if engine == "numeric":
         return dh_chain_from_spec(spec) if spec.kind == "dh" else chain_from_spec(spec)
-    from armrank.core.build.lagrange import derive
+    from armrank.core.arms.lagrange import derive
 
     return derive(spec)
 
@@ -249,13 +249,13 @@ def _chain(structure: tuple, vals: dict[str, float]):
 def dh_chain_from_spec(spec):
     """A :class:`~armrank.core.model.numeric.NumericChainModel` of a DH spec (standard convention,
     ``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``, the joint variable adding to ``theta`` (R) or ``d`` (P),
-    gravity along ``-z0``), the same arm as :func:`~armrank.core.build.lagrange.derive` gives symbolically.
+    gravity along ``-z0``), the same arm as :func:`~armrank.core.arms.lagrange.derive` gives symbolically.
 
     Joint ``i`` turns (slides) about ``z_(i-1)`` after its fixed ``Rz(theta_i)``; the rest of ``A_i``,
     ``E_i = Tz(d_i) Tx(a_i) Rx(alpha_i)``, carries link ``i``'s inertial (given in frame ``i``) into the joint
     frame and is the origin of joint ``i + 1`` (with its ``Rz(theta_(i+1))``); the end effector is the origin
     of frame ``n``.  The parameters carry the symbolic model's names (``a1, d1, m1, b1, cx1, Ixx1, g``)."""
-    from armrank.core.build.lagrange import _dh_values
+    from armrank.core.arms.lagrange import _dh_values
 
     structure = (tuple(lk.joint for lk in spec.links), tuple(float(lk.alpha) for lk in spec.links),
                  tuple(float(lk.theta) for lk in spec.links), spec.name, tuple(lk.label for lk in spec.links))

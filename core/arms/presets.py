@@ -11,11 +11,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from armrank.core.build import arm_specs
+from armrank.core.arms import arm_specs
 from armrank.core.errors import InputError
 
 if TYPE_CHECKING:
-    from armrank.core.build.spec import ArmSpec
+    from armrank.core.arms.spec import ArmSpec
     from armrank.core.model.symbolic import ArmModel
 
 MAX_N = 30
@@ -37,7 +37,7 @@ def _lazy(name: str) -> Callable[..., ArmModel]:
     """Import the model code (and sympy) only when the arm is built, not when presets are listed."""
 
     def build(*args):
-        from armrank.core.build import paper_models
+        from armrank.core.arms import paper_models
 
         return getattr(paper_models, name)(*args)
 
@@ -54,7 +54,7 @@ def _paper():
 
 def _derive(spec_fn: Callable[..., ArmSpec]) -> Callable[..., ArmModel]:
     def build(*args):
-        from armrank.core.build.lagrange import derive
+        from armrank.core.arms.lagrange import derive
 
         return derive(spec_fn(*args))
 

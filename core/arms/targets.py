@@ -31,7 +31,7 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
             base: str | None = None, tip: str | None = None, engine: str | None = "auto"):
     """``(model, default_actuated, default_sensed)`` for a preset name, a TOML spec path or a URDF file.
 
-    ``engine`` (``auto | symbolic | numeric``, :mod:`armrank.core.build.engine`) chooses who builds a spec or derived
+    ``engine`` (``auto | symbolic | numeric``, :mod:`armrank.core.arms.engine`) chooses who builds a spec or derived
     preset: auto takes the numeric chain for planar chains of more than ``AUTO_NUMERIC_ABOVE``
     links.  The paper's verbatim presets are symbolic only, URDF files numeric only; the model's
     ``engine`` and ``engine_reason`` say which engine built it and why.
@@ -44,7 +44,7 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
     from the spec (per-link ``actuated``, top-level ``sensed``) or the preset, or are ``None`` (all joints /
     all positions).
     """
-    from armrank.core.build.engine import check_engine
+    from armrank.core.arms.engine import check_engine
 
     eng = check_engine(engine)
     sets = dict(sets or {})
@@ -53,7 +53,7 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
             raise InputError("n", "a URDF file fixes the number of joints", "omit --n (choose the chain with --base/--tip)")
         if eng == "symbolic":
             raise InputError("engine", "a URDF file is analysed by the numeric engine only (no symbolic derivation)", "auto, numeric")
-        from armrank.core.build.urdf import load_urdf
+        from armrank.core.arms.urdf import load_urdf
 
         model = _apply_params(load_urdf(target, base=base, tip=tip), sets, target)
         model.engine_reason = "URDF: numeric chain" if eng == "auto" else "requested (--engine numeric)"
@@ -63,12 +63,12 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
     if is_path(target):
         if not os.path.exists(target):
             raise InputError("target", f"spec file {target!r} not found")
-        from armrank.core.build.spec import load_spec
+        from armrank.core.arms.spec import load_spec
 
         if n is not None:
             raise InputError("n", "a spec file fixes its number of links", "omit --n, or edit [[links]] in the file")
         return resolve_spec(load_spec(target), sets, eng)
-    from armrank.core.build.presets import build_preset, check_n, get_preset
+    from armrank.core.arms.presets import build_preset, check_n, get_preset
 
     p = get_preset(target)
     if p.spec is not None:
@@ -89,7 +89,7 @@ def is_path(target: str) -> bool:
     in the working directory unless it is written as a path (``./pendubot``, ``arms/pendubot``, ``pendubot.toml``)."""
     if target.endswith(".toml") or os.sep in target or (os.altsep and os.altsep in target):
         return True
-    from armrank.core.build.presets import all_presets
+    from armrank.core.arms.presets import all_presets
 
     return target not in {p.name for p in all_presets()} and os.path.exists(target)
 
@@ -127,8 +127,8 @@ def resolve_spec(spec, sets: dict[str, str] | None = None, engine: str | None = 
     """``(model, default_actuated, default_sensed)`` for an in-memory spec (a file's, a derived preset's, the
     editor's): ``sets`` applied by :func:`spec.apply_sets`, the model built by the chosen engine (from the
     geometry cache when it was built before), the defaults from the spec's own motors and sensors."""
-    from armrank.core.build.engine import check_engine, model_for_spec
-    from armrank.core.build.spec import apply_sets
+    from armrank.core.arms.engine import check_engine, model_for_spec
+    from armrank.core.arms.spec import apply_sets
 
     spec = apply_sets(spec, dict(sets or {}))
     return model_for_spec(spec, check_engine(engine)), _spec_actuated(spec), spec.sensed

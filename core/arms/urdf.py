@@ -1,4 +1,4 @@
-"""URDF serial chains -> :class:`~armrank.core.model.numeric.NumericChainModel` (read by :mod:`~armrank.core.build.urdf_xml`).
+"""URDF serial chains -> :class:`~armrank.core.model.numeric.NumericChainModel` (read by :mod:`~armrank.core.arms.urdf_xml`).
 
 The chain runs from ``base`` (default: the root link) to ``tip`` (default: the only leaf; asked for
 when the tree has several).  Revolute and continuous joints become R joints, prismatic joints P
@@ -16,7 +16,7 @@ import os
 
 import numpy as np
 
-from armrank.core.build.urdf_xml import parse_urdf
+from armrank.core.arms.urdf_xml import parse_urdf
 from armrank.core.errors import InputError
 from armrank.core.model.numeric import ChainJoint, EndEffector, NumericChainModel, vec3
 

@@ -1,0 +1,131 @@
+"""armrank: is a robotic arm controllable and observable, and why do the techniques disagree?
+
+The public Python API, one function per task; every one goes through the same path as the command line
+(:mod:`armrank.core.analysis.pipeline`), so a notebook, a script and ``armrank analyze`` give the same
+answer.  Nothing heavy is imported until a function is called (``import armrank`` stays cheap: the
+command line starts through this package).
+
+>>> import armrank
+>>> a = armrank.analyze("pendubot", at="q=pi/2,0")
+>>> ref = a.techniques["reference"]
+>>> ref.controllability.rank, ref.controllability.full
+(2, False)
+>>> ref.controllability.details["decision"]
+'confirmed at 50 digits'
+>>> armrank.analyze("pendubot", at="q=1.5707963267948966,0").techniques["reference"].controllability.details["decision"]
+"deficient at the input's precision"
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from armrank.core.analysis.analyze import Analysis
+    from armrank.core.analysis.placement import Placement
+    from armrank.core.model.protocol import ArmDynamics
+    from armrank.core.sweep.run import SweepResult
+
+__all__ = ["analyze", "load", "placement", "report", "sweep", "__version__"]
+
+
+def __getattr__(name: str) -> str:
+    if name == "__version__":
+        from importlib.metadata import version
+
+        return version("armrank")
+    raise AttributeError(f"module 'armrank' has no attribute {name!r}")
+
+
+def analyze(target: str, *, at: str = "origin", actuated: str | Sequence[int] | None = None,
+            sensed: str | Sequence[str] | None = None, n: int | None = None, sets: Mapping[str, str] | None = None,
+            engine: str = "auto", base: str | None = None, tip: str | None = None) -> Analysis:
+    """The three techniques of Rubio et al. (2022) and the exact reference at one operating point.
+
+    ``target`` is a preset name (``armrank presets``), a ``.toml`` spec or a ``.urdf`` path; the options are
+    those of ``armrank analyze`` in the same grammar (``at="q=pi/2,0"`` or ``"equilibrium:3"``, ``actuated="1"``,
+    ``sensed="q1,dq2"``, ``sets={"m2": "0.05"}``).  Bad input raises :class:`armrank.core.errors.InputError`
+    naming the field.
+
+    >>> import armrank
+    >>> a = armrank.analyze("pendubot", at="equilibrium:3")
+    >>> [x.text for x in a.point.exact]
+    ['pi', '0']
+    >>> a.techniques["modified_linear"].verdict
+    'uncontrollable, observable'
+    """
+    from armrank.core.analysis.pipeline import Request, analyze_request
+
+    return analyze_request(Request(target, n=n, sets=dict(sets or {}), base=base, tip=tip, engine=engine,
+                                   actuated=actuated, sensed=sensed, at=at))
+
+
+def load(target: str, *, n: int | None = None, sets: Mapping[str, str] | None = None, engine: str = "auto",
+         base: str | None = None, tip: str | None = None) -> ArmDynamics:
+    """The model of ``target``: ``W(q)``, ``V``, ``X(q)`` (symbolic, or a numeric chain for a URDF).
+
+    >>> import armrank
+    >>> m = armrank.load("two-link")
+    >>> m.n, m.joint_types
+    (2, ['R', 'R'])
+    """
+    from armrank.core.analysis.pipeline import Request, build
+
+    return build(Request(target, n=n, sets=dict(sets or {}), base=base, tip=tip, engine=engine)).model
+
+
+def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuated: str | None = None,
+          sensed: str | None = None, n: int | None = None, sets: Mapping[str, str] | None = None,
+          techniques: Sequence[str] | None = None, metrics: Sequence[str] | None = None, hold: str = "equilibria",
+          workers: int = 1) -> SweepResult:
+    """The verdicts and margins over a grid (``armrank sweep``): ``over`` is one or more ``NAME=a:b:N`` axes.
+
+    >>> import armrank
+    >>> g = armrank.sweep("two-link", "q2=-pi/2:pi/2:3")
+    >>> len(g.points)
+    3
+    """
+    from armrank.core.sweep.run import DEFAULT_METRICS, TECHNIQUE_IDS, Recipe, SweepOptions, run_sweep
+
+    overs = [over] if isinstance(over, str) else list(over)
+    opts = SweepOptions(actuated=actuated, sensed=sensed, at=at, techniques=tuple(techniques or TECHNIQUE_IDS),
+                        metrics=tuple(metrics or DEFAULT_METRICS), hold=hold)
+    return run_sweep(Recipe(target, n, tuple(sorted((sets or {}).items()))), overs, opts, workers=workers)
+
+
+def placement(target: str, *, at: str = "origin", sensors: str = "q", n: int | None = None,
+              sets: Mapping[str, str] | None = None, actuated: str | Sequence[int] | None = None) -> Placement:
+    """Which motor sets and which sensor sets make the arm controllable and observable (``armrank placement``).
+
+    >>> import armrank
+    >>> p = armrank.placement("pendubot")
+    >>> [list(m) for m in p.motors.minimal]
+    [['1'], ['2']]
+    """
+    from armrank.core.analysis.placement import placement as place
+
+    return place(target, at, sensors, n=n, sets=dict(sets or {}), actuated=actuated)
+
+
+def report(analyses: Analysis | Sequence[Analysis], path: str, *, placements: Sequence[Placement] | None = None) -> Path:
+    """Write a report (``armrank report``): the format from the suffix, ``.json`` (canonical), ``.html``, ``.pdf``,
+    ``.md`` or ``.tex``; the file is written whole or not at all.
+
+    >>> import armrank, json, tempfile, os
+    >>> out = armrank.report(armrank.analyze("two-link"), os.path.join(tempfile.mkdtemp(), "t.json"))
+    >>> json.loads(out.read_text())["schema"]
+    'armrank.analysis/1'
+    """
+    from armrank.core.errors import InputError
+    from armrank.reports.files import check_writable
+    from armrank.reports.render import render_report
+
+    items = [analyses] if not isinstance(analyses, Sequence) else list(analyses)
+    suffixes = (".json", ".html", ".pdf", ".md", ".tex")
+    if not str(path).lower().endswith(suffixes):
+        raise InputError("path", f"{path!r} has no report suffix", ", ".join(suffixes))
+    check_writable(path, "path")
+    return render_report(items, str(path), placements=list(placements) if placements else None)
