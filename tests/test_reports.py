@@ -400,22 +400,23 @@ def test_figure_one_moves_the_scara(paper):
     """Figure 1 sets every arm moving: the SCARA's horizontal joints, which an offset at zero velocity left at rest
     (flat lines), move under the input step, and the linearization (no inertial coupling) turns joint 1 the
     other way from the exact model, which the figure now shows."""
-    from armrank.reports.figures import OFFSET, response_svg, simulate
+    from armrank.core.nonlinear.simulation import OFFSET, simulate
+    from armrank.reports.figures import response_svg
 
     for name in ("scara", "two-link"):
         sim = simulate(paper[name])
-        ex = sim["excitation"]
+        ex = sim.excitation
         assert ex.du.size == paper[name].model.n and (ex.du > 0).all() and not ex.dv.any()
-        assert not _moves(sim["nonlinear"], 0.1 * OFFSET), name
-        for tid, z in sim["linear"].items():
+        assert not _moves(sim.nonlinear, 0.1 * OFFSET), name
+        for tid, z in sim.linear.items():
             assert not _moves(z, 1e-3 * OFFSET), (name, tid)
     sim = simulate(paper["scara"])
-    a, ex = paper["scara"], sim["excitation"]
-    for tid, z in sim["linear"].items():  # A0 = [[0, I], [0, 0]] at the SCARA's origin: dz = B0 du t^2 / 2, exactly
+    a, ex = paper["scara"], sim.excitation
+    for tid, z in sim.linear.items():  # A0 = [[0, I], [0, 0]] at the SCARA's origin: dz = B0 du t^2 / 2, exactly
         B = a.techniques[tid].B0[a.model.n:]
         assert z[-1] - a.point.q == pytest.approx(0.5 * B @ ex.du * ex.horizon**2, rel=1e-9, abs=1e-15), tid
-    assert sim["nonlinear"][-1, 0] < -0.005 < 0.005 < sim["linear"]["linearization"][-1, 0]
-    assert abs(sim["linear"]["reference"][-1] - sim["nonlinear"][-1]).max() < 1e-3  # small motion: the exact linearization follows
+    assert sim.nonlinear[-1, 0] < -0.005 < 0.005 < sim.linear["linearization"][-1, 0]
+    assert abs(sim.linear["reference"][-1] - sim.nonlinear[-1]).max() < 1e-3  # small motion: the exact linearization follows
     svg, caption = response_svg(paper["scara"], "t")
     assert caption.startswith("a step of 0.00341 (N m, or N on a prismatic joint) on every actuated input") and "<svg" in svg
 
@@ -425,24 +426,24 @@ def test_figure_one_moves_the_scara(paper):
 def test_figure_one_moves_every_preset(name):
     """Every preset's Figure 1: the exact model's every joint moves, and so does every technique's linear model."""
     from armrank.core.analysis.pipeline import Request, analyze_request
-    from armrank.reports.figures import OFFSET, simulate
+    from armrank.core.nonlinear.simulation import OFFSET, simulate
 
     sim = simulate(analyze_request(Request(name)))
-    assert sim["nonlinear"] is not None
-    assert not _moves(sim["nonlinear"], 1e-3 * OFFSET), name
-    for tid, z in sim["linear"].items():
+    assert sim.nonlinear is not None
+    assert not _moves(sim.nonlinear, 1e-3 * OFFSET), name
+    for tid, z in sim.linear.items():
         assert not _moves(z, 1e-4 * OFFSET), (name, tid)
-    assert 0 < sim["excitation"].horizon <= 1.0
+    assert 0 < sim.excitation.horizon <= 1.0
 
 
 def test_figure_one_without_inputs_starts_with_a_velocity():
     """An arm with no actuated joint is set moving by an initial velocity, and the caption says so."""
     from armrank.core.analysis.pipeline import Request, analyze_request
-    from armrank.reports.figures import OFFSET, simulate
+    from armrank.core.nonlinear.simulation import OFFSET, simulate
 
     sim = simulate(analyze_request(Request("two-link", actuated="none")))
-    ex = sim["excitation"]
+    ex = sim.excitation
     assert ex.du.size == 0 and ex.dv == pytest.approx([OFFSET / ex.horizon] * 2)
     assert ex.caption.startswith("an initial velocity of 0.05 (rad/s or m/s) on every joint")
-    assert not _moves(sim["nonlinear"], 0.1 * OFFSET)
-    assert not any(_moves(z, 0.1 * OFFSET) for z in sim["linear"].values())
+    assert not _moves(sim.nonlinear, 0.1 * OFFSET)
+    assert not any(_moves(z, 0.1 * OFFSET) for z in sim.linear.values())
