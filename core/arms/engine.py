@@ -111,8 +111,8 @@ def choose(spec, engine: str = "auto") -> tuple[str, str]:
         twisted = [i + 1 for i, lk in enumerate(spec.links) if abs(math.remainder(float(lk.alpha), math.pi)) > 1e-12]
         if twisted:
             return "numeric", (f"auto: DH twist alpha not a multiple of pi at link(s) {', '.join(map(str, twisted))}, where the "
-                               "symbolic derivation costs seconds (whole process with twists of +-pi/2: n = 3 about 2 s, n = 4 about 5 s; "
-                               "--engine symbolic adds the singular configurations); the numeric chain gives the same A0, B0, D0")
+                               "symbolic derivation takes seconds (bench/results/speed.md; --engine symbolic adds the singular "
+                               "configurations); the numeric chain gives the same A0, B0, D0")
         if spec.n > AUTO_NUMERIC_ABOVE:
             return "numeric", f"auto: n = {spec.n} > {AUTO_NUMERIC_ABOVE} links"
         return "symbolic", "auto: a DH chain with parallel or anti-parallel joint axes (symbolic model: printed W, V, X)"
@@ -135,12 +135,15 @@ def model_for_spec(spec, engine: str = "auto", cache: bool = True):
             return hit
     used, reason = choose(spec, engine)
     model = _build(spec, used)
-    if cache:
-        if len(_CACHE) >= CACHE_MAX:
-            _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[geometry_key(spec, used)] = model
-    model.engine_reason = reason
-    return model
+    if not cache:
+        model.engine_reason = reason
+        return model
+    if len(_CACHE) >= CACHE_MAX:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[geometry_key(spec, used)] = model
+    hit = cached(spec, engine)  # a miss hands out a copy too: no caller holds (or labels) the cached instance
+    assert hit is not None
+    return hit
 
 
 def cached(spec, engine: str = "auto"):
