@@ -18,6 +18,8 @@ from armrank.core.text import number
 from armrank.reports.armfigures import ArmDrawings, arm_drawings
 from armrank.reports.canonical import analysis_dict
 from armrank.reports.placement import PlacementView, placement_view
+from armrank.reports.view import summaries
+from armrank.reports.view import warnings as view_warnings
 
 DIGITS = 5  # significant digits of numeric matrices, as the paper prints them
 ORDER = IDS  # the registry's order: the paper's techniques, the reference last
@@ -272,70 +274,36 @@ def technique_view(tid: str, r, d: dict, audit: list[dict]) -> TechniqueView:
     return tv
 
 
-def comparison_rows(d: dict) -> list[dict]:
+def comparison_rows(a) -> list[dict]:
+    """Table "comparison of results" of the reports, one row per technique, from the view model (reports/view.py)."""
     rows = []
-    for tid in ORDER:
-        t = d["techniques"].get(tid)
-        if t is None:
-            continue
-        row = {"id": tid, "is_reference": tid == REFERENCE_ID, "title": t["title"], "equations": t["equations"], "applicable": t["applicable"],
-               "reason": t["reason"], "verdict": t["verdict"]}
-        if t["applicable"]:
-            c, o = t["controllability"], t["observability"]
-            vr = t.get("versus_reference") or {}
-            row.update(rank_c=f"{c['rank']}/{c['required']}", controllable=_verdict(c), gap_c=fmt(c["gap"], 3),
-                       rank_o=f"{o['rank']}/{o['required']}", observable=_verdict(o), method=c["method"],
-                       tau_c=_distance(c), tau_o=_distance(o),
-                       dA=fmt(vr.get("max_abs_diff_A0"), 3) if vr else "—",
-                       dB=fmt(vr.get("max_abs_diff_B0"), 3) if vr else "—",
-                       agrees=_agrees(vr))
+    for s in summaries(a):
+        row = {"id": s.id, "is_reference": s.is_reference, "title": s.title, "equations": s.equations,
+               "applicable": s.applicable, "reason": s.reason, "verdict": s.verdict}
+        if s.applicable and s.controllability is not None and s.observability is not None:
+            c, o = s.controllability, s.observability
+            row.update(rank_c=f"{c.rank}/{c.required}", controllable="undecided" if c.verdict is None else c.full,
+                       gap_c=fmt(c.gap, 3), rank_o=f"{o.rank}/{o.required}",
+                       observable="undecided" if o.verdict is None else o.full, method=c.method,
+                       tau_c=c.distance or "—", tau_o=o.distance or "—",
+                       dA="—" if s.is_reference else fmt(s.max_abs_diff_A0, 3),
+                       dB="—" if s.is_reference else fmt(s.max_abs_diff_B0, 3), agrees=s.agrees)
         rows.append(row)
     return rows
 
 
-def why_rows(d: dict) -> list[dict]:
+def why_rows(a) -> list[dict]:
     """Why the techniques disagree, one row per applicable technique (the reference last): the modes it
-    finds uncontrollable and unobservable with the states they move (``details.modes_moved``,
-    core/linear/modes.py) and the blocks of ``A0, B0`` it changed against the reference
-    (``versus_reference.dropped``, core/analysis/why.py)."""
-    from armrank.core.linear.modes import modes_text
-
+    finds uncontrollable and unobservable with the states they move (core/linear/modes.py) and the blocks of
+    ``A0, B0`` it changed against the reference (core/analysis/why.py), from the view model."""
     rows = []
-    for tid in ORDER:
-        t = d["techniques"].get(tid)
-        if t is None or not t["applicable"]:
+    for s in summaries(a):
+        if not s.applicable or s.controllability is None or s.observability is None:
             continue
-        c, o = t["controllability"], t["observability"]
-        vr = t.get("versus_reference") or {}
-        agrees = _agrees(vr)
-        rows.append({"id": tid, "title": t["title"], "is_reference": tid == REFERENCE_ID, "agrees": agrees,
-                     "verdict": t["verdict"],
-                     "modes_c": modes_text(c["details"].get("modes_moved"), c["required"] // 2),
-                     "modes_o": modes_text(o["details"].get("modes_moved"), o["required"] // 2),
-                     "dropped": "(reference)" if tid == REFERENCE_ID else "; ".join(vr.get("dropped") or []) or "same A0, B0"})
+        rows.append({"id": s.id, "title": s.title, "is_reference": s.is_reference, "agrees": s.agrees,
+                     "verdict": s.verdict, "modes_c": s.controllability.modes, "modes_o": s.observability.modes,
+                     "dropped": "(reference)" if s.is_reference else "; ".join(s.dropped) or "same A0, B0"})
     return rows
-
-
-def _verdict(rank_test: dict) -> bool | str:
-    """A JSON rank test's verdict: ``full``, or ``"undecided"`` (shown as that word, never as yes or no)."""
-    return "undecided" if rank_test.get("details", {}).get("decision") == "undecided" else bool(rank_test["full"])
-
-
-def _agrees(vr: dict) -> bool | str | None:
-    """Whether a technique agrees with the reference (``versus_reference``): None when not compared."""
-    from armrank.reports.terminal import agreement
-
-    if not vr or vr.get("max_abs_diff_A0") is None:
-        return None
-    return agreement(vr.get("same_controllability"), vr.get("same_observability"))
-
-
-def _distance(rank_test: dict) -> str:
-    """The JSON rank test's distance to losing its rank, as its bracket (— when absent)."""
-    from armrank.core.linear.distance import bracket_text
-
-    d = rank_test.get("details", {}).get("distance")
-    return "—" if d is None else bracket_text(d["upper"], d["lower"], d["certified"])
 
 
 @dataclass
@@ -414,14 +382,7 @@ def arm_view(a, index: int, figures: bool = True) -> ArmView:
     d = analysis_dict(a)
     m = a.model
     techs = [technique_view(tid, a.techniques[tid], d["techniques"][tid], d["audit"]) for tid in ORDER if tid in a.techniques]
-    warnings = list(d["warnings"])
-    for tid in ORDER:
-        t = d["techniques"].get(tid)
-        if t:
-            warnings += [f"{t['title']}: {w}" for w in t["warnings"]]
-            for k in ("controllability", "observability"):
-                if t.get(k):
-                    warnings += [f"{t['title']}, {k}: {w}" for w in t[k]["warnings"]]
+    warnings = [w.titled() for w in view_warnings(a)]
     if m.symbolic:
         eqs = {
             "W": entry_equations(m, "W", m.W, symmetric=True),
@@ -446,8 +407,8 @@ def arm_view(a, index: int, figures: bool = True) -> ArmView:
         parameters=parameters(m),
         model_equations=eqs,
         techniques=techs,
-        comparison=comparison_rows(d),
-        why=why_rows(d),
+        comparison=comparison_rows(a),
+        why=why_rows(a),
         warnings=warnings,
         extras=_extras(d),
         figures=figs,

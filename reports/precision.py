@@ -227,6 +227,12 @@ def upper_bound(x: float, accuracy: float | None = None, scale: float = 1.0) -> 
     return written(float(x), _UP, anc)
 
 
+def lower_bound(x: float, accuracy: float | None = None, scale: float = 1.0) -> float:
+    """A lower bound of a bracket as the canonical file writes it (rounded down): :func:`upper_bound`'s twin."""
+    anc = ({"accuracy": accuracy, "scale": scale},)
+    return written(float(x), _DOWN, anc)
+
+
 def _scale(anc: Ancestors) -> float:
     return _num(_near(anc, "scale")) or 1.0
 

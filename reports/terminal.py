@@ -14,6 +14,8 @@ from rich.table import Table
 from rich.text import Text
 
 from armrank.core.text import number, vector
+from armrank.reports.view import TestView, agreement, order, short, summaries, test_view, title  # noqa: F401 - re-exported
+from armrank.reports.view import warnings as view_warnings
 
 MIN_DIGITS, MAX_DIGITS, DEFAULT_DIGITS = 2, 10, 4
 
@@ -59,64 +61,37 @@ ROWS = ("applicable", "rank C0", "controllable", "rank O0", "observable", "decid
         "uncontr. modes", "unobs. modes", "max|A0-ref|", "max|B0-ref|", "vs reference")
 
 
-def short(tid: str) -> str:
-    """The technique's short name from the registry (an unknown id with its underscores as spaces)."""
-    from armrank.core.linear.info import BY_ID
-
-    i = BY_ID.get(tid)
-    return i.short if i else tid.replace("_", " ")
-
-
-def title(tid: str) -> str:
-    """The technique's title from the registry (an unknown id with its underscores as spaces)."""
-    from armrank.core.linear.info import BY_ID
-
-    i = BY_ID.get(tid)
-    return i.title if i else tid.replace("_", " ")
-
-
-def order(analysis) -> list[str]:
-    """The techniques in the paper's order, then any later columns the core adds."""
-    from armrank.core.linear.info import IDS as ORDER
-
-    return [t for t in ORDER if t in analysis.techniques] + [t for t in analysis.techniques if t not in ORDER]
-
-
 COMPACT_DROPS = ("dist. uncontr.", "dist. unobs.", "uncontr. modes", "unobs. modes", "vs reference")
 
 
-def comparison_rows(a, mark: Callable[[bool, str, str], Text], compact: bool = False) -> dict[str, list[Text]]:
+def comparison_rows(a, mark: Callable[[bool | None, str, str], Text], compact: bool = False) -> dict[str, list[Text]]:
     """One list of cells per row of :data:`ROWS` (the modes rows only when some technique has a mode),
-    one cell per technique of :func:`order`; ``mark(ok, yes, no)`` draws a verdict.  ``compact`` (the
-    terminal UI's summary, which must fit 80x24) leaves out the distances, the modes and the blocks
-    dropped: the UI shows them in each technique's rank tests (``rank_text``)."""
-    comps = {c.technique: c for c in a.comparisons}
+    one cell per technique of :func:`order`, from the view model (reports/view.py); ``mark(ok, yes, no)`` draws a
+    verdict (``ok`` None: undecided).  ``compact`` (the terminal UI's summary, which must fit 80x24) leaves out
+    the distances, the modes and the blocks dropped: the UI shows them in each technique's rank tests (``rank_text``)."""
     rows: dict[str, list[Text]] = {k: [] for k in ROWS}
-    for tid in order(a):
-        r = a.techniques[tid]
-        rows["applicable"].append(Text("yes") if r.applicable else Text("no", style="bold yellow"))
-        if not r.applicable:
+    for s in summaries(a):
+        rows["applicable"].append(Text("yes") if s.applicable else Text("no", style="bold yellow"))
+        if not s.applicable or s.controllability is None or s.observability is None:
             for k in ROWS[1:]:
                 rows[k].append(Text("—", style="dim"))
             continue
-        c, o = r.controllability, r.observability
+        c, o = s.controllability, s.observability
         rows["rank C0"].append(Text(f"{c.rank} / {c.required}"))
         rows["controllable"].append(mark(c.verdict, "controllable", "uncontrollable"))
         rows["rank O0"].append(Text(f"{o.rank} / {o.required}"))
         rows["observable"].append(mark(o.verdict, "observable", "unobservable"))
-        dc, do = decided_by(c, compact), decided_by(o, compact)
+        dc, do = (c.decided_by_short, o.decided_by_short) if compact else (c.decided_by, o.decided_by)
         rows["decided by"].append(Text(dc if dc == do else f"{dc} / {do}"))
-        rows["dist. uncontr."].append(distance_cell(c))
-        rows["dist. unobs."].append(distance_cell(o))
-        rows["uncontr. modes"].append(modes_cell(c, c.required // 2))
-        rows["unobs. modes"].append(modes_cell(o, o.required // 2))
-        cp = comps.get(tid)
-        for k, attr in (("max|A0-ref|", "max_abs_diff_A0"), ("max|B0-ref|", "max_abs_diff_B0")):
-            v = getattr(cp, attr) if cp else None
-            rows[k].append(Text("(ref)", style="dim") if cp is None else Text("—", style="dim") if v is None
+        rows["dist. uncontr."].append(_distance(c))
+        rows["dist. unobs."].append(_distance(o))
+        rows["uncontr. modes"].append(Text(c.modes, style="" if c.modes != "none" else "dim"))
+        rows["unobs. modes"].append(Text(o.modes, style="" if o.modes != "none" else "dim"))
+        for k, v in (("max|A0-ref|", s.max_abs_diff_A0), ("max|B0-ref|", s.max_abs_diff_B0)):
+            rows[k].append(Text("(ref)", style="dim") if s.is_reference else Text("—", style="dim") if v is None
                            else Text(fmt(v, 4), style="dim" if v == 0 else ""))
-        rows["vs reference"].append(Text("(ref)", style="dim") if cp is None else
-                                    Text("; ".join(cp.dropped) or "same A0, B0", style="" if cp.dropped else "dim"))
+        rows["vs reference"].append(Text("(ref)", style="dim") if s.is_reference else
+                                    Text("; ".join(s.dropped) or "same A0, B0", style="" if s.dropped else "dim"))
     for k in ("uncontr. modes", "unobs. modes"):  # shown only where some technique has such a mode
         if all(c.plain in ("none", "—") for c in rows[k]):
             del rows[k]
@@ -125,22 +100,21 @@ def comparison_rows(a, mark: Callable[[bool, str, str], Text], compact: bool = F
     return rows
 
 
+def _distance(t: TestView) -> Text:
+    if t.distance is None:
+        return Text("—", style="dim")
+    return Text(t.distance, style="" if t.distance_certified else "yellow")
+
+
 def distance_cell(rt) -> Text:
     """A rank test's distance to losing its rank (uncontrollability, unobservability) as its bracket."""
-    from armrank.core.linear.distance import bracket_text
-
-    d = rt.details.get("distance") if isinstance(rt.details, dict) else None
-    if d is None:
-        return Text("—", style="dim")
-    return Text(bracket_text(d["upper"], d["lower"], d["certified"]), style="" if d["certified"] else "yellow")
+    return _distance(test_view(rt))
 
 
 def modes_cell(rt, n: int) -> Text:
     """The uncontrollable (unobservable) modes of a rank test and the states they live in: ``0: q2 and dq2``."""
-    from armrank.core.linear.modes import modes_text
-
-    modes = rt.details.get("modes_moved") if isinstance(rt.details, dict) else None
-    return Text(modes_text(modes, n), style="" if modes else "dim")
+    modes = test_view(rt).modes
+    return Text(modes, style="" if modes != "none" else "dim")
 
 
 def why_text(a) -> Text:
@@ -148,59 +122,37 @@ def why_text(a) -> Text:
     whether the reference says the same, the modes it loses and the states they move, and the blocks of
     ``A0, B0`` it changed (the comparison rows "uncontr. modes", "unobs. modes", "vs reference" as lines,
     for the terminal UI's summary, where a table of them would not fit 80 columns)."""
-    comps = {c.technique: c for c in a.comparisons}
     t = Text()
     t.append("why the techniques disagree\n", style="bold")
-    for tid in order(a):
-        r = a.techniques[tid]
-        if not r.applicable:
+    for s in summaries(a):
+        if not s.applicable or s.controllability is None or s.observability is None:
             continue
-        cp = comps.get(tid)
-        agrees = None if cp is None or cp.max_abs_diff_A0 is None else agreement(cp.same_controllability, cp.same_observability)
-        t.append(f"• {short(tid)}", style="bold")
-        t.append(f": {r.verdict}")
-        if agrees is not None:
-            t.append({True: " (agrees)", False: " (disagrees with the reference)", "undecided": " (undecided)"}[agrees],
-                     style={True: "green", False: "bold red", "undecided": "yellow"}[agrees])
+        t.append(f"• {s.short}", style="bold")
+        t.append(f": {s.verdict}")
+        if s.agrees is not None:
+            t.append({True: " (agrees)", False: " (disagrees with the reference)", "undecided": " (undecided)"}[s.agrees],
+                     style={True: "green", False: "bold red", "undecided": "yellow"}[s.agrees])
         t.append("\n")
-        for label, rt in (("uncontrollable modes", r.controllability), ("unobservable modes", r.observability)):
-            cell = modes_cell(rt, rt.required // 2)
-            if cell.plain != "none":
-                t.append(f"  {label}: {cell.plain}\n")
-        if cp is not None:
-            t.append("  changed: " + ("; ".join(cp.dropped) or "same A0, B0") + "\n", style="" if cp.dropped else "dim")
+        for label, tv in (("uncontrollable modes", s.controllability), ("unobservable modes", s.observability)):
+            if tv.modes != "none":
+                t.append(f"  {label}: {tv.modes}\n")
+        if not s.is_reference:
+            t.append("  changed: " + ("; ".join(s.dropped) or "same A0, B0") + "\n", style="" if s.dropped else "dim")
     return t
 
 
 def decided_by(rt, compact: bool = False) -> str:
     """How a rank test's verdict was decided: the method (float64 staircase) or its ``decision``
-    when extended precision took part (``confirmed at 50 digits``, ``decided at ...``, ``undecided``);
-    ``compact`` shortens ``confirmed at 50 digits`` to ``50 digits``, so the summary keeps every column on 80 columns."""
-    how = rt.details.get("decision") if isinstance(rt.details, dict) else None
-    if how in (None, "float64 staircase"):
-        return rt.method
-    if how == "deficient at the input's precision":
-        return "input precision"
-    return how.replace("confirmed at ", "") if compact else how
+    when extended precision or the input's precision took part (``confirmed at 50 digits``, ``decided at ...``,
+    ``undecided``, ``input precision``); ``compact`` shortens ``confirmed at 50 digits`` to ``50 digits``, so the
+    summary keeps every column on 80 columns."""
+    v = test_view(rt)
+    return v.decided_by_short if compact else v.decided_by
 
 
 def all_warnings(a) -> list[str]:
     """The analysis's warnings, then each technique's and its rank tests', tagged with the technique."""
-    out = list(a.warnings)
-    for tid in order(a):
-        r = a.techniques[tid]
-        out += [f"[{short(tid)}] {w}" for w in r.warnings]
-        if r.applicable:
-            out += [f"[{short(tid)}] {w}" for w in r.controllability.warnings + r.observability.warnings]
-    return out
-
-
-def agreement(same_c: bool | None, same_o: bool | None) -> bool | str:
-    """Whether a technique agrees with the reference: False when a decided verdict differs, ``"undecided"``
-    when none differs but one is undecided, True otherwise."""
-    if same_c is False or same_o is False:
-        return False
-    return "undecided" if same_c is None or same_o is None else True
+    return [w.tagged() for w in view_warnings(a)]
 
 
 def verdict_text(ok: bool | None, yes: str, no: str) -> Text:

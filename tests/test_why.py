@@ -40,13 +40,12 @@ def test_why_rows_in_every_report_of_the_pendubot_upright():
     """At q = (pi/2, -pi/2) the reference loses a mode the paper's linearization technique keeps: the reports
     say which mode and which states it moves, and which blocks the technique changed (all computed)."""
     from armrank.core.analysis.pipeline import Request, analyze_request
-    from armrank.reports.canonical import analysis_dict
     from armrank.reports.context import why_rows
     from armrank.reports.latex import render_latex
     from armrank.reports.markdown import render_markdown
 
     a = analyze_request(Request("pendubot", at="q=pi/2,-pi/2"))
-    rows = {r["id"]: r for r in why_rows(analysis_dict(a))}
+    rows = {r["id"]: r for r in why_rows(a)}
     ref = a.techniques["reference"].controllability
     lam = ref.details["modes_moved"][0]["eigenvalue"]
     assert lam[0] == 0 and abs(lam[1] - 7.0036) < 1e-3  # an undamped oscillation no input reaches
