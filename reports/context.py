@@ -16,9 +16,8 @@ from armrank.core.linear.info import BY_ID, IDS, REFERENCE_ID
 from armrank.core.linear.result import Step
 from armrank.core.text import number
 from armrank.reports.armfigures import ArmDrawings, arm_drawings
-from armrank.reports.canonical import analysis_dict
 from armrank.reports.placement import PlacementView, placement_view
-from armrank.reports.view import summaries
+from armrank.reports.view import Facts, TechniqueSummary, facts, summaries
 from armrank.reports.view import warnings as view_warnings
 
 DIGITS = 5  # significant digits of numeric matrices, as the paper prints them
@@ -121,7 +120,7 @@ class MatrixView:
 @dataclass
 class TechniqueView:
     id: str
-    d: dict  # canonical JSON of the technique
+    s: TechniqueSummary  # what every view says of the technique (reports/view.py)
     matrices: list[MatrixView] = field(default_factory=list)
     kalman: list[MatrixView] = field(default_factory=list)
     paper_equations: dict = field(default_factory=dict)  # matrix -> printed equation number
@@ -141,13 +140,13 @@ class TechniqueView:
 
     @property
     def heading(self) -> str:
-        t = self.d["title"]
+        t = self.s.title
         return t if t.lower().endswith("technique") or self.is_reference else f"{t} technique"
 
 
 @dataclass
 class ArmView:
-    d: dict  # canonical JSON of the analysis
+    facts: Facts  # the arm, the point, the motors and sensors, the audit (reports/view.py)
     section: str  # "III", "IV", ...
     nomenclature: list[tuple[str, str]]
     parameters: list[dict]
@@ -257,16 +256,16 @@ def _kalman_views(r, eq_c: str, eq_o: str) -> list[MatrixView]:
     return out
 
 
-def _paper_equations(audit: list[dict], tid: str) -> dict[str, str]:
-    return {r["matrix"]: r["equation"] for r in audit if r["technique"] == tid}
+def _paper_equations(audit, tid: str) -> dict[str, str]:
+    return {r.matrix: r.equation for r in audit if r.technique == tid}
 
 
 GENERAL_EQS = {tid: i.matrix_equations for tid, i in BY_ID.items()}  # when the paper prints no arm-specific one
 
 
-def technique_view(tid: str, r, d: dict, audit: list[dict]) -> TechniqueView:
+def technique_view(tid: str, r, s: TechniqueSummary, audit) -> TechniqueView:
     eqs = {**GENERAL_EQS.get(tid, {}), **_paper_equations(audit, tid)}
-    tv = TechniqueView(tid, d, paper_equations=eqs, steps=list(r.steps))
+    tv = TechniqueView(tid, s, paper_equations=eqs, steps=list(r.steps))
     if r.applicable and r.A0 is not None:
         tv.matrices = [MatrixView(k, k[0] + "_0", fmt_matrix(getattr(r, k)) if getattr(r, k).size else [], eqs.get(k, ""))
                        for k in ("A0", "B0", "D0")]
@@ -316,10 +315,14 @@ class ExtraView:
     rows: list[list[str]] = field(default_factory=list)
 
 
-def _extras(d: dict) -> list[ExtraView]:
-    """The nonlinear tests (``accessibility``, ``exact_linearization``) as report sections."""
+def _extras(a) -> list[ExtraView]:
+    """The nonlinear tests (``accessibility``, ``exact_linearization``) as report sections, from their results'
+    own records (``to_json``, to the digits the canonical JSON writes)."""
+    from armrank.reports.canonical import determined
+
     out = []
-    acc, lel = d.get("accessibility"), d.get("exact_linearization")
+    acc = None if a.accessibility is None else determined(a.accessibility.to_json(), ("accessibility",))
+    lel = None if a.exact_linearization is None else determined(a.exact_linearization.to_json(), ("exact_linearization",))
     if acc is not None:
         out.append(_accessibility_view(acc))
     if lel is not None:
@@ -379,9 +382,9 @@ def _lel_view(e: dict) -> ExtraView:
 def arm_view(a, index: int, figures: bool = True) -> ArmView:
     from armrank.reports.mathsvg import entry_equations
 
-    d = analysis_dict(a)
     m = a.model
-    techs = [technique_view(tid, a.techniques[tid], d["techniques"][tid], d["audit"]) for tid in ORDER if tid in a.techniques]
+    by_id = {s.id: s for s in summaries(a)}
+    techs = [technique_view(tid, a.techniques[tid], by_id[tid], a.audit) for tid in ORDER if tid in a.techniques]
     warnings = [w.titled() for w in view_warnings(a)]
     if m.symbolic:
         eqs = {
@@ -400,7 +403,7 @@ def arm_view(a, index: int, figures: bool = True) -> ArmView:
         response, excited_by = response_svg(a, f"fig{index}r")
         figs = {"response": response, "singular_values": singular_values_svg(a, f"fig{index}s")}
     return ArmView(
-        d=d,
+        facts=facts(a),
         section=ROMAN[index] if index < len(ROMAN) else str(index + 3),
         nomenclature=nomenclature(m.n, len(a.io.actuated),
                                   techs[-1].matrices[2].rows.__len__() if techs and techs[-1].matrices else len(a.io.sensed)),
@@ -410,7 +413,7 @@ def arm_view(a, index: int, figures: bool = True) -> ArmView:
         comparison=comparison_rows(a),
         why=why_rows(a),
         warnings=warnings,
-        extras=_extras(d),
+        extras=_extras(a),
         figures=figs,
         excited_by=excited_by,
         drawings=arm_drawings(a) if figures else None,

@@ -34,6 +34,7 @@ class TestView:
     distance_certified: bool | None
     modes: str  # "0: dq1 and dq2", or "none"
     warnings: tuple[str, ...]
+    singular_values: tuple[float, ...] = ()  # of C0 (O0), those at round-off written as the JSON writes them
 
     @property
     def decided_by(self) -> str:
@@ -125,9 +126,13 @@ def test_view(rt) -> TestView:
 
     det = rt.details if isinstance(rt.details, dict) else {}
     dist, certified = distance_text(det)
+    from armrank.reports.precision import to_quantum
+
+    tol = float(rt.tolerance)
+    sv = tuple(to_quantum(float(x), tol) if tol > 0 else float(x) for x in rt.singular_values)
     return TestView(rt.kind, rt.rank, rt.required, rt.full, rt.verdict, rt.word, rt.method, det.get("decision") or "",
                     rt.tolerance, rt.gap, dist, certified, modes_text(det.get("modes_moved"), rt.required // 2),
-                    tuple(rt.warnings))
+                    tuple(rt.warnings), sv)
 
 
 def _difference(x: float | None, M) -> float | None:
@@ -190,3 +195,53 @@ def warnings(a) -> list[Warning_]:
             for t in (s.controllability, s.observability):
                 out += [Warning_(w, s.title, s.short, t.kind) for w in t.warnings]
     return out
+
+
+@dataclass(frozen=True)
+class ArmInfo:
+    name: str
+    kind: str  # "verbatim" | "derived"
+    source: str
+    n: int
+    joint_types: tuple[str, ...]
+    notes: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class PointInfo:
+    label: str
+    q: tuple[float, ...]
+    u: tuple[float, ...]
+    equilibrium: bool
+
+
+@dataclass(frozen=True)
+class AuditView:
+    """A row of the reproduction audit: a matrix as the paper prints it against armrank's."""
+
+    equation: str
+    technique: str
+    matrix: str
+    max_abs_diff: float | None
+    matches: bool
+    note: str
+
+
+@dataclass(frozen=True)
+class Facts:
+    """What a report says of the arm and the point before the techniques: the analysis's own facts."""
+
+    arm: ArmInfo
+    operating_point: PointInfo
+    actuated: tuple[int, ...]  # 1-based
+    sensed: tuple[str, ...]
+    audit: tuple[AuditView, ...]
+
+
+def facts(a) -> Facts:
+    m, p = a.model, a.point
+    arm = ArmInfo(m.name, m.kind, m.source, m.n, tuple(m.joint_types), tuple(m.notes))
+    point = PointInfo(p.label, tuple(float(x) for x in p.q), tuple(float(x) for x in p.u), bool(p.equilibrium))
+    audit = tuple(AuditView(r.equation, r.technique, r.matrix, _difference(r.max_abs_diff, r.computed), bool(r.matches), r.note)
+                  for r in a.audit)
+    return Facts(arm, point, tuple(j + 1 for j in a.io.actuated), tuple(a.io.sensed), audit)
