@@ -121,11 +121,10 @@ def report(analyses: Analysis | Sequence[Analysis], path: str, *, placements: Se
     """
     from armrank.core.errors import InputError
     from armrank.reports.files import check_writable
-    from armrank.reports.render import render_report
+    from armrank.reports.render import FORMATS, render_report
 
     items = [analyses] if not isinstance(analyses, Sequence) else list(analyses)
-    suffixes = (".json", ".html", ".pdf", ".md", ".tex")
-    if not str(path).lower().endswith(suffixes):
-        raise InputError("path", f"{path!r} has no report suffix", ", ".join(suffixes))
+    if not str(path).lower().endswith(FORMATS):
+        raise InputError("path", f"{path!r} has no report suffix", ", ".join(FORMATS))
     check_writable(path, "path")
     return render_report(items, str(path), placements=list(placements) if placements else None)
