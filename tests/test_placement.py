@@ -110,11 +110,13 @@ def test_lee_3link_at_equilibria_agrees_with_separate_analyses():
     assert "each single joint suffices at all eight" in readme.replace("\n", " ")
     assert sorted(p.motors.minimal) == [("1",), ("2",), ("3",)]
     # what `armrank placement lee-3link --at equilibria` prints first: the minimal motor sets with their distances
+    from armrank.reports.precision import upper_bound
+
     out = _printed(p)
     line = next(x for x in out.splitlines() if x.startswith("minimal motor sets"))
     for m in p.motors.minimal:
-        worst = min(r.distance for r in p.motors.rows if r.members == m)
-        assert re.search(rf"\{{joint {m[0]}\}} tau (<= )?{re.escape(f'{worst:.3g}')}", line), (m, line)
+        worst = min(r.distance for r in p.motors.rows if r.members == m)  # an upper bound: printed rounded up
+        assert re.search(rf"\{{joint {m[0]}\}} tau (<= )?{re.escape(f'{upper_bound(worst):.3g}')}", line), (m, line)
 
 
 def test_cli_placement_json_and_errors(tmp_path):
