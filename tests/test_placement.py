@@ -99,15 +99,17 @@ def test_lee_3link_at_equilibria_agrees_with_separate_analyses():
     p = pl.placement("lee-3link", "equilibria")
     assert len(p.points) == 8
     _check(p.motors, *_oracle("lee-3link", "motors", ["1", "2", "3"], list(p.points)))
-    # the README's Lee table: vertical, joint 1 only, with friction: the reference is controllable at every equilibrium
+    # the manual's Lee table (docs/presets.md): vertical, joint 1 only, with friction: the reference is controllable
+    # at every equilibrium
     assert ("1",) in p.motors.minimal
-    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
-    row = next(line for line in readme.splitlines() if line.startswith("| vertical, joint 1 only, friction |"))
+    docs = Path(__file__).parents[1] / "docs"
+    presets = (docs / "presets.md").read_text(encoding="utf-8")
+    row = next(line for line in presets.splitlines() if line.startswith("| vertical, joint 1 only, friction |"))
     assert row.split("|")[3].strip() == "6/6"  # the reference column
     joint1 = [r for r in p.motors.rows if r.members == ("1",)]
     assert len(joint1) == 8 and all(r.evaluated and r.reference for r in joint1)
-    # and the README's placement paragraph: each single joint suffices at all eight equilibria
-    assert "each single joint suffices at all eight" in readme.replace("\n", " ")
+    # and the manual's placement paragraph (docs/placement.md): each single joint suffices at all eight equilibria
+    assert "each single joint suffices at all eight" in (docs / "placement.md").read_text(encoding="utf-8").replace("\n", " ")
     assert sorted(p.motors.minimal) == [("1",), ("2",), ("3",)]
     # what `armrank placement lee-3link --at equilibria` prints first: the minimal motor sets with their distances
     out = _printed(p)

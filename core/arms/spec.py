@@ -282,9 +282,9 @@ def load_spec(path: str) -> ArmSpec:
     try:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise InputError(base, f"TOML syntax error: {e}", "TOML, see the README section 'Spec format'") from None
+        raise InputError(base, f"TOML syntax error: {e}", "TOML, see docs/spec.md") from None
     except RecursionError:
-        raise InputError(base, "TOML nested too deeply", "TOML, see the README section 'Spec format'") from None
+        raise InputError(base, "TOML nested too deeply", "TOML, see docs/spec.md") from None
     try:
         return spec_from_dict(d, name=os.path.splitext(base)[0])
     except InputError as e:

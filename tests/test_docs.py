@@ -1,0 +1,132 @@
+"""The documentation a reader follows: every relative link resolves, every command shown parses.
+
+Cheap checks, no analysis is run: the links of README.md, docs/*.md and bench/results/README.md point at files
+that exist (and at headings that exist, for an anchor); every ``armrank ...`` line of a ```sh block of the README
+names a subcommand whose ``--help`` exits 0, and its options parse; the README's CI section shows the recipe
+tests/test_pipeline.py runs.
+"""
+
+import re
+import shlex
+from pathlib import Path
+
+import click
+import pytest
+from click.testing import CliRunner
+from conftest import REPO
+
+ROOT = Path(REPO)
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), ROOT / "bench" / "results" / "README.md"]
+LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
+FENCE = re.compile(r"^```(\w*)\s*$")
+
+
+def prose(text: str) -> str:
+    """The text outside fenced code blocks and inline code spans (links there are not links)."""
+    out, fenced = [], False
+    for line in text.splitlines():
+        if FENCE.match(line):
+            fenced = not fenced
+            continue
+        if not fenced:
+            out.append(re.sub(r"`[^`]*`", "", line))
+    return "\n".join(out)
+
+
+def blocks(text: str, lang: str) -> list[str]:
+    """The bodies of the fenced blocks of one language."""
+    found, body, current = [], [], None
+    for line in text.splitlines():
+        m = FENCE.match(line)
+        if m and current is None:
+            current, body = m.group(1), []
+        elif m:
+            if current == lang:
+                found.append("\n".join(body))
+            current = None
+        elif current is not None:
+            body.append(line)
+    return found
+
+
+def slug(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def anchors(page: Path) -> set[str]:
+    return {slug(m.group(1)) for m in re.finditer(r"^#{1,6} (.+)$", prose(page.read_text(encoding="utf-8")), re.M)}
+
+
+def links(page: Path) -> list[str]:
+    return [t for t in LINK.findall(prose(page.read_text(encoding="utf-8"))) if not re.match(r"[a-z][a-z0-9+.-]*:", t)]
+
+
+def test_the_parser_finds_the_links():
+    assert sum(len(links(p)) for p in PAGES) >= 30
+    assert "figures/sweep-2r-lel.png" in links(ROOT / "docs" / "sweeps.md")  # images count as links
+
+
+def test_the_manual_has_its_pages():
+    names = {p.name for p in (ROOT / "docs").glob("*.md")}
+    assert {"index.md", "spec.md", "techniques.md", "reports.md", "sweeps.md", "placement.md", "urdf.md", "json.md",
+            "errors.md", "layout.md"} <= names
+    index = set(links(ROOT / "docs" / "index.md"))
+    assert {n for n in names if n != "index.md"} <= index  # the index links every page
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_relative_link_resolves(page):
+    broken = []
+    for target in links(page):
+        path, _, anchor = target.partition("#")
+        dest = (page.parent / path).resolve() if path else page
+        if not dest.exists():
+            broken.append(f"{target}: no file {dest}")
+        elif anchor and (dest.suffix != ".md" or anchor not in anchors(dest)):
+            broken.append(f"{target}: no heading #{anchor} in {dest.name}")
+    assert not broken, f"{page.relative_to(ROOT)}: " + "; ".join(broken)
+
+
+def readme_commands() -> list[list[str]]:
+    """Every ``armrank ...`` command of the README's sh blocks, as argv after ``armrank`` (continuations joined)."""
+    commands = []
+    for body in blocks((ROOT / "README.md").read_text(encoding="utf-8"), "sh"):
+        for line in body.replace("\\\n", " ").splitlines():
+            words = shlex.split(line, comments=True)
+            if words and words[0] == "armrank":
+                commands.append(words[1:])
+    return commands
+
+
+def test_readme_shows_commands():
+    assert len(readme_commands()) >= 5
+
+
+def test_every_readme_command_parses():
+    from armrank.cli.main import cli
+
+    runner = CliRunner()
+    subcommands = sorted({argv[0] for argv in readme_commands() if argv and not argv[0].startswith("-")})
+    assert {"analyze", "report", "diff"} <= set(subcommands)
+    for name in subcommands:
+        r = runner.invoke(cli, [name, "--help"])
+        assert r.exit_code == 0, f"armrank {name} --help: exit {r.exit_code}: {r.output}"
+    assert runner.invoke(cli, ["--help"]).exit_code == 0
+    for argv in readme_commands():  # the options and arguments parse (click's parser alone: no conversion, nothing run)
+        if not argv:
+            continue
+        cmd = cli.commands[argv[0]]
+        _, extra, _ = cmd.make_parser(click.Context(cmd, info_name=argv[0])).parse_args(list(argv[1:]))
+        assert not extra or cmd.allow_extra_args, f"armrank {shlex.join(argv)}: unexpected arguments {extra}"
+
+
+def test_readme_ci_section_is_the_recipe_the_pipeline_test_runs():
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    ci = text[text.index("### In CI"):]
+    ci = ci[: ci.index("\n### ", 1)]
+    recipe = "\n".join(blocks(ci, "sh"))
+    assert "armrank report scara two-link -o new.json" in recipe
+    assert "armrank diff tests/golden/paper.json new.json" in recipe
+    assert "tests/test_pipeline.py" in ci
