@@ -54,7 +54,9 @@ def model_of(spec):
 def linear_only():
     """The techniques and the reference without the symbolic nonlinear tests (accessibility,
     theorem LEL), which the invariants here do not touch and which cost seconds at n = 4."""
-    with mock.patch("armrank.core.analysis.analyze.nonlinear_extras", lambda *a, **k: None):
+    from armrank.core.analysis.analyze import NonlinearTests
+
+    with mock.patch("armrank.core.analysis.analyze.nonlinear_tests", lambda *a, **k: NonlinearTests(None, None)):
         yield
 
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from armrank.core.analysis.audit import audit
 from armrank.core.errors import ComputationError
 from armrank.core.linear.registry import COMPARED, IDS, INFO, REFERENCE_ID, REGISTRY
 from armrank.core.linear.result import TechniqueResult
@@ -33,8 +34,11 @@ class Comparison:
     dropped: list[str] = field(default_factory=list)  # the blocks of A0, B0 that differ, in words (why.py)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Analysis:
+    """Every technique and the reference at one operating point, their comparison, the nonlinear tests and the
+    reproduction audit: built whole by :func:`analyze`, never filled in afterwards."""
+
     model: ArmDynamics
     point: OperatingPoint
     io: IO
@@ -42,7 +46,7 @@ class Analysis:
     comparisons: list[Comparison]
     warnings: list[str] = field(default_factory=list)
     audit: list = field(default_factory=list)
-    accessibility: AccessibilityResult | NotComputed | None = None  # the Lie rank conditions (nonlinear_extras)
+    accessibility: AccessibilityResult | NotComputed | None = None  # the Lie rank conditions (nonlinear_tests)
     exact_linearization: LELResult | NotComputed | None = None  # theorem LEL for the end effector
 
 
@@ -54,24 +58,38 @@ def _ranks(r: TechniqueResult) -> str:
 _NONLINEAR_FAILURES = (ComputationError, np.linalg.LinAlgError, ValueError, ZeroDivisionError)
 
 
-def nonlinear_extras(a: Analysis, lie_depth: int | None = None, lel_check: bool = True) -> None:
-    """Fill ``a.accessibility`` (Lie algebra and observability rank conditions up to ``lie_depth``)
-    and ``a.exact_linearization`` (theorem LEL for the end effector).
+@dataclass(frozen=True)
+class NonlinearTests:
+    """The tests beside the linear ones: accessibility (Lie algebra and observability rank conditions) and
+    theorem LEL for the end effector, each a result or :class:`NotComputed`, and the warnings they raised."""
+
+    accessibility: AccessibilityResult | NotComputed | None
+    exact_linearization: LELResult | NotComputed | None
+    warnings: tuple[str, ...] = ()
+
+
+def nonlinear_tests(model: ArmDynamics, point: OperatingPoint, io: IO, ref: TechniqueResult | None,
+                    lie_depth: int | None = None, lel_check: bool = True) -> NonlinearTests:
+    """Accessibility and observability up to ``lie_depth`` and theorem LEL.
 
     A failure in either becomes :class:`NotComputed` with the reason and a warning, never an
     exception: the linear verdicts stand on their own.
     """
     depth = DEFAULT_DEPTH if lie_depth is None else lie_depth
+    warnings = []
+    acc: AccessibilityResult | NotComputed
+    lel: LELResult | NotComputed
     try:
-        a.accessibility = accessibility(a.model, a.point, a.io, depth, ref=a.techniques.get(REFERENCE_ID))
+        acc = accessibility(model, point, io, depth, ref=ref)
     except _NONLINEAR_FAILURES as e:
-        a.accessibility = NotComputed(f"{type(e).__name__}: {e}")
-        a.warnings.append(f"accessibility not computed: {e}")
+        acc = NotComputed(f"{type(e).__name__}: {e}")
+        warnings.append(f"accessibility not computed: {e}")
     try:
-        a.exact_linearization = exact_linearization(a.model, a.point, a.io, check=lel_check)
+        lel = exact_linearization(model, point, io, check=lel_check)
     except _NONLINEAR_FAILURES as e:
-        a.exact_linearization = NotComputed(f"{type(e).__name__}: {e}")
-        a.warnings.append(f"exact_linearization not computed: {e}")
+        lel = NotComputed(f"{type(e).__name__}: {e}")
+        warnings.append(f"exact_linearization not computed: {e}")
+    return NonlinearTests(acc, lel, tuple(warnings))
 
 
 def at_input_precision(run, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> None:
@@ -133,33 +151,29 @@ def analyze(model: ArmDynamics, point: OperatingPoint | None = None, io: IO | No
             comps.append(Comparison(tid, None, None, None, None))
             continue
         comps.append(_compare(tid, r, ref))
-    a = Analysis(model, point, io, results, comps, warnings=list(point.warnings))
+    warnings = list(point.warnings)
     for c in comps:
         if c.same_controllability is False or c.same_observability is False:
             r = results[c.technique]
-            a.warnings.append(
+            warnings.append(
                 f"{INFO[c.technique].title} disagrees with the reference: it says {r.verdict} ({_ranks(r)}), "
                 f"the exact linearization says {ref.verdict} ({_ranks(ref)})"
             )
     if on_stage is not None:
         on_stage("nonlinear tests (Lie brackets, end-effector condition)")
-    nonlinear_extras(a, lie_depth, lel_check)
-    acc = a.accessibility
+    nl = nonlinear_tests(model, point, io, ref, lie_depth, lel_check)
+    warnings += nl.warnings
+    acc = nl.accessibility
     ref_ctr = ref.tests()[0] if ref.applicable else None
     if isinstance(acc, AccessibilityResult) and ref_ctr is not None and acc.controllability.full and not ref_ctr.full:
-        a.warnings.append(
+        warnings.append(
             f"the exact linearization is uncontrollable (staircase: controllable dimension {ref_ctr.rank} "
             f"of {ref_ctr.required}) but the Lie algebra rank condition holds at depth "
             f"{acc.controllability.full_at_depth}: the arm is accessible; the linear verdict is a property of the "
             "linearization, not of the arm"
         )
-    try:
-        from armrank.core.analysis.audit import audit
-    except ImportError:
-        return a
-
-    a.audit = audit(a)
-    return a
+    return Analysis(model, point, io, results, comps, warnings, audit(model, results), nl.accessibility,
+                    nl.exact_linearization)
 
 
 def nonlinear_summary(a: Analysis) -> list[tuple[str, str, bool | None]]:

@@ -35,8 +35,8 @@ def _close(printed: np.ndarray, computed: np.ndarray) -> bool:
     return bool(np.all(np.abs(p - computed) <= 0.5 * ulp + 1e-9))
 
 
-def _computed(a, technique: str, matrix: str, shape) -> tuple[np.ndarray | None, str]:
-    r = a.techniques.get(technique)
+def _computed(techniques, technique: str, matrix: str, shape) -> tuple[np.ndarray | None, str]:
+    r = techniques.get(technique)
     if r is None or not r.applicable:
         return None, ""
     if matrix in ("A0", "B0", "D0"):
@@ -73,10 +73,10 @@ def _scara_hypotheses(model: ArmDynamics) -> list[tuple[str, np.ndarray]]:
     return out
 
 
-def _explain(a, technique: str, matrix: str, printed: np.ndarray, computed: np.ndarray) -> str:
-    if a.model.paper_preset == "scara" and technique == "modified_linear" and matrix in ("B0", "C0"):
+def _explain(model: ArmDynamics, technique: str, matrix: str, printed: np.ndarray, computed: np.ndarray) -> str:
+    if model.paper_preset == "scara" and technique == "modified_linear" and matrix in ("B0", "C0"):
         blk_p = printed[3:5, 0:2] if matrix == "B0" else printed[3:5, 0:2]
-        hyps = _scara_hypotheses(a.model)
+        hyps = _scara_hypotheses(model)
         scored = sorted(((float(np.abs(inv - blk_p).max()), name) for name, inv in hyps))
         best_d, best = scored[0]
         Wp = np.linalg.inv(blk_p)
@@ -93,13 +93,14 @@ def _explain(a, technique: str, matrix: str, printed: np.ndarray, computed: np.n
     return "differs from the value computed from the paper's own equations"
 
 
-def audit(a) -> list[AuditRow]:
+def audit(model: ArmDynamics, techniques) -> list[AuditRow]:
+    """The paper's printed matrices (paper_reference.PRINTED) against the techniques' results for its presets."""
     rows: list[AuditRow] = []
     for (preset, eq, technique, matrix), printed in PRINTED.items():
-        if preset != a.model.paper_preset:  # by identity: a user spec named scara.toml is not the paper's
+        if preset != model.paper_preset:  # by identity: a user spec named scara.toml is not the paper's
             continue
         P = np.array(printed, dtype=float)
-        C, extra = _computed(a, technique, matrix, P.shape)
+        C, extra = _computed(techniques, technique, matrix, P.shape)
         if C is None:
             rows.append(AuditRow(eq, technique, matrix, P, None, None, False, "technique not applicable here"))
             continue
@@ -109,7 +110,7 @@ def audit(a) -> list[AuditRow]:
             continue
         d = float(np.abs(P - C).max())
         ok = _close(P, C)
-        note = "matches to the printed five significant digits" if ok else _explain(a, technique, matrix, P, C)
+        note = "matches to the printed five significant digits" if ok else _explain(model, technique, matrix, P, C)
         if extra:
             note += "; " + extra
         rows.append(AuditRow(eq, technique, matrix, P, C, d, ok, note))
