@@ -22,7 +22,7 @@ PBH margin is only an upper bound.
 An under-actuated arm can be held only on its equilibria (``X(q) = u`` with ``u`` zero on the
 passive joints).  With ``hold="equilibria"`` (the default) armrank solves, at each point, the
 passive joints that are not on a grid axis for ``X_passive(q) = 0``, following the branch of
-equilibria through the ``at`` point (continuation, :func:`follow_branch`); a point that still is
+equilibria through the ``at`` point (continuation, :func:`~armrank.core.operating.continuation.follow_branch`); a point that still is
 not an equilibrium is recorded with ``equilibrium = false`` and no verdicts.  ``hold="any"`` evaluates it anyway (the linearization of a moving arm).
 
 The grid is cut into chunks; each worker builds the model once (a per-process cache keyed by the
@@ -48,6 +48,7 @@ from armrank.core.linear.result import RankTest
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
 from armrank.core.numbers import number
+from armrank.core.operating.continuation import follow_branch
 from armrank.core.operating.point import OperatingPoint
 
 SCHEMA = "armrank.sweep/1"
@@ -386,61 +387,6 @@ def _tau(d: Any, A: np.ndarray, M: np.ndarray, observe: bool) -> dict:
         t = distance(A.T, M.T) if observe else distance(A, M)
         return {"tau": t.upper, "tau_lower": float(t.lower or 0.0)}
     return {"tau": float(d["upper"]), "tau_lower": float(d["lower"])}
-
-
-def _solve_passive(model: ArmDynamics, q: np.ndarray, free: list[int]) -> tuple[np.ndarray, bool]:
-    """Newton on ``tau_free(q) = 0`` over the free passive coordinates, ``tau = S^-1 X`` the motor
-    torques that balance gravity (``X`` itself when motors act on the coordinates), exact Jacobian."""
-    from armrank.core.model.io import actuation_matrix
-
-    S = actuation_matrix(model)
-    q = q.copy()
-    for _ in range(50):
-        ev = model.eval(q)
-        tau, dtau = np.linalg.solve(S, ev.X), np.linalg.solve(S, ev.dX)
-        r = tau[free]
-        scale = max(1.0, float(np.abs(ev.X).max()))
-        if np.abs(r).max() <= 1e-12 * scale:
-            return q, True
-        Jf = dtau[np.ix_(free, free)]
-        try:
-            step = np.linalg.lstsq(Jf, -r, rcond=None)[0]
-        except np.linalg.LinAlgError:
-            return q, False
-        nrm = float(np.linalg.norm(step))
-        if nrm > 0.5:  # damped: stay on the branch nearest the start
-            step *= 0.5 / nrm
-        q[free] += step
-        if not np.all(np.isfinite(q)):
-            return q, False
-    return q, False
-
-
-CONT_STEP = 0.1  # rad or m: largest move of the grid coordinates per continuation step
-
-
-def follow_branch(model: ArmDynamics, q_start: np.ndarray, q_target: np.ndarray, free: list[int]) -> tuple[np.ndarray, bool]:
-    """The equilibrium on the branch through ``q_start`` whose non-free coordinates are ``q_target``'s.
-
-    Natural-parameter continuation: solve ``X_free = 0`` at the start (the ``--at`` point), then move
-    the other coordinates to their grid values in steps of at most ``CONT_STEP``, re-solving from the
-    previous solution each time.  Each point depends only on the start and its own coordinates (not
-    on the chunking), and a 1-D sweep stays on one family: the Pendubot from hanging down keeps link 2
-    hanging (``q1 + q2 = 0``) over the whole circle of ``q1`` instead of jumping to the nearest zero.
-    """
-    q, ok = _solve_passive(model, np.asarray(q_start, float), free)
-    if not ok:
-        return q, False
-    fixed = [j for j in range(len(q)) if j not in free]
-    start = q[fixed].copy()
-    delta = np.asarray(q_target, float)[fixed] - start
-    steps = max(1, math.ceil(float(np.abs(delta).max(initial=0.0)) / CONT_STEP))
-    for k in range(1, steps + 1):
-        q[fixed] = start + delta * (k / steps)
-        q, ok = _solve_passive(model, q, free)
-        if not ok:
-            return q, False
-    return q, True
 
 
 def _wrap(q: np.ndarray, types: Sequence[str]) -> np.ndarray:
