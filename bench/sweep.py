@@ -29,7 +29,9 @@ def main(argv: list[str] | None = None) -> None:
     a = ap.parse_args(argv)
 
     from armrank.core.arms.urdf import planar_chain_urdf
-    from armrank.core.sweep.run import TECHNIQUE_IDS, Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import TECHNIQUE_IDS, SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
 
     path = os.path.join(tempfile.mkdtemp(prefix="armrank-bench-"), "planar2r.urdf")
     with open(path, "w") as f:

@@ -285,7 +285,7 @@ def _sweep_file(target: str):
 
     from armrank.core.errors import InputError
     from armrank.core.readcap import read_capped_json_text
-    from armrank.core.sweep.run import result_from_dict
+    from armrank.core.sweep.gridfile import result_from_dict
 
     text = read_capped_json_text(target, "TARGET", "sweep grid")
     try:
@@ -346,7 +346,9 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
     _check_n(n)
     from armrank.core.arms.targets import parse_sets
     from armrank.core.errors import InputError
-    from armrank.core.sweep.run import DEFAULT_METRICS, TECHNIQUE_IDS, Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import DEFAULT_METRICS, TECHNIQUE_IDS, SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
 
     out_suffix = os.path.splitext(output)[1].lower()
     if out_suffix not in (".json", ".parquet"):

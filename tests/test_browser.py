@@ -59,7 +59,9 @@ def drawn(d) -> int:
 def reports(paper, tmp_path_factory) -> dict[str, tuple[Path, dict]]:
     """``name -> (html file, expected counts)`` for the paper's arms, the six-link chain and a sweep."""
     from armrank.core.analysis.pipeline import Request, analyze_request
-    from armrank.core.sweep.run import Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
     from armrank.reports.context import report_view
     from armrank.reports.html import render_html
     from armrank.reports.sweep import render_sweep_html, sweep_view

@@ -77,7 +77,9 @@ def test_every_format_identical_across_hash_seeds(tmp_path):
 def test_sweep_figure_bytes_do_not_depend_on_what_the_process_drew_before():
     """Figure 1 of an analysis report sets matplotlib's rcParams (font size, grid); a sweep figure drawn
     after it in the same process (the TUI exports both) must be the bytes `armrank sweep --report` draws."""
-    from armrank.core.sweep.run import Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
     from armrank.reports.figures import _setup
     from armrank.reports.sweep import figure_bytes
 

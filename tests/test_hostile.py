@@ -63,7 +63,8 @@ def test_the_json_memory_estimate_bounds_what_parsing_takes():
     import tracemalloc
 
     from armrank.core.readcap import json_memory
-    from armrank.core.sweep.run import Recipe, run_sweep
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
     from armrank.reports.sweep import sweep_json
 
     golden = os.path.join(os.path.dirname(__file__), "golden", "paper.json")  # the paper's two arms, every technique
@@ -188,7 +189,9 @@ def grid_dict():
     """A real sweep file's content (pendubot on a 3 x 2 grid), to tamper with."""
     import json
 
-    from armrank.core.sweep.run import Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
     from armrank.reports.canonical import dumps
 
     res = run_sweep(Recipe("pendubot"), ["q1=0:1:3", "q2=0,0.5"], SweepOptions(techniques=("reference", "linear"),
@@ -197,7 +200,7 @@ def grid_dict():
 
 
 def test_the_untampered_grid_reads_back(grid_dict):
-    from armrank.core.sweep.run import result_from_dict
+    from armrank.core.sweep.gridfile import result_from_dict
 
     res = result_from_dict(grid_dict)
     assert res.done == 6 and res.shape == (3, 2)
@@ -236,7 +239,7 @@ def _set(path, value):
 def test_a_tampered_grid_is_refused_naming_the_field(grid_dict, edit, field):
     import copy
 
-    from armrank.core.sweep.run import result_from_dict
+    from armrank.core.sweep.gridfile import result_from_dict
 
     d = copy.deepcopy(grid_dict)
     edit(d)
@@ -259,7 +262,7 @@ def test_huge_axis_count_is_refused_before_allocating():
     import resource
 
     from armrank.core.arms.targets import load_model
-    from armrank.core.sweep.run import MAX_POINTS, parse_over
+    from armrank.core.sweep.grid import MAX_POINTS, parse_over
 
     m = load_model("pendubot")
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
@@ -288,6 +291,8 @@ def test_a_scheduler_that_never_answers_times_out(monkeypatch):
     import socket
 
     import armrank.core.sweep.run as run
+    from armrank.core.sweep.grid import SweepOptions
+    from armrank.core.sweep.recipe import Recipe
 
     monkeypatch.setattr(run, "CONNECT_TIMEOUT_S", 1)
     srv = socket.socket()
@@ -296,7 +301,7 @@ def test_a_scheduler_that_never_answers_times_out(monkeypatch):
     try:
         t = time.monotonic()
         with pytest.raises(InputError, match="no answer within 1 s|Timed out") as e:
-            run.run_sweep(run.Recipe("pendubot"), ["q1=0:1:2"], run.SweepOptions(techniques=("reference",)),
+            run.run_sweep(Recipe("pendubot"), ["q1=0:1:2"], SweepOptions(techniques=("reference",)),
                           scheduler=f"tcp://127.0.0.1:{srv.getsockname()[1]}")
         assert e.value.field == "scheduler" and time.monotonic() - t < 10
     finally:
@@ -848,7 +853,9 @@ def test_a_signal_stops_a_dask_sweep_and_cancels_its_futures(dask_cluster):
     import signal
 
     from armrank.cli import signals
-    from armrank.core.sweep.run import Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
 
     dask_cluster["hang"] = lambda indices: indices[0] >= 10  # the rest wait: the sweep is mid-way when the signal comes
     seen = []

@@ -138,7 +138,9 @@ def to_toml(doc: dict) -> str:
 def valid(tmp_path_factory):
     """A valid analysis JSON (the golden report's SCARA), sweep grid and spec (the R-R-P example's first two links,
     quick to derive), the documents the tampered examples start from."""
-    from armrank.core.sweep.run import Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
     from armrank.reports.sweep import sweep_json
 
     analysis = json.loads((GOLDEN / "paper.json").read_text())["analyses"][0]

@@ -139,7 +139,7 @@ def test_equilibria_in_closed_form_are_exact():
 
 def test_over_bounds_use_the_parser():
     from armrank.core.arms.presets import build_preset
-    from armrank.core.sweep.run import parse_over
+    from armrank.core.sweep.grid import parse_over
 
     m = build_preset("two-link")
     assert list(parse_over("q1=-pi/2:pi/2:3", m).values) == [-math.pi / 2, 0.0, math.pi / 2]

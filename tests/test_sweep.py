@@ -14,7 +14,10 @@ from armrank.core.errors import InputError
 from armrank.core.model.io import IO
 from armrank.core.model.numeric import planar_chain
 from armrank.core.operating.point import operating_point
-from armrank.core.sweep.run import Recipe, SweepOptions, _pbh_margin, parse_over, run_sweep
+from armrank.core.sweep.grid import SweepOptions, parse_over
+from armrank.core.sweep.margins import pbh_margin
+from armrank.core.sweep.recipe import Recipe
+from armrank.core.sweep.run import run_sweep
 
 L = 0.3
 
@@ -69,18 +72,18 @@ def test_margins_equal_a_direct_analysis(p2):
                 t = res.points[i * 2 + j].techniques[tid]
                 assert t.controllability.full == r.controllability.full and t.observability.rank == r.observability.rank
                 assert t.controllability.sigma_min == pytest.approx(float(r.controllability.singular_values[3]), rel=1e-12)
-                assert t.observability.pbh == pytest.approx(_pbh_margin(r.A0, r.D0, True), rel=1e-6)
-                assert t.controllability.pbh == pytest.approx(_pbh_margin(r.A0, r.B0, False), rel=1e-6)
+                assert t.observability.pbh == pytest.approx(pbh_margin(r.A0, r.D0, True), rel=1e-6)
+                assert t.controllability.pbh == pytest.approx(pbh_margin(r.A0, r.B0, False), rel=1e-6)
             assert res.points[i * 2 + j].equilibrium is False  # hold=any: a moving arm, flagged
     assert res.grid("ctrb_pbh", "reference")[0, 0] != res.grid("ctrb_pbh", "reference")[1, 0]
 
 
 def test_pbh_margin_is_zero_exactly_when_uncontrollable():
     A = np.array([[0.0, 1.0], [0.0, 0.0]])
-    assert _pbh_margin(A, np.array([[0.0], [1.0]]), False) > 0.1
-    assert _pbh_margin(A, np.array([[1.0], [0.0]]), False) < 1e-12
-    assert _pbh_margin(A, np.array([[1.0, 0.0]]), True) > 0.1
-    assert _pbh_margin(A, np.array([[0.0, 1.0]]), True) < 1e-12
+    assert pbh_margin(A, np.array([[0.0], [1.0]]), False) > 0.1
+    assert pbh_margin(A, np.array([[1.0], [0.0]]), False) < 1e-12
+    assert pbh_margin(A, np.array([[1.0, 0.0]]), True) > 0.1
+    assert pbh_margin(A, np.array([[0.0, 1.0]]), True) < 1e-12
 
 
 def test_under_actuated_sweep_follows_the_equilibria(p2):
@@ -194,11 +197,11 @@ def test_pendubot_preset_follows_its_family_of_equilibria():
     a = build_analysis("pendubot", sensed="q1", at="q=" + ",".join(repr(float(x)) for x in p.q))
     ref = a.techniques["reference"]
     assert a.point.equilibrium and ref.controllability.full
-    assert p.techniques["reference"].controllability.pbh == pytest.approx(_pbh_margin(ref.A0, ref.B0, False), rel=1e-9)
+    assert p.techniques["reference"].controllability.pbh == pytest.approx(pbh_margin(ref.A0, ref.B0, False), rel=1e-9)
 
 
 def test_sweep_report_shows_the_singular_lines(p2, tmp_path):
-    from armrank.core.sweep.run import result_from_dict
+    from armrank.core.sweep.gridfile import result_from_dict
     from armrank.reports.sweep import sweep_json, write_sweep_report
 
     res = run_sweep(Recipe(p2, sets=(("g", "0"),)), ["q1=-pi:pi:5", "q2=-pi:pi:9"], SweepOptions(sensed="ee", techniques=("reference",)))
@@ -303,9 +306,10 @@ def _random_axis(name, rng, k, lo=-math.pi, hi=math.pi, extra=()):
 
 
 def _chunk_both(recipe, overs, opts):
-    from armrank.core.sweep.run import _model_for, evaluate_chunk
+    from armrank.core.sweep.recipe import model_for
+    from armrank.core.sweep.run import evaluate_chunk
 
-    m = _model_for(recipe)
+    m = model_for(recipe)
     axes = [parse_over(o, m) for o in overs]
     idx = list(range(int(np.prod([len(a.values) for a in axes]))))
     return evaluate_chunk(recipe, axes, opts, idx, batched=False), evaluate_chunk(recipe, axes, opts, idx, batched=True)
@@ -329,9 +333,9 @@ def test_batched_equals_pointwise_on_random_grids(engine, p2):
 
 
 def _model_for_engine(recipe):
-    from armrank.core.sweep.run import _model_for
+    from armrank.core.sweep.recipe import model_for
 
-    return _model_for(recipe).engine
+    return model_for(recipe).engine
 
 
 @pytest.mark.slow  # 40 s
@@ -349,14 +353,15 @@ def test_batched_points_are_not_evaluated_pointwise(p2, monkeypatch):
     """The batched path falls back to no pointwise analysis, singular lines (q2 = 0, pi) and horizontal links
     (a defective double zero eigenvalue, q1 + q2 = pi/2) included."""
     import armrank.core.operating.point as point
-    from armrank.core.sweep.run import _model_for, evaluate_chunk
+    from armrank.core.sweep.recipe import model_for
+    from armrank.core.sweep.run import evaluate_chunk
 
     calls = []
     real = point.operating_point
     monkeypatch.setattr(point, "operating_point", lambda *a, **k: calls.append(a) or real(*a, **k))
     rng = np.random.default_rng(5)
     overs = [_random_axis("q1", rng, 6, extra=(math.pi / 2, 0.0)), _random_axis("q2", rng, 6, extra=(0.0, math.pi))]
-    axes = [parse_over(o, _model_for(Recipe(p2))) for o in overs]
+    axes = [parse_over(o, model_for(Recipe(p2))) for o in overs]
     evaluate_chunk(Recipe(p2), axes, SweepOptions(sensed="ee"), list(range(64)))  # all four techniques, the origin too
     assert [a for a in calls if a[3:] == ("sweep point",)] == [] and len(calls) == 1  # only parse_at's --at point
 
@@ -365,13 +370,14 @@ def test_batched_points_are_not_evaluated_pointwise(p2, monkeypatch):
 def test_batched_pool_and_dask_equal_pointwise(p2):
     """The chunks of a process pool and of a Dask cluster, evaluated batched, against the pointwise analyses."""
     distributed = pytest.importorskip("distributed")
-    from armrank.core.sweep.run import _model_for, evaluate_chunk
+    from armrank.core.sweep.recipe import model_for
+    from armrank.core.sweep.run import evaluate_chunk
 
     rng = np.random.default_rng(8)
     overs = [_random_axis("q1", rng, 4), _random_axis("q2", rng, 4, extra=(0.0,))]
     opts = SweepOptions(sensed="ee", techniques=("reference", "linearization"))
     r = Recipe(p2)
-    axes = [parse_over(o, _model_for(r)) for o in overs]
+    axes = [parse_over(o, model_for(r)) for o in overs]
     pointwise = evaluate_chunk(r, axes, opts, list(range(20)), batched=False)
     pool = run_sweep(r, overs, opts, workers=2, chunk=6)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp", host="127.0.0.1",
@@ -403,7 +409,7 @@ def test_distance_metric_records_the_bracket_of_each_test():
     want = distance(A, B)
     assert res.grid("ctrb_tau", "reference")[2] == pytest.approx(want.upper, rel=1e-6)
     assert res.grid("obsv_tau", "reference")[2] == pytest.approx(distance(A.T, D.T).upper, rel=1e-6)
-    from armrank.core.sweep.run import result_from_dict
+    from armrank.core.sweep.gridfile import result_from_dict
 
     back = result_from_dict(json.loads(json.dumps(res.as_dict(), default=lambda x: x.tolist())))
     assert back.points[1].techniques["reference"].controllability.tau == res.points[1].techniques["reference"].controllability.tau

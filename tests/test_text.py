@@ -7,7 +7,7 @@ import ast
 import numpy as np
 import pytest
 
-from armrank.core.sweep.run import metric_name
+from armrank.core.sweep.margins import metric_name
 from armrank.core.text import matrix, number, vector
 
 

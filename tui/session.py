@@ -104,7 +104,7 @@ def report_formats() -> tuple[str, ...]:
 
 
 def sweep_recipe(request, model):
-    """How the command line builds the arm of ``request`` (a :class:`~armrank.core.sweep.run.Recipe`), so that
+    """How the command line builds the arm of ``request`` (a :class:`~armrank.core.sweep.recipe.Recipe`), so that
     a sweep exported from the TUI records its target as ``armrank sweep`` does; None for an arm that lives
     only in the editor (no file to name).
 
@@ -113,7 +113,7 @@ def sweep_recipe(request, model):
     set too, to the value analysed."""
     import re
 
-    from armrank.core.sweep.run import Recipe
+    from armrank.core.sweep.recipe import Recipe
 
     if request.target is None:
         return None

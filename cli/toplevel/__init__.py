@@ -27,7 +27,7 @@ if TYPE_CHECKING:
     from armrank.core.analysis.analyze import Analysis
     from armrank.core.analysis.placement import Placement
     from armrank.core.model.protocol import ArmDynamics
-    from armrank.core.sweep.run import SweepResult
+    from armrank.core.sweep.grid import SweepResult
 
 __all__ = ["analyze", "load", "placement", "report", "sweep", "__version__"]
 
@@ -88,7 +88,9 @@ def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuate
     >>> len(g.points)
     3
     """
-    from armrank.core.sweep.run import DEFAULT_METRICS, TECHNIQUE_IDS, Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import DEFAULT_METRICS, TECHNIQUE_IDS, SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
 
     overs = [over] if isinstance(over, str) else list(over)
     opts = SweepOptions(actuated=actuated, sensed=sensed, at=at, techniques=tuple(techniques or TECHNIQUE_IDS),

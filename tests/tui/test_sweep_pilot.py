@@ -40,7 +40,9 @@ async def wait_sweep(pilot, timeout: float = 60.0):
 async def test_open_urdf_and_sweep_the_elbow(urdf2):
     from textual.widgets import Input, Select, Static
 
-    from armrank.core.sweep.run import Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
     from armrank.tui.screens.sweep import SweepScreen
     from armrank.tui.widgets.verdicts import TechniqueColumn
 
@@ -167,7 +169,9 @@ async def _sweep_and_export(pilot, tmp_path, names):
 async def test_sweep_exports_its_grid_as_the_command_line_does(tmp_path):
     """The grid exported from the sweep view is byte for byte the one `armrank sweep` writes for the same
     arm and grid (the command shown under the plot): here computed in process with that command's options."""
-    from armrank.core.sweep.run import Recipe, SweepOptions, run_sweep
+    from armrank.core.sweep.grid import SweepOptions
+    from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
     from armrank.reports.sweep import write_sweep
 
     app = make_app(export_dir=str(tmp_path))

@@ -20,7 +20,7 @@ from textual.worker import get_current_worker
 
 from armrank.core.linear.info import REFERENCE_ID
 from armrank.core.model.params import by_link
-from armrank.core.sweep.run import metric_name
+from armrank.core.sweep.margins import metric_name
 from armrank.tui.fields import describe
 from armrank.tui.widgets.heatmap import heatmap
 from armrank.tui.widgets.lineplot import block_plot
@@ -111,7 +111,7 @@ class SweepScreen(Screen):
     @on(Input.Submitted)
     def action_run(self) -> None:
         from armrank.core.errors import InputError
-        from armrank.core.sweep.run import parse_over
+        from armrank.core.sweep.grid import parse_over
 
         err = self.query_one("#sweep-error", Label)
         overs = [self.over_text()] + ([o] if (o := self.query_one("#sweep-over2", Input).value.strip()) else [])
@@ -159,7 +159,7 @@ class SweepScreen(Screen):
         self.app.call_from_thread(self._finished, gen, res, key)
 
     def options(self):
-        from armrank.core.sweep.run import SweepOptions
+        from armrank.core.sweep.grid import SweepOptions
 
         return SweepOptions(actuated=",".join(str(j + 1) for j in self.actuated) or "none", sensed=",".join(self.sensed) or None,
                             at=self.at, techniques=(TECHNIQUE,))

@@ -1,0 +1,202 @@
+"""The grid of a sweep: its axes, what is evaluated at each point, and the points evaluated.
+
+A grid is the product of :class:`Axis` values: joint coordinates (``q2=-pi:pi:181``) and model
+parameters (``m3=0.1:1:10``), each parsed from one ``--over`` text (:func:`parse_over`).  A
+:class:`SweepResult` holds one :class:`SweepPoint` per grid point, in C order over the axes, and is
+written as canonical JSON (schema ``armrank.sweep/1``, :meth:`SweepResult.as_dict`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from armrank.core.errors import InputError
+from armrank.core.linear.registry import IDS
+from armrank.core.model.protocol import ArmDynamics
+from armrank.core.numbers import number
+from armrank.core.sweep.margins import TechniquePoint
+from armrank.core.sweep.recipe import Recipe
+
+SCHEMA = "armrank.sweep/1"
+TECHNIQUE_IDS = IDS
+METRICS = ("controllability", "observability", "lel", "distance")
+DEFAULT_METRICS = ("controllability", "observability", "lel")  # "distance" is opt-in: a Gu test per rank test and point
+MAX_POINTS = 2_000_000
+
+
+@dataclass
+class Axis:
+    """One axis of the grid: a joint coordinate (``kind`` "q", joint ``index``) or a model parameter."""
+
+    name: str
+    kind: str  # "q" (joint coordinate, index) | "param"
+    values: np.ndarray
+    index: int | None = None  # joint index for kind "q"
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "kind": self.kind, "values": self.values}
+
+
+
+def parse_over(text: str, model: ArmDynamics) -> Axis:
+    """``NAME=start:stop:count`` (inclusive, evenly spaced) or ``NAME=v1,v2,...``; NAME is ``qK`` or
+    a parameter of the model."""
+    field_name = "over"
+    if "=" not in text:
+        raise InputError(field_name, f"{text!r} is not NAME=start:stop:count", "q2=-pi:pi:181, m3=0.1:1:10, l1=0.2,0.3")
+    name, spec = (s.strip() for s in text.split("=", 1))
+    params = list(model.param_values())
+    m = re.fullmatch(r"q(\d+)", name)
+    if m:
+        k = int(m.group(1))
+        if not 1 <= k <= model.n:
+            raise InputError(field_name, f"{name!r}: the arm has joints 1..{model.n}", f"q1..q{model.n}")
+        kind, index = "q", k - 1
+    elif name in params:
+        kind, index = "param", None
+    else:
+        raise InputError(field_name, f"{name!r} is neither a joint coordinate nor a parameter of {model.name!r}",
+                         f"q1..q{model.n}, " + ", ".join(params))
+    f = f"over {name}"
+    if ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise InputError(f, f"{spec!r} is not start:stop:count", "e.g. -pi:pi:181")
+        a, b = number(parts[0], f), number(parts[1], f)
+        try:
+            cnt = int(parts[2]) if len(parts[2].strip()) <= 12 else MAX_POINTS + 1
+        except ValueError:
+            raise InputError(f, f"count {parts[2]!r} is not an integer", "an integer >= 1") from None
+        if not 1 <= cnt <= MAX_POINTS:  # before anything is allocated
+            raise InputError(f, f"count {parts[2].strip()} is out of range", f"1..{MAX_POINTS}, the grid's cap")
+        values = np.linspace(a, b, cnt)
+    else:
+        if not spec.strip():
+            raise InputError(f, "no values given", "start:stop:count or v1,v2,...")
+        items = spec.split(",")
+        if len(items) > MAX_POINTS:
+            raise InputError(f, f"{len(items)} values", f"at most {MAX_POINTS} (the grid's cap)")
+        values = np.array([number(p, f) for p in items])
+    if kind == "param" and np.any(values < 0):
+        raise InputError(f, "parameter values must be >= 0")
+    return Axis(name, kind, values, index)
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One evaluated grid point: where (``index`` into the axes, ``q``, the holding ``u``), whether it is
+    an equilibrium, and per technique its tests (``techniques`` None: not evaluated, not an equilibrium)."""
+
+    index: list[int]
+    q: np.ndarray
+    u: np.ndarray
+    equilibrium: bool
+    solved_passive: bool
+    lel_sigma_min: float | None = None  # smallest singular value of the end-effector Jacobian
+    techniques: dict[str, TechniquePoint] | None = None
+
+    def to_json(self) -> dict:
+        out: dict = {"index": self.index, "q": self.q, "u": self.u, "equilibrium": self.equilibrium,
+                     "solved_passive": self.solved_passive}
+        if self.lel_sigma_min is not None:
+            out["lel_sigma_min"] = self.lel_sigma_min
+        out["techniques"] = None if self.techniques is None else {k: t.to_json() for k, t in self.techniques.items()}
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict) -> SweepPoint:
+        techs = d.get("techniques")
+        return cls([int(i) for i in d["index"]], np.asarray(d["q"], float), np.asarray(d["u"], float),
+                   bool(d["equilibrium"]), bool(d.get("solved_passive", False)), d.get("lel_sigma_min"),
+                   None if techs is None else {k: TechniquePoint.from_json(t) for k, t in techs.items()})
+
+    def metric(self, key: str, technique: str | None = None) -> float | None:
+        """``key`` of the point itself (``equilibrium``, ``lel_sigma_min``) or of one technique."""
+        if technique is None:
+            v = {"equilibrium": self.equilibrium, "solved_passive": self.solved_passive,
+                 "lel_sigma_min": self.lel_sigma_min}.get(key)
+            return None if v is None else float(v)
+        t = (self.techniques or {}).get(technique)
+        return None if t is None else t.metric(key)
+
+
+@dataclass
+class SweepOptions:
+    """What each point evaluates: motors, outputs, the ``--at`` point, the techniques and metrics, and ``hold``:
+    ``"equilibria"`` solves the passive joints off the axes for an equilibrium and gives a point that is not one
+    no verdicts; ``"any"`` evaluates it anyway (the linearization of a moving arm)."""
+
+    actuated: str | None = None
+    sensed: str | None = None
+    at: str = "origin"
+    techniques: tuple[str, ...] = TECHNIQUE_IDS
+    metrics: tuple[str, ...] = DEFAULT_METRICS
+    hold: str = "equilibria"  # "equilibria" | "any"
+
+
+@dataclass
+class SweepResult:
+    """A sweep: its recipe, axes and options, and its points in grid order (None where not computed)."""
+
+    recipe: Recipe | None
+    model_name: str
+    n: int
+    axes: list[Axis]
+    options: SweepOptions
+    actuated: list[int]
+    sensed: list[str]
+    points: list[SweepPoint | None]  # grid order (C order over the axes); None = not computed
+    interrupted: bool = False
+    workers: int = 1
+    scheduler: str | None = None
+    notes: list[str] = field(default_factory=list)
+    stopped: str = ""  # why the run ended short of the grid other than by an interrupt (a chunk that timed out)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(a.values) for a in self.axes)
+
+    @property
+    def done(self) -> int:
+        return sum(p is not None for p in self.points)
+
+    def grid(self, key: str, technique: str | None = None) -> np.ndarray:
+        """A float grid of one metric (NaN where not computed): ``key`` like ``ctrb_pbh``,
+        ``obsv_sigma_min``, ``controllable``, ``lel_sigma_min``, ``equilibrium``."""
+        out = np.full(len(self.points), np.nan)
+        for i, p in enumerate(self.points):
+            v = None if p is None else p.metric(key, technique)
+            if v is not None:
+                out[i] = v
+        return out.reshape(self.shape)
+
+    def as_dict(self) -> dict:
+        return {
+            "schema": SCHEMA,
+            "target": None if self.recipe is None else {
+                "target": self.recipe.target, "n": self.recipe.n, "sets": dict(self.recipe.sets),
+                "base": self.recipe.base, "tip": self.recipe.tip},
+            "arm": {"name": self.model_name, "n": self.n},
+            "axes": [a.as_dict() for a in self.axes],
+            "shape": list(self.shape),
+            "actuated": [j + 1 for j in self.actuated],
+            "sensed": self.sensed,
+            "at": self.options.at,
+            "hold": self.options.hold,
+            "techniques": list(self.options.techniques),
+            "metrics": list(self.options.metrics),
+            "points": [None if p is None else p.to_json() for p in self.points],
+            "done": self.done,
+            "complete": self.done == len(self.points),
+            "notes": self.notes,
+        }
+
+
+def chunks_of(total: int, workers: int, chunk: int | None = None) -> list[list[int]]:
+    """The flat grid indices cut into chunks (``chunk`` points each, else about 8 chunks per worker, at most 2000 points)."""
+    size = chunk or max(1, min(2000, math.ceil(total / max(1, 8 * workers))))
+    return [list(range(s, min(total, s + size))) for s in range(0, total, size)]

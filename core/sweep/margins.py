@@ -1,0 +1,166 @@
+"""The margins of a sweep's rank tests: how far each verdict is from flipping.
+
+Per technique and rank test a grid point records the verdict, the rank and
+
+- ``sigma_min``: the smallest of the 2n singular values of the Kalman matrix ``C0`` / ``O0``
+  (eqs. 6-7), the quantity whose rank the paper reads (scale-dependent, tiny for long chains);
+- ``staircase`` (when the rank test ran one): the smallest singular value of the full-rank blocks
+  of the staircase form that decided the verdict;
+- ``pbh``: the PBH margin ``min over eigenvalues s of A0 of sigma_min([A0 - s I, B0])`` (and of
+  ``[A0 - s I; D0]`` for observability): zero exactly where the test fails, less sensitive to the
+  conditioning of the Kalman matrix;
+- with the metric ``distance``, ``tau`` and ``tau_lower``: the bracket of the distance to
+  uncontrollability (unobservability) of :func:`~armrank.core.linear.distance.distance`, of which the
+  PBH margin is only an upper bound;
+
+and, when the model has an end effector, ``lel_sigma_min``, the smallest singular value of the
+end-effector Jacobian ``J(q)`` (where theorem LEL of Kreutz loses rank).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from armrank.core.linear.result import RankTest
+
+
+@dataclass(frozen=True)
+class TestMargins:
+    """One rank test at one grid point: the verdict and its margins (see the module docstring)."""
+
+    full: bool
+    rank: int
+    method: str
+    sigma_min: float  # smallest of the 2n singular values of C0 / O0 (eqs. 6-7)
+    pbh: float  # min over the eigenvalues s of A0 of sigma_min([A0 - sI, B0]) (or [A0 - sI; D0])
+    staircase: float | None = None  # smallest singular value of the staircase blocks, when one ran
+    tau: float | None = None  # the distance to losing the rank, upper bound (metric "distance")
+    tau_lower: float | None = None  # its certified lower bound
+
+    def to_json(self, prefix: str) -> dict:
+        """The flat keys of the sweep JSON: ``ctrb_full``, ``ctrb_rank`` ... (``prefix`` ctrb | obsv)."""
+        out: dict = {f"{prefix}_full": self.full, f"{prefix}_rank": self.rank, f"{prefix}_method": self.method,
+                     f"{prefix}_sigma_min": self.sigma_min, f"{prefix}_pbh": self.pbh}
+        for key in ("staircase", "tau", "tau_lower"):
+            if getattr(self, key) is not None:
+                out[f"{prefix}_{key}"] = getattr(self, key)
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict, prefix: str) -> TestMargins | None:
+        if f"{prefix}_full" not in d:
+            return None
+        return cls(bool(d[f"{prefix}_full"]), int(d[f"{prefix}_rank"]), str(d[f"{prefix}_method"]),
+                   float(d[f"{prefix}_sigma_min"]), float(d[f"{prefix}_pbh"]), d.get(f"{prefix}_staircase"),
+                   d.get(f"{prefix}_tau"), d.get(f"{prefix}_tau_lower"))
+
+
+TEST_PREFIXES = {"ctrb": "controllability", "obsv": "observability"}
+MARGIN_NAMES = {"pbh": "margin (PBH)", "staircase": "staircase margin", "sigma_min": "smallest singular value of the Kalman matrix",
+                "full": "verdict (1 = full rank)", "rank": "rank", "tau": "distance (tau, upper bound)",
+                "tau_lower": "distance (tau, certified lower bound)"}
+
+
+def metric_name(key: str) -> str:
+    """The words for a flat metric key: ``ctrb_pbh`` -> ``controllability margin (PBH)``,
+    ``lel_sigma_min`` -> ``smallest singular value of J(q) (LEL)``; an unknown key is returned as is.
+    Margins are singular values of matrices that mix the units of positions and velocities (1/s, 1/s^2
+    and the inputs' units), so they are compared on a log scale, not read as a physical quantity."""
+    if key == "lel_sigma_min":
+        return "smallest singular value of J(q) (LEL)"
+    if key == "equilibrium":
+        return "equilibrium (1 = yes)"
+    prefix, _, rest = key.partition("_")
+    if prefix in TEST_PREFIXES and rest in MARGIN_NAMES:
+        return f"{TEST_PREFIXES[prefix]} {MARGIN_NAMES[rest]}"
+    return key
+
+
+@dataclass(frozen=True)
+class TechniquePoint:
+    """One technique at one grid point: not applicable (with the reason) or its rank tests."""
+
+    applicable: bool
+    reason: str | None = None
+    controllability: TestMargins | None = None
+    observability: TestMargins | None = None
+
+    def to_json(self) -> dict:
+        if not self.applicable:
+            return {"applicable": False, "reason": self.reason}
+        out: dict = {"applicable": True}
+        if self.controllability is not None:
+            out.update(self.controllability.to_json("ctrb"))
+        if self.observability is not None:
+            out.update(self.observability.to_json("obsv"))
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict) -> TechniquePoint:
+        if not d.get("applicable"):
+            return cls(False, d.get("reason"))
+        return cls(True, None, TestMargins.from_json(d, "ctrb"), TestMargins.from_json(d, "obsv"))
+
+    def metric(self, key: str) -> float | None:
+        """A flat key such as ``ctrb_pbh`` or ``obsv_full`` as a number (None when not recorded)."""
+        prefix, _, name = key.partition("_")
+        test = getattr(self, TEST_PREFIXES[prefix]) if prefix in TEST_PREFIXES else None
+        v = None if test is None else getattr(test, name, None)
+        return None if v is None else float(v)
+
+
+
+def pbh_margin(A: np.ndarray, M: np.ndarray, observe: bool) -> float:
+    """``min_s sigma_min([A - s I, B])`` (or of ``[A - s I; D]``) over the eigenvalues s of A."""
+    N = A.shape[0]
+    if M.size == 0:
+        return 0.0
+    lam = np.linalg.eigvals(A)
+    shifted = A[None, :, :] - lam[:, None, None] * np.eye(N)[None]
+    Mb = np.broadcast_to(M.astype(complex), (lam.size,) + M.shape)
+    P = np.concatenate([shifted, Mb], axis=1 if observe else 2)
+    return float(np.linalg.svd(P, compute_uv=False)[:, -1].min())
+
+
+def margins_of(t: RankTest, A: np.ndarray, M: np.ndarray, observe: bool, with_distance: bool = False) -> TestMargins:
+    """The margins of rank test ``t`` of ``(A, M)``: the test's own PBH and staircase margins when it computed
+    them, else the PBH margin computed here; with ``with_distance`` also ``tau`` and ``tau_lower``."""
+    sv = np.asarray(t.singular_values, float)
+    N = t.required
+    details = t.details if isinstance(t.details, dict) else {}
+    pb = details.get("pbh")
+    pbh = pb.get("margin") if isinstance(pb, dict) else None  # the rank test's own PBH, when it ran one
+    st = details.get("staircase")
+    stair = st.get("margin") if isinstance(st, dict) else None  # smallest singular value of the staircase blocks
+    return TestMargins(
+        full=bool(t.full),
+        rank=int(t.rank),
+        method=t.method,
+        sigma_min=float(sv[N - 1]) if sv.size >= N else 0.0,
+        pbh=float(pbh) if isinstance(pbh, (int, float)) else pbh_margin(A, M, observe),
+        staircase=float(stair) if isinstance(stair, (int, float)) else None,
+        **(distance_bracket(details.get("distance"), A, M, observe) if with_distance else {}),
+    )
+
+
+def distance_bracket(d: Any, A: np.ndarray, M: np.ndarray, observe: bool) -> dict:
+    """``tau`` and ``tau_lower`` of a test: the rank test's own bracket, or computed on ``(A, B)`` (``(A^T, D^T)``)."""
+    if not (isinstance(d, dict) and _finite(d.get("upper")) and _finite(d.get("lower"))):
+        from armrank.core.linear.distance import distance
+
+        t = distance(A.T, M.T) if observe else distance(A, M)
+        return {"tau": t.upper, "tau_lower": float(t.lower or 0.0)}
+    return {"tau": float(d["upper"]), "tau_lower": float(d["lower"])}
+
+
+def lel_sigma_min(J: np.ndarray) -> float:
+    """Smallest singular value of the end-effector Jacobian (zero when it has more rows than columns)."""
+    return float(np.linalg.svd(J, compute_uv=False).min()) if J.shape[0] <= J.shape[1] else 0.0
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
