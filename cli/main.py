@@ -363,7 +363,7 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
         if path is not None:
             check_writable(path, field)  # before the sweep, not after it
     if scheduler is not None:
-        from armrank.core.sweep.run import check_scheduler
+        from armrank.core.sweep.executors import check_scheduler
 
         check_scheduler(scheduler)
     mets = tuple(dict.fromkeys(m for x in metrics for m in (DEFAULT_METRICS if x == "all" else (x,))))

@@ -14,8 +14,8 @@ from collections.abc import Callable
 import numpy as np
 
 from armrank.core.linear.info import BY_ID
+from armrank.core.sweep.evaluate import paused_gc
 from armrank.core.sweep.margins import metric_name
-from armrank.core.sweep.run import paused_gc
 from armrank.reports.canonical import plain
 from armrank.reports.files import Cancellation, write_atomic
 

@@ -276,7 +276,7 @@ def test_huge_axis_count_is_refused_before_allocating():
 
 @pytest.mark.parametrize("text", ["garbage", "tcp://", "tcp://host", "http://h:1", "tcp://h:99999", "tcp://h:1/x"])
 def test_scheduler_address_is_checked(text):
-    from armrank.core.sweep.run import check_scheduler
+    from armrank.core.sweep.executors import check_scheduler
 
     with pytest.raises(InputError) as e:
         check_scheduler(text)
@@ -290,19 +290,20 @@ def test_a_scheduler_that_never_answers_times_out(monkeypatch):
     pytest.importorskip("distributed")
     import socket
 
-    import armrank.core.sweep.run as run
+    from armrank.core.sweep import executors
     from armrank.core.sweep.grid import SweepOptions
     from armrank.core.sweep.recipe import Recipe
+    from armrank.core.sweep.run import run_sweep
 
-    monkeypatch.setattr(run, "CONNECT_TIMEOUT_S", 1)
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT_S", 1)
     srv = socket.socket()
     srv.bind(("127.0.0.1", 0))
     srv.listen(4)
     try:
         t = time.monotonic()
         with pytest.raises(InputError, match="no answer within 1 s|Timed out") as e:
-            run.run_sweep(Recipe("pendubot"), ["q1=0:1:2"], SweepOptions(techniques=("reference",)),
-                          scheduler=f"tcp://127.0.0.1:{srv.getsockname()[1]}")
+            run_sweep(Recipe("pendubot"), ["q1=0:1:2"], SweepOptions(techniques=("reference",)),
+                      scheduler=f"tcp://127.0.0.1:{srv.getsockname()[1]}")
         assert e.value.field == "scheduler" and time.monotonic() - t < 10
     finally:
         srv.close()
@@ -810,9 +811,9 @@ def dask_cluster(_local_cluster, monkeypatch):
     is set; ``started`` counts the chunks begun."""
     import threading
 
-    from armrank.core.sweep import run
+    from armrank.core.sweep import executors
 
-    real = run.evaluate_chunk
+    real = executors.evaluate_chunk
     state = {"hang": lambda indices: False, "release": threading.Event(), "started": 0, "cluster": _local_cluster}
 
     def chunk(recipe, axes, opts, indices, *a, **k):
@@ -821,7 +822,7 @@ def dask_cluster(_local_cluster, monkeypatch):
             state["release"].wait(120)
         return real(recipe, axes, opts, indices, *a, **k)
 
-    monkeypatch.setattr(run, "evaluate_chunk", chunk)
+    monkeypatch.setattr(executors, "evaluate_chunk", chunk)  # the function the Dask workers call
     try:
         yield state
     finally:

@@ -306,8 +306,8 @@ def _random_axis(name, rng, k, lo=-math.pi, hi=math.pi, extra=()):
 
 
 def _chunk_both(recipe, overs, opts):
+    from armrank.core.sweep.evaluate import evaluate_chunk
     from armrank.core.sweep.recipe import model_for
-    from armrank.core.sweep.run import evaluate_chunk
 
     m = model_for(recipe)
     axes = [parse_over(o, m) for o in overs]
@@ -353,8 +353,8 @@ def test_batched_points_are_not_evaluated_pointwise(p2, monkeypatch):
     """The batched path falls back to no pointwise analysis, singular lines (q2 = 0, pi) and horizontal links
     (a defective double zero eigenvalue, q1 + q2 = pi/2) included."""
     import armrank.core.operating.point as point
+    from armrank.core.sweep.evaluate import evaluate_chunk
     from armrank.core.sweep.recipe import model_for
-    from armrank.core.sweep.run import evaluate_chunk
 
     calls = []
     real = point.operating_point
@@ -370,8 +370,8 @@ def test_batched_points_are_not_evaluated_pointwise(p2, monkeypatch):
 def test_batched_pool_and_dask_equal_pointwise(p2):
     """The chunks of a process pool and of a Dask cluster, evaluated batched, against the pointwise analyses."""
     distributed = pytest.importorskip("distributed")
+    from armrank.core.sweep.evaluate import evaluate_chunk
     from armrank.core.sweep.recipe import model_for
-    from armrank.core.sweep.run import evaluate_chunk
 
     rng = np.random.default_rng(8)
     overs = [_random_axis("q1", rng, 4), _random_axis("q2", rng, 4, extra=(0.0,))]

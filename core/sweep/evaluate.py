@@ -1,0 +1,218 @@
+"""Evaluation of a chunk of grid points: the operating point and every technique's margins at each.
+
+The points of one model (same parameter values) are evaluated together, on stacked arrays
+(:mod:`~armrank.core.sweep.batch`), or one by one through each technique's full analysis (the
+reference the batched path is tested against).  With ``hold="equilibria"`` the passive joints that
+are not on a grid axis are first solved for an equilibrium on the branch through the ``--at`` point
+(:func:`~armrank.core.operating.continuation.follow_branch`).  A point depends only on its own
+coordinates: results do not depend on the chunking.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from armrank.core.linear.registry import TechniqueFn
+from armrank.core.model.io import IO
+from armrank.core.model.protocol import ArmDynamics
+from armrank.core.operating.continuation import follow_branch
+from armrank.core.operating.point import OperatingPoint
+from armrank.core.sweep.grid import Axis, SweepOptions, SweepPoint
+from armrank.core.sweep.margins import TechniquePoint, TestMargins, distance_bracket, lel_sigma_min, margins_of
+from armrank.core.sweep.recipe import Recipe, model_for
+
+
+def _wrap(q: np.ndarray, types: Sequence[str]) -> np.ndarray:
+    """``q`` with its revolute coordinates wrapped to [-pi, pi] (and -0.0 made 0.0)."""
+    out = q.copy()
+    for i, t in enumerate(types):
+        if t == "R":
+            out[i] = math.remainder(out[i], 2 * math.pi)
+    return out + 0.0
+
+
+def evaluate_chunk(recipe: Recipe | None, axes: list[Axis], opts: SweepOptions, indices: list[int],
+                   model: ArmDynamics | None = None, batched: bool = True) -> list[tuple[int, SweepPoint]]:
+    """Evaluate the grid points with flat ``indices``; the model is built once per process.
+
+    ``batched`` evaluates the points of one model together on stacked arrays (:mod:`~armrank.core.sweep.batch`);
+    ``False`` runs each technique's full analysis point by point (the reference the batched path is tested
+    against).  A sweep is a map of float64 verdicts and margins: no rank test goes to extended precision here,
+    nor computes the distance to uncontrollability within the rank test (the opt-in metric ``distance``
+    computes it once per recorded test, :func:`~armrank.core.sweep.margins.distance_bracket`)."""
+    from armrank.core.linear import distance
+    from armrank.core.linear.float64 import float64_only
+
+    with float64_only(), distance.skipped(), paused_gc():
+        return _evaluate_chunk(recipe, axes, opts, indices, model, batched)
+
+
+@contextlib.contextmanager
+def paused_gc():
+    """The cyclic garbage collector off while a sweep builds its points (and their JSON): the points are
+    trees of arrays, numbers and dicts, which reference counting frees, but each automatic collection
+    walks every live object, the symbolic model's expressions included (0.7 of 4.9 s on the 181 x 181
+    2R sweep).  Collection resumes afterwards, as it was."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
+def _evaluate_chunk(recipe: Recipe | None, axes: list[Axis], opts: SweepOptions, indices: list[int],
+                    model: ArmDynamics | None, batched: bool = True) -> list[tuple[int, SweepPoint]]:
+    from armrank.core.model.io import ee_unavailable, parse_actuated, parse_sensed
+    from armrank.core.operating.point import parse_at
+
+    base_model = model_for(recipe, model)
+    io = IO(parse_actuated(opts.actuated, base_model.n), parse_sensed(opts.sensed, base_model.n, ee_unavailable(base_model)))
+    q_base = parse_at(opts.at, base_model, io).q
+    shape = tuple(len(a.values) for a in axes)
+    q_axes = {a.index for a in axes if a.kind == "q"}
+    passive = [j for j in range(base_model.n) if j not in io.actuated]
+    free = [j for j in passive if j not in q_axes]
+    groups: dict[tuple, list[tuple[int, tuple, np.ndarray, bool]]] = {}  # parameter values -> (flat, index, q, solved)
+    models: dict[tuple, ArmDynamics] = {}
+    for flat in indices:
+        idx = np.unravel_index(flat, shape)
+        q = q_base.copy()
+        pvals = {}
+        for a, i in zip(axes, idx, strict=True):
+            if a.kind == "q":
+                q[a.index] = a.values[i]
+            else:
+                pvals[a.name] = float(a.values[i])
+        key = tuple(sorted(pvals.items()))
+        m = models.get(key)
+        if m is None:
+            m = models[key] = base_model.with_params(pvals) if pvals else base_model
+        solved = False
+        if passive and free and opts.hold == "equilibria":
+            qs, ok = follow_branch(m, q_base, q, free)
+            if ok:
+                qs = _wrap(qs, base_model.joint_types)
+                solved = bool(np.abs(qs - q).max() > 1e-12)
+                q = qs
+        groups.setdefault(key, []).append((flat, tuple(int(i) for i in idx), q, solved))
+    out: list[tuple[int, SweepPoint]] = []
+    for key, pts in groups.items():
+        evaluate = _points_batched if batched else _points_pointwise
+        out += evaluate(models[key], pts, io, opts)
+    out.sort(key=lambda fr: fr[0])
+    return out
+
+
+def _points_pointwise(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> list[tuple[int, SweepPoint]]:
+    """Each point on its own: the operating point, the LEL Jacobian, each technique's full analysis."""
+    from armrank.core.linear.common import end_effector_jacobian
+    from armrank.core.linear.registry import REGISTRY
+    from armrank.core.operating.point import operating_point
+
+    technique_fn = {t.id: t.run for t in REGISTRY}
+    out = []
+    for flat, idx, q, solved in pts:
+        pt = operating_point(m, q, io, "sweep point")
+        lel = None
+        if m.ee is not None and "lel" in opts.metrics:
+            lel = lel_sigma_min(end_effector_jacobian(m, q))
+        techs: dict[str, TechniquePoint] | None = None
+        if pt.equilibrium or opts.hold != "equilibria":
+            techs = {tid: _technique_point(technique_fn[tid], m, pt, io, opts.metrics) for tid in opts.techniques}
+        out.append((flat, SweepPoint(list(idx), q, pt.u, bool(pt.equilibrium), bool(solved), lel, techs)))
+    return out
+
+
+def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> list[tuple[int, SweepPoint]]:
+    """All points of one model at once (:mod:`~armrank.core.sweep.batch`); the staircase and the points the
+    stacked path leaves out run pointwise."""
+    from armrank.core.errors import ComputationError
+    from armrank.core.linear.rank import DECIDER
+    from armrank.core.linear.registry import REGISTRY
+    from armrank.core.operating.point import held_inputs, operating_point
+    from armrank.core.sweep import batch
+
+    Q = np.array([q for _, _, q, _ in pts], dtype=float).reshape(len(pts), m.n)
+    st = m.eval_batch(Q)
+    U, held = held_inputs(m, st.X, io)
+    run = held | (opts.hold != "equilibria")
+    lel = None
+    if m.ee is not None and "lel" in opts.metrics:
+        J = st.J
+        assert J is not None
+        lel = np.linalg.svd(J, compute_uv=False).min(axis=1) if J.shape[1] <= J.shape[2] else np.zeros(len(pts))
+    sel = np.flatnonzero(run)
+    stacked: dict[str, batch.StackedTechnique] = {}
+    if sel.size:
+        sub = _select(st, sel)
+        usable = batch.usable_inertia(sub)
+        try:
+            D0 = batch.output_stack(sub, io, m.n)
+        except ComputationError:
+            D0 = None
+        if D0 is not None:
+            for tid in opts.techniques:
+                if batch.batchable(tid, m):
+                    stacked[tid] = batch.stacked_technique(tid, m, sub, U[sel], D0, io, usable)
+    row_of = {int(p): r for r, p in enumerate(sel)}
+    technique_fn = {t.id: t.run for t in REGISTRY}
+    out = []
+    for p, (flat, idx, q, solved) in enumerate(pts):
+        techs: dict[str, TechniquePoint] | None = None
+        if run[p]:
+            techs = {}
+            pt = None
+            for tid in opts.techniques:
+                s, r = stacked.get(tid), row_of[p]
+                if s is None or s.pointwise[r]:
+                    pt = pt or operating_point(m, q, io, "sweep point")
+                    techs[tid] = _technique_point(technique_fn[tid], m, pt, io, opts.metrics)
+                    continue
+                N2 = 2 * m.n
+                dist = "distance" in opts.metrics
+                techs[tid] = TechniquePoint(
+                    True, None,
+                    TestMargins(bool(s.ctrb_dim[r] >= N2), int(s.ctrb_dim[r]), DECIDER, float(s.ctrb.sigma_min[r]),
+                                float(s.ctrb.pbh[r]), float(s.ctrb_margin[r]),
+                                **(distance_bracket(None, s.A0[r], s.B0[r], False) if dist else {})) if "controllability" in opts.metrics else None,
+                    TestMargins(bool(s.obsv_dim[r] >= N2), int(s.obsv_dim[r]), DECIDER, float(s.obsv.sigma_min[r]),
+                                float(s.obsv.pbh[r]), float(s.obsv_margin[r]),
+                                **(distance_bracket(None, s.A0[r], s.D0[r], True) if dist else {})) if "observability" in opts.metrics else None,
+                )
+        out.append((flat, SweepPoint(list(idx), q, U[p], bool(held[p]), bool(solved),
+                                     None if lel is None else float(lel[p]), techs)))
+    return out
+
+
+def _select(st, rows: np.ndarray):
+    """The stacked dynamics at some of its points."""
+    from armrank.core.model.stacked import StackedDynamics
+
+    return StackedDynamics(st.Q[rows], st.W[rows], st.X[rows], st.dX[rows], st.Vlin[rows], st.F[rows],
+                           lambda: st.dW[rows], lambda: None if st.J is None else st.J[rows])
+
+
+def _technique_point(fn: TechniqueFn, m: ArmDynamics, pt: OperatingPoint, io: IO, metrics: tuple[str, ...]) -> TechniquePoint:
+    """One technique at one point: its margins for the requested metrics, or why it does not apply."""
+    from armrank.core.errors import ComputationError
+
+    try:
+        r = fn(m, pt, io)
+    except ComputationError as e:
+        return TechniquePoint(False, str(e))
+    if not r.applicable:
+        return TechniquePoint(False, r.reason)
+    (A0, B0, D0), (ctr, obs) = r.system(), r.tests()
+    dist = "distance" in metrics
+    return TechniquePoint(
+        True, None,
+        margins_of(ctr, A0, B0, False, dist) if "controllability" in metrics else None,
+        margins_of(obs, A0, D0, True, dist) if "observability" in metrics else None,
+    )
