@@ -115,6 +115,21 @@ def test_chunking_and_process_pool_do_not_change_the_result(p2):
     assert sweep_json(one) == sweep_json(pool)
 
 
+def test_an_interrupted_process_pool_leaves_no_worker_running():
+    """Ctrl-C in the parent (here: from the progress callback) keeps the points done and terminates the pool's
+    workers (found by the pids their initializer reported, not the executor's private attributes) instead of
+    letting them finish the chunks queued for them."""
+    import multiprocessing as mp
+
+    def stop(done, total):
+        raise KeyboardInterrupt
+
+    res = run_sweep(Recipe("pendubot"), ["q1=0:1:4000"], SweepOptions(techniques=("reference",), metrics=("controllability",)),
+                    workers=2, chunk=20, progress=stop)
+    assert res.interrupted and 0 < res.done < 4000
+    assert mp.active_children() == []
+
+
 def test_dask_local_cluster_equals_local(p2):
     distributed = pytest.importorskip("distributed")
     from armrank.reports.sweep import sweep_json

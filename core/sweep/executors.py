@@ -21,27 +21,42 @@ CHUNK_TIMEOUT_S = 900.0
 POLL_S = 0.1  # the Dask driver's polling period: the latency of a signal and of the timeout
 BLAS_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
+_STOP: Any = None  # in a pool worker: the pool's stop event (set by the parent on a signal)
+
 
 def _dask_chunk(args):
     recipe, axes, opts, indices = args
     return evaluate_chunk(recipe, axes, opts, indices)
 
 
-def _pool_init(recipe: Recipe) -> None:
+def _pool_init(recipe: Recipe, started, stop) -> None:
+    """A pool worker's start: Ctrl-C ignored, its pid sent to the parent (which terminates it on a signal),
+    the stop event kept, the model built once."""
+    import os
     import signal
 
+    global _STOP
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's: it keeps what is done
+    started.put(os.getpid())
+    _STOP = stop
     model_for(recipe)  # build once per worker process
 
 
 def _pool_chunk(args):
+    if _STOP is not None and _STOP.is_set():  # the sweep is stopping: a chunk still queued is not started
+        return []
     recipe, axes, opts, indices = args
     return evaluate_chunk(recipe, axes, opts, indices)
 
 
 def run_pool(recipe, axes, opts, parts, workers, take) -> None:
-    """The chunks on a local pool of ``workers`` spawned processes (one BLAS thread each); on a signal the
-    pool is shut down, the chunks not started are cancelled and the workers are terminated."""
+    """The chunks on a local pool of ``workers`` spawned processes (one BLAS thread each).
+
+    On a signal the pool is shut down, the chunks not started are cancelled, and the workers are
+    terminated, else the interpreter's exit would wait for the running chunks.  ``concurrent.futures``
+    has no public list of a pool's processes, so each worker's initializer sends its pid on a queue
+    (:func:`_pool_init`) and the parent terminates those of its children (:func:`_pool_workers`); a worker
+    still starting then finds the stop event set and skips the chunks already queued for it."""
     import concurrent.futures as cf
     import multiprocessing as mp
     import os
@@ -50,7 +65,8 @@ def run_pool(recipe, axes, opts, parts, workers, take) -> None:
     # one BLAS thread per worker process (workers x threads <= cores); spawned children read it at import
     saved = {k: os.environ.get(k) for k in BLAS_ENV}
     os.environ.update({k: "1" for k in BLAS_ENV})
-    ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_pool_init, initargs=(recipe,))
+    started, stop = ctx.SimpleQueue(), ctx.Event()
+    ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_pool_init, initargs=(recipe, started, stop))
     caught: list[int] = []
     try:
         with _signals_deferred(caught):
@@ -62,9 +78,9 @@ def run_pool(recipe, axes, opts, parts, workers, take) -> None:
                 for f in done:
                     take(f.result())
     except KeyboardInterrupt:
-        procs = list((getattr(ex, "_processes", None) or {}).values())  # shutdown forgets them
+        stop.set()
         ex.shutdown(wait=False, cancel_futures=True)
-        _stop_workers(procs)  # else the interpreter's exit waits for the running chunks
+        _stop_workers(_pool_workers(started))  # else the interpreter's exit waits for the running chunks
         if caught:  # the handlers are back in place and no lock is held: deliver the signal now
             _redeliver(caught[0])
         raise
@@ -75,6 +91,16 @@ def run_pool(recipe, axes, opts, parts, workers, take) -> None:
             else:
                 os.environ[k] = v
     ex.shutdown(wait=True)
+
+
+def _pool_workers(started) -> list:
+    """The live child processes whose initializer sent their pid on ``started``."""
+    import multiprocessing as mp
+
+    pids = set()
+    while not started.empty():
+        pids.add(started.get())
+    return [p for p in mp.active_children() if p.pid in pids]
 
 
 @contextlib.contextmanager
@@ -164,7 +190,7 @@ def _connect(Client, address: str):
 
 
 def _stop_workers(procs: list) -> None:
-    """Terminate a process pool's workers (Python 3.11 has no public call for it: the pool's ``_processes``)."""
+    """Terminate processes (the pool's workers, :func:`_pool_workers`), killing those that outlive 2 s."""
     for proc in procs:
         with contextlib.suppress(Exception):
             proc.terminate()
