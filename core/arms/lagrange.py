@@ -1,5 +1,8 @@
 """Dynamics from geometry by Lagrange's equations: ``W(q) q'' + V(q, q') q' + F q' + X(q) = u``.
 
+(Over 500 lines, one concept: the geometry of a planar, DH or spatial chain to W, V, X by Lagrange's
+equations, with its simplifications; splitting by chain kind would repeat the energy terms.)
+
 ``W = sum_i (m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i)`` (kinetic energy ``q'^T W q' / 2``),
 ``X = dP/dq`` for the potential ``P``, ``V_ij = sum_k c_ijk q'_k`` with the Christoffel symbols
 ``c_ijk = (dW_ij/dq_k + dW_ik/dq_j - dW_jk/dq_i) / 2`` (so ``W' - 2V`` is skew-symmetric), and

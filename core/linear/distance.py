@@ -1,5 +1,8 @@
 """Distance to uncontrollability, ``tau(A, B) = min over complex s of sigma_min([A - sI, B])`` (Eising 1984).
 
+(Over 500 lines, one algorithm: the bracket's upper search, the branch and bound and Gu's test share
+their round-off rules and are read together.)
+
 ``tau`` is the 2-norm of the smallest perturbation ``[dA, dB]`` that makes ``(A + dA, B + dB)``
 uncontrollable; the distance to unobservability of ``(A, D)`` is ``tau(A^T, D^T)``.  The PBH margin
 (``sigma_min`` at the eigenvalues of ``A``) is only an upper bound of it.

@@ -1,5 +1,8 @@
 """Rank tests of controllability and observability (eqs. 6-7, 16-17, 27-28), decided robustly.
 
+(Over 500 lines, one concept: the three tests, the decision rule over them and its extended-precision and
+input-precision steps read as one argument; the details records become typed in the issue "One contract".)
+
 Three tests are computed for every ``(A0, B0, D0)``:
 
 - ``kalman_svd``: the rank of the Kalman matrix ``C0 = [B0 A0B0 ... A0^(2n-1)B0]`` (eq. 6) or

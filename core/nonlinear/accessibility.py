@@ -1,5 +1,8 @@
 """Nonlinear accessibility and observability rank conditions at an operating point.
 
+(Over 500 lines, one concept: the Lie brackets on Taylor jets, their rank per depth and the jet check
+are one computation.)
+
 The arm ``W z2' + V z2 + F z2 + X = S u`` (Rubio et al., eqs. 1 and 19) is the affine system
 ``z' = f(z) + sum_j g_j(z) v_j`` with the holding input ``u0`` in the drift:
 

@@ -1,4 +1,7 @@
 """The arm editor: links in a table (add, remove, reorder, R/P, motor), the selected link's
+
+(Over 500 lines: the screen's widgets move to widgets/ by feature with the TUI's Messages and reactive
+state, the next slice of the issue "One contract" and of the TUI issue.)
 parameters with inline validation, what is measured, the plane and mode, TOML load/save.
 
 The editor holds a plain dict in the spec schema of :mod:`armrank.core.arms.spec` and names its fields
