@@ -36,7 +36,8 @@ def source_files() -> dict[str, Path]:
             if path.suffix not in SHIPPED or "__pycache__" in path.parts or rel.startswith(TOPLEVEL + "/"):
                 continue
             out[target + rel[len(folder):]] = path
-    out["armrank/__main__.py"] = Path(REPO, TOPLEVEL, "__main__.py")
+    for name in ("__init__.py", "__main__.py"):  # the armrank package's own files: the public API, python -m armrank
+        out[f"armrank/{name}"] = Path(REPO, TOPLEVEL, name)
     return out
 
 
@@ -97,8 +98,8 @@ def test_wheel_data_files(wheel):
     examples = sorted(p.name for p in Path(REPO, "core", "examples").glob("*.toml"))
     assert len(examples) >= 3 and {f"armrank/core/examples/{e}" for e in examples} <= names
     with zipfile.ZipFile(wheel[0]) as z:
-        assert z.read("armrank/__main__.py") == Path(REPO, TOPLEVEL, "__main__.py").read_bytes()
-        assert "armrank/__init__.py" not in z.namelist()  # armrank stays a namespace
+        for name in ("__init__.py", "__main__.py"):  # armrank is a package: the public API and python -m armrank
+            assert z.read(f"armrank/{name}") == Path(REPO, TOPLEVEL, name).read_bytes()
 
 
 def test_wheel_metadata(wheel):
