@@ -6,6 +6,7 @@ import functools
 import gc
 import os
 import sys
+from typing import NoReturn
 
 import click
 
@@ -15,7 +16,7 @@ from armrank.core.linear.info import IDS as TECHNIQUE_IDS
 from armrank.core.linear.info import REFERENCE_ID
 
 
-def _fail(code: Exit, msg: str) -> None:
+def _fail(code: Exit, msg: str) -> NoReturn:
     click.echo(f"armrank: error: {msg}", err=True)
     sys.exit(int(code))
 
@@ -300,7 +301,7 @@ def _sweep_report(res, path: str, technique: str | None, margin: str, timestamp:
     from armrank.reports.sweep import write_sweep_report
 
     techs = res.options.techniques
-    tech = technique if technique in techs else ("reference" if "reference" in techs else techs[0])
+    tech = technique if technique is not None and technique in techs else ("reference" if "reference" in techs else techs[0])
     try:
         return write_sweep_report(res, path, tech, margin, timestamp=timestamp, field=field)
     except PdfUnavailable as e:

@@ -94,17 +94,17 @@ def _link_dirs(pose: Pose) -> np.ndarray:
     return nxt - pose.joints
 
 
-def panels(model, q: Sequence[float], ghosts: Sequence[Sequence[float]] = ()) -> list[Panel]:
+def panels(model, q: Sequence[float] | np.ndarray, ghosts: Sequence[Sequence[float]] = ()) -> list[Panel]:
     """The views of ``model`` at ``q`` (``model.pose``), with the paths of the displaced poses ``ghosts``.
 
     Raises ``ValueError`` when the model has no kinematics to draw."""
-    q = np.asarray(q, float)
-    pose = model.pose(q)
+    qa = np.asarray(q, float)
+    pose = model.pose(qa)
     if pose is None:
         raise ValueError(f"model {model.name!r} has no kinematics to draw")
     zero_dirs = np.empty_like(pose.joints)
     for i in range(pose.n):
-        q0 = q.copy()
+        q0 = qa.copy()
         q0[i] = 0.0
         zero_dirs[i] = _link_dirs(model.pose(q0))[i]
     ghost_poses = [model.pose(np.asarray(g, float)) for g in ghosts]

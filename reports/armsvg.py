@@ -197,7 +197,7 @@ def _first_at(panel: Panel, i: int) -> int:
     return i
 
 
-def arm_svg(model, q: Sequence[float], marks: Marks | None = None, ghosts: Sequence[Sequence[float]] = (),
+def arm_svg(model, q: Sequence[float] | np.ndarray, marks: Marks | None = None, ghosts: Sequence[Sequence[float]] = (),
             width: float = 340, height: float = 250, small: bool = False, legend: bool = True) -> str:
     """The SVG of ``model`` at ``q`` (planar: one view; spatial: from above and from the front, side by side)."""
     marks = marks or Marks()

@@ -86,7 +86,7 @@ def _defective_eigenvalue(anc: Ancestors) -> float | None:
     # a simple eigenvalue (no other mode of the list within the split radius) is known far better: to its
     # backward error times a condition number, taken as 1e3 (its digits above that are the same on every kernel)
     pair, modes = (anc[-1], anc[-2]) if len(anc) >= 2 and isinstance(anc[-2], list) else (None, None)
-    if isinstance(pair, list) and len(pair) == 2 and all(_num(v) is not None for v in pair):
+    if isinstance(pair, list) and isinstance(modes, list) and len(pair) == 2 and all(_num(v) is not None for v in pair):
         z = complex(pair[0], pair[1])
         others = [complex(m[0], m[1]) for m in modes if m is not pair and isinstance(m, list) and len(m) == 2
                   and all(_num(v) is not None for v in m)]

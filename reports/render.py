@@ -15,8 +15,11 @@ class Reporter(Protocol):
     """One report format (one module each: html, pdf, canonical JSON, latex, markdown): its suffix, its name, and
     the one function that owns the output file (written atomically, or not at all)."""
 
-    suffix: str
-    name: str
+    @property
+    def suffix(self) -> str: ...
+
+    @property
+    def name(self) -> str: ...
 
     def write(self, analyses: list, output: str, *, placements: list | None, progress: Callable[[str], None],
               cancel: Cancellation, timestamp: bool) -> Path: ...

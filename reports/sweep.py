@@ -72,7 +72,7 @@ def flat_rows(result) -> list[dict]:
 
 def figure_list(result, technique: str = "reference", margin: str = "pbh") -> list[tuple[str, str, str | None]]:
     """``(slug, key, technique)`` of the figures a sweep supports."""
-    out = []
+    out: list[tuple[str, str, str | None]] = []
     first = next((p for p in result.points if p is not None), None)
     if first is not None and first.lel_sigma_min is not None:
         out.append(("lel", "lel_sigma_min", None))
@@ -225,11 +225,11 @@ def lost_rank(result, G: np.ndarray, tol: float) -> str:
                 vals = ", ".join(f"{axes[k].values[i]:.4g}" for i in full[:12]) + (" ..." if len(full) > 12 else "")
                 parts.append(f"along the whole line(s) {axes[k].name} = {vals}")
     elif G2.ndim == 1:
-        vals = [f"{axes[0].values[i]:.4g}" for i in np.flatnonzero(low2)]
-        parts.append(f"at {axes[0].name} = " + ", ".join(vals[:12]) + (" ..." if len(vals) > 12 else ""))
+        listed = [f"{axes[0].values[i]:.4g}" for i in np.flatnonzero(low2)]
+        parts.append(f"at {axes[0].name} = " + ", ".join(listed[:12]) + (" ..." if len(listed) > 12 else ""))
     n = int(low.sum())
     if not parts and n <= 8:
-        parts = ["(" + _at(result, f) + ")" for f in np.flatnonzero(low)]
+        parts = ["(" + _at(result, int(f)) + ")" for f in np.flatnonzero(low)]
     return f"at {n} grid point(s)" + (": " + "; ".join(parts) if parts else "")
 
 
