@@ -18,6 +18,7 @@ from armrank.core.sweep.recipe import Recipe, model_for
 
 CHUNK_TIMEOUT_S = 900.0
 """Seconds a Dask sweep waits for the next chunk to finish before it stops (a worker hung on a chunk)."""
+START_WAIT_S = 10.0  # at most this long a stopped pool waits for the pids of workers still starting
 POLL_S = 0.1  # the Dask driver's polling period: the latency of a signal and of the timeout
 BLAS_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -80,7 +81,9 @@ def run_pool(recipe, axes, opts, parts, workers, take) -> None:
     except KeyboardInterrupt:
         stop.set()
         ex.shutdown(wait=False, cancel_futures=True)
-        _stop_workers(_pool_workers(started))  # else the interpreter's exit waits for the running chunks
+        # else the interpreter's exit waits for the running chunks; a worker still starting reports its pid within
+        # its interpreter's start-up, so the parent waits for every worker's (bounded) before terminating them
+        _stop_workers(_pool_workers(started, expected=min(workers, len(parts)), wait=START_WAIT_S))
         if caught:  # the handlers are back in place and no lock is held: deliver the signal now
             _redeliver(caught[0])
         raise
@@ -93,13 +96,20 @@ def run_pool(recipe, axes, opts, parts, workers, take) -> None:
     ex.shutdown(wait=True)
 
 
-def _pool_workers(started) -> list:
-    """The live child processes whose initializer sent their pid on ``started``."""
+def _pool_workers(started, expected: int = 0, wait: float = 0.0) -> list:
+    """The live child processes whose initializer sent their pid on ``started``, waiting up to ``wait`` seconds
+    for ``expected`` of them (workers spawned but still starting up send theirs first thing)."""
     import multiprocessing as mp
+    import time
 
-    pids = set()
-    while not started.empty():
-        pids.add(started.get())
+    pids: set[int] = set()
+    deadline = time.monotonic() + wait
+    while True:
+        while not started.empty():
+            pids.add(started.get())
+        if len(pids) >= expected or time.monotonic() >= deadline:
+            break
+        time.sleep(0.02)
     return [p for p in mp.active_children() if p.pid in pids]
 
 
