@@ -33,7 +33,7 @@ def expected_math(view: dict) -> int:
         count += len(arm.nomenclature) + len(arm.parameters) + 1  # Table 1, Table 2, eq. (1)
         count += sum(len(lines) for lines in arm.model_equations.values())
         for tv in arm.techniques:
-            if not tv.d["applicable"]:
+            if not tv.s.applicable:
                 continue
             count += sum(1 if mv.note == "zero" else len(mv.parts()) for mv in tv.matrices + tv.kalman)  # a label per part
             count += 1 + (len(tv.c_views) > 1) + (len(tv.o_views) > 1)  # the lead-ins: the LTI model, C0 and O0 by blocks
