@@ -28,18 +28,18 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
 
+    from armrank.core.analysis.request import Request
     from armrank.core.arms.urdf import planar_chain_urdf
     from armrank.core.sweep.grid import TECHNIQUE_IDS, SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
 
     path = os.path.join(tempfile.mkdtemp(prefix="armrank-bench-"), "planar2r.urdf")
     with open(path, "w") as f:
         f.write(planar_chain_urdf(2))
-    recipe = Recipe(path)
+    recipe = Request(path, sensed="ee")
     overs = [f"q1=-pi:pi:{a.grid}", f"q2=-pi:pi:{a.grid}"]
     techs = TECHNIQUE_IDS if a.technique == "all" else ("reference",)
-    opts = SweepOptions(sensed="ee", techniques=techs)
+    opts = SweepOptions(techniques=techs)
     total = a.grid * a.grid
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"load average {os.getloadavg()[0]:.2f}; grid {a.grid} x {a.grid} = {total} points, techniques: {', '.join(techs)}")

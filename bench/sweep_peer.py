@@ -78,11 +78,11 @@ def pbh_margin(mats: list[np.ndarray], N: int) -> float:
 
 
 def armrank_sweep(path: str, overs: list[str], tip: str | None = None, at: str = "origin") -> dict[str, np.ndarray]:
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
 
-    res = run_sweep(Recipe(path, tip=tip), overs, SweepOptions(sensed="ee", techniques=("reference",), at=at), workers=1)
+    res = run_sweep(Request(path, tip=tip, sensed="ee", at=at), overs, SweepOptions(techniques=("reference",)), workers=1)
     g = {k: res.grid(k, "reference").ravel() for k in ("ctrb_sigma_min", "ctrb_pbh", "obsv_sigma_min", "obsv_pbh",
                                                         "ctrb_rank", "obsv_rank")}
     g["lel_sigma_min"] = res.grid("lel_sigma_min").ravel()

@@ -181,12 +181,12 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
     from armrank.cli.progress import stages
 
     with stages(quiet) as st:
-        from armrank.core.analysis.pipeline import Request, analyze_request
-        from armrank.core.arms.targets import parse_sets
+        from armrank.core.analysis.pipeline import analyze_request
+        from armrank.core.analysis.request import Request
 
+        request = Request(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip, engine=engine)
         st.target(1, 1, target)
-        a = analyze_request(Request(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=parse_sets(sets), base=base, tip=tip,
-                                    engine=engine), progress=st.pipeline)
+        a = analyze_request(request, progress=st.pipeline)
     if fmt == "json":
         from armrank.reports.canonical import analysis_json
 
@@ -237,23 +237,34 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
         suffix = os.path.splitext(output)[1].lower()
         if suffix not in FORMATS:
             raise InputError("-o", f"unknown report format {suffix or '(no suffix)'!r} in {output!r}", ", ".join(FORMATS))
+    place_at = None
+    if placement_at not in (None, "") and placement_at.strip() != "equilibria":  # read at the door, named as typed
+        from armrank.core.operating.point import parse_point
+
+        try:
+            place_at = parse_point(placement_at)
+        except InputError as e:
+            raise e.renamed("--placement") from None
     from armrank.cli.progress import stages
 
     with stages(quiet) as st:
-        from armrank.core.analysis.pipeline import Request, analyze_request
-        from armrank.core.arms.targets import parse_sets
+        from dataclasses import replace
+
+        from armrank.core.analysis.pipeline import analyze_request
+        from armrank.core.analysis.request import Request
         from armrank.reports.pdf import PdfUnavailable
 
-        sets_d = parse_sets(sets)
+        requests = [Request(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip, engine=engine)
+                    for t in targets]
         analyses = []
-        for k, t in enumerate(targets, 1):
+        for k, (t, request) in enumerate(zip(targets, requests, strict=True), 1):
             st.target(k, len(targets), t)
-            analyses.append(analyze_request(Request(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets_d, base=base, tip=tip,
-                                                    engine=engine), progress=st.pipeline))
+            analyses.append(analyze_request(request, progress=st.pipeline))
         placements = None
         if placement_at is not None:
-            placements = [_placement_for_report(t, n, at if placement_at == "" else placement_at, sensors or "q", actuated, sets_d,
-                                                placement_at != "", st) for t in targets]
+            every = placement_at.strip() == "equilibria"
+            placements = [_placement_for_report(request if placement_at == "" or every else replace(request, at=place_at),
+                                                sensors or "q", every, placement_at != "", st) for request in requests]
         written = []
         for output in outputs:
             st.prefix = f"{os.path.basename(output)}: "
@@ -265,15 +276,15 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
         click.echo(f"wrote {path}")
 
 
-def _placement_for_report(target, n, at, sensors, actuated, sets, own_point: bool, st):
+def _placement_for_report(request, sensors, every_equilibrium: bool, own_point: bool, st):
     """``armrank placement`` of one report target; a bad point is named as ``--placement`` when it was typed there."""
-    from armrank.core.analysis.placement import placement as find
+    from armrank.core.analysis.placement import placement_of
     from armrank.core.errors import InputError
 
-    st.prefix = f"{target}: "
+    st.prefix = f"{request.target}: "
     st.stage("which motors and sensors suffice (every set)")
     try:
-        return find(target, at, sensors, n=n, sets=sets, actuated=actuated)
+        return placement_of(request, sensors, every_equilibrium=every_equilibrium)
     except InputError as e:
         raise (e.renamed("--placement") if own_point and e.field == "at" else e) from None
 
@@ -345,10 +356,9 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
           output, plot, plot_technique, margin, report_path) -> None:
     """Evaluate verdicts and margins of TARGET over a grid of configurations and parameters."""
     _check_n(n)
-    from armrank.core.arms.targets import parse_sets
+    from armrank.core.analysis.request import Request
     from armrank.core.errors import InputError
     from armrank.core.sweep.grid import DEFAULT_METRICS, TECHNIQUE_IDS, SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
 
     out_suffix = os.path.splitext(output)[1].lower()
@@ -375,8 +385,8 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
     techs = TECHNIQUE_IDS if "all" in techniques else tuple(t for t in TECHNIQUE_IDS if t in techniques)
     if plot is not None and plot_technique not in techs:
         raise InputError("--plot-technique", f"{plot_technique!r} is not among the techniques run", ", ".join(techs))
-    recipe = Recipe(target, n, tuple(sorted(parse_sets(sets).items())), base, tip)
-    opts = SweepOptions(actuated=actuated, sensed=sensed, at=at, techniques=techs, metrics=mets, hold=hold)
+    request = Request(target, n=n, sets=sets, base=base, tip=tip, actuated=actuated, sensed=sensed, at=at)
+    opts = SweepOptions(techniques=techs, metrics=mets, hold=hold)
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     with Progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
@@ -386,7 +396,7 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
         def progress(done, total):
             bar.update(task, completed=done, total=total)
 
-        res = run_sweep(recipe, list(overs), opts, workers=workers, scheduler=scheduler, progress=progress, chunk_timeout=chunk_timeout)
+        res = run_sweep(request, list(overs), opts, workers=workers, scheduler=scheduler, progress=progress, chunk_timeout=chunk_timeout)
     from armrank.reports.sweep import write_figures, write_sweep
 
     path = write_sweep(res, output)
@@ -437,12 +447,15 @@ TOLERANCE = _Tolerance()
 def equilibria(target, n, actuated, sets, fmt) -> None:
     """List the equilibria of TARGET: index K (for --at equilibrium:K), q, label."""
     _check_n(n)
-    from armrank.core.arms.targets import parse_sets, resolve
-    from armrank.core.model.io import IO, parse_actuated
+    from armrank.core.analysis.pipeline import build, choose_io
+    from armrank.core.analysis.request import Request
+    from armrank.core.model.io import IO
     from armrank.core.operating.equilibria import find_equilibria
 
-    model, act0, _ = resolve(target, n, parse_sets(sets), engine="auto" if target.lower().endswith(".urdf") else "symbolic")
-    act = parse_actuated(actuated, model.n) if actuated is not None else (act0 if act0 is not None else list(range(model.n)))
+    # the equilibria are found on the symbolic model where there is one (closed forms, exact coordinates)
+    request = Request(target, n=n, sets=sets, actuated=actuated, engine="auto" if target.lower().endswith(".urdf") else "symbolic")
+    arm = build(request)
+    model, act = arm.model, choose_io(request, arm).actuated
     eq = find_equilibria(model, IO(act, []))
     if fmt == "json":
         from armrank.reports.canonical import dumps
@@ -479,9 +492,8 @@ def placement(target, n, at, sensors, actuated, sets, fmt) -> None:
     verdict, the reference's distance to uncontrollability / unobservability; the minimal sets first."""
     _check_n(n)
     from armrank.core.analysis.placement import placement as find
-    from armrank.core.arms.targets import parse_sets
 
-    p = find(target, at, sensors, n=n, sets=parse_sets(sets), actuated=actuated)
+    p = find(target, at, sensors, n=n, sets=sets, actuated=actuated)
     if fmt == "json":
         from armrank.reports.canonical import dumps
         from armrank.reports.placement import placement_dict

@@ -15,7 +15,7 @@ def test_the_api_examples_run():
 
 
 def test_the_api_lists_what_it_offers():
-    assert set(armrank.__all__) == {"analyze", "load", "placement", "report", "sweep", "__version__"}
+    assert set(armrank.__all__) == {"Request", "analyze", "load", "placement", "report", "sweep", "__version__"}
     for name in armrank.__all__:
         assert getattr(armrank, name) is not None and (name == "__version__" or getattr(armrank, name).__doc__)
 

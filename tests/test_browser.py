@@ -58,9 +58,9 @@ def drawn(d) -> int:
 @pytest.fixture(scope="module")
 def reports(paper, tmp_path_factory) -> dict[str, tuple[Path, dict]]:
     """``name -> (html file, expected counts)`` for the paper's arms, the six-link chain and a sweep."""
-    from armrank.core.analysis.pipeline import Request, analyze_request
+    from armrank.core.analysis.pipeline import analyze_request
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
     from armrank.reports.context import report_view
     from armrank.reports.html import render_html
@@ -74,7 +74,7 @@ def reports(paper, tmp_path_factory) -> dict[str, tuple[Path, dict]]:
         path.write_text(render_html(analyses, view=view), encoding="utf-8")
         found[name] = (path, {"img": sum(len(a.figures) + drawn(a.drawings) for a in view["arms"]), "math": expected_math(view),
                               "bmat": expected_tables(view)})
-    sweep = run_sweep(Recipe("pendubot"), ["q1=-pi:pi:9", "m2=0.5,1"], SweepOptions(techniques=("reference", "linear")))
+    sweep = run_sweep(Request("pendubot"), ["q1=-pi:pi:9", "m2=0.5,1"], SweepOptions(techniques=("reference", "linear")))
     path = out / "sweep.html"
     path.write_text(render_sweep_html(sweep), encoding="utf-8")
     found["sweep"] = (path, {"img": len(sweep_view(sweep)["s"]["figures"]), "math": 0, "bmat": 0})

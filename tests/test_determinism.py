@@ -77,13 +77,13 @@ def test_every_format_identical_across_hash_seeds(tmp_path):
 def test_sweep_figure_bytes_do_not_depend_on_what_the_process_drew_before():
     """Figure 1 of an analysis report sets matplotlib's rcParams (font size, grid); a sweep figure drawn
     after it in the same process (the TUI exports both) must be the bytes `armrank sweep --report` draws."""
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
     from armrank.reports.figures import _setup
     from armrank.reports.sweep import figure_bytes
 
-    r = run_sweep(Recipe("pendubot"), ["q1=-pi:pi:9"], SweepOptions(techniques=("reference",)))
+    r = run_sweep(Request("pendubot"), ["q1=-pi:pi:9"], SweepOptions(techniques=("reference",)))
     fresh = figure_bytes(r, "ctrb_pbh", "reference")
     _setup()
     assert figure_bytes(r, "ctrb_pbh", "reference") == fresh

@@ -62,14 +62,14 @@ def test_the_json_memory_estimate_bounds_what_parsing_takes():
     import json
     import tracemalloc
 
+    from armrank.core.analysis.request import Request
     from armrank.core.readcap import json_memory
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
     from armrank.reports.sweep import sweep_json
 
     golden = os.path.join(os.path.dirname(__file__), "golden", "paper.json")  # the paper's two arms, every technique
     with open(golden, encoding="utf-8") as f:
-        docs = [f.read(), sweep_json(run_sweep(Recipe("two-link"), ["q1=0:1:6", "m2=1,2"]))]
+        docs = [f.read(), sweep_json(run_sweep(Request("two-link"), ["q1=0:1:6", "m2=1,2"]))]
     for text in docs:
         tracemalloc.start()
         doc = json.loads(text)
@@ -189,12 +189,12 @@ def grid_dict():
     """A real sweep file's content (pendubot on a 3 x 2 grid), to tamper with."""
     import json
 
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
     from armrank.reports.canonical import dumps
 
-    res = run_sweep(Recipe("pendubot"), ["q1=0:1:3", "q2=0,0.5"], SweepOptions(techniques=("reference", "linear"),
+    res = run_sweep(Request("pendubot"), ["q1=0:1:3", "q2=0,0.5"], SweepOptions(techniques=("reference", "linear"),
                     metrics=("controllability", "observability", "lel", "distance")))
     return json.loads(dumps(res.as_dict()))
 
@@ -290,9 +290,9 @@ def test_a_scheduler_that_never_answers_times_out(monkeypatch):
     pytest.importorskip("distributed")
     import socket
 
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep import executors
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
 
     monkeypatch.setattr(executors, "CONNECT_TIMEOUT_S", 1)
@@ -302,7 +302,7 @@ def test_a_scheduler_that_never_answers_times_out(monkeypatch):
     try:
         t = time.monotonic()
         with pytest.raises(InputError, match="no answer within 1 s|Timed out") as e:
-            run_sweep(Recipe("pendubot"), ["q1=0:1:2"], SweepOptions(techniques=("reference",)),
+            run_sweep(Request("pendubot"), ["q1=0:1:2"], SweepOptions(techniques=("reference",)),
                       scheduler=f"tcp://127.0.0.1:{srv.getsockname()[1]}")
         assert e.value.field == "scheduler" and time.monotonic() - t < 10
     finally:
@@ -854,8 +854,8 @@ def test_a_signal_stops_a_dask_sweep_and_cancels_its_futures(dask_cluster):
     import signal
 
     from armrank.cli import signals
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
 
     dask_cluster["hang"] = lambda indices: indices[0] >= 10  # the rest wait: the sweep is mid-way when the signal comes
@@ -869,7 +869,7 @@ def test_a_signal_stops_a_dask_sweep_and_cancels_its_futures(dask_cluster):
     signals.install()
     try:
         t = time.monotonic()
-        res = run_sweep(Recipe("two-link"), ["q1=0:1:40"], SweepOptions(techniques=("reference",), metrics=("controllability",)),
+        res = run_sweep(Request("two-link"), ["q1=0:1:40"], SweepOptions(techniques=("reference",), metrics=("controllability",)),
                         scheduler=dask_cluster["cluster"].scheduler_address, chunk=5, progress=progress)
         assert time.monotonic() - t < 30
         assert signals.stop_status() == (signals.Exit.TERMINATED, "terminated")

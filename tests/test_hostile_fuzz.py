@@ -138,13 +138,13 @@ def to_toml(doc: dict) -> str:
 def valid(tmp_path_factory):
     """A valid analysis JSON (the golden report's SCARA), sweep grid and spec (the R-R-P example's first two links,
     quick to derive), the documents the tampered examples start from."""
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
     from armrank.reports.sweep import sweep_json
 
     analysis = json.loads((GOLDEN / "paper.json").read_text())["analyses"][0]
-    grid = json.loads(sweep_json(run_sweep(Recipe("two-link"), ["q1=0:1:2", "m2=1,2"], SweepOptions(techniques=("reference", "linear")))))
+    grid = json.loads(sweep_json(run_sweep(Request("two-link"), ["q1=0:1:2", "m2=1,2"], SweepOptions(techniques=("reference", "linear")))))
     spec = tomllib.loads((EXAMPLES / "planar_rrp.toml").read_text())
     spec["links"] = spec["links"][:2]
     spec["sensed"] = ["q1", "q2"]

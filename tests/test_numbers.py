@@ -207,4 +207,4 @@ def test_a_real_process_refuses_an_empty_coordinate():
     r = run_cli("analyze", "two-link", "--at", "q=0,,0")
     assert r.returncode == 2 and "Traceback" not in r.stderr + r.stdout
     assert r.stderr.strip().splitlines() == [
-        "armrank: error: --at: cannot read 'q=0,,0': coordinate 2 is empty (allowed: q=v1,...,v2 with numbers or pi expressions)"]
+        "armrank: error: --at: cannot read 'q=0,,0': coordinate 2 is empty (allowed: q=v1,...,vn with numbers or pi expressions, one per joint)"]

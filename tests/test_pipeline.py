@@ -8,6 +8,7 @@ holds the TUI's side.
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 
@@ -114,3 +115,29 @@ def test_progress_reports_the_stages_and_cancel_stops_between_them():
     with pytest.raises(Cancelled):
         run(Request("two-link"), cancelled=cancel_after_build)
     assert len(calls) == 2  # asked before the build and once after it, then stopped
+
+
+def test_a_request_holds_typed_values_parsed_once():
+    """Text in the command line's grammar is read when the request is made (one parser for every front end):
+    the request holds the point, the motors (0-based), the outputs and the overrides typed, and is hashable."""
+    from armrank.core.numbers import Number
+    from armrank.core.operating.point import Configuration, Equilibrium, Origin
+
+    r = Request("pendubot", at="q=pi/2, -0.5", actuated="2,1", sensed="q1, dq2", sets=["m2=0.5", "g=9.8", "m2=0.4"])
+    assert r.at == Configuration((Number("pi/2", math.pi / 2), Number("-0.5", -0.5)))
+    assert r.actuated == (0, 1) and r.sensed == ("q1", "dq2") and r.sets == (("g", "9.8"), ("m2", "0.4"))
+    assert Request("pendubot", at="equilibrium:3").at == Equilibrium(3) and Request("pendubot").at == Origin()
+    assert Request("pendubot", actuated="all").actuated == "all" and Request("pendubot", actuated="none").actuated == ()
+    assert hash(r) == hash(Request("pendubot", at="q=pi/2,-0.5", actuated=[0, 1], sensed=["q1", "dq2"], sets={"g": "9.8", "m2": "0.4"}))
+    assert str(r.at) == "q=pi/2,-0.5"
+    # syntax fails at the door, before anything is derived; what needs the arm fails when it is built
+    for kw, field in (({"at": "q=1,,2"}, "at"), ({"at": "equilibrium:x"}, "at"), ({"actuated": "1,x"}, "actuated"),
+                      ({"actuated": "2,2"}, "actuated"), ({"sensed": "q1,speed"}, "sensed"), ({"sensed": ""}, "sensed"),
+                      ({"sets": ["m2"]}, "set"), ({"params": {"m2": "heavy"}}, "params")):
+        with pytest.raises(InputError) as e:
+            Request("pendubot", **kw)
+        assert e.value.field == field, kw
+    with pytest.raises(InputError, match="joint 3 does not exist"):
+        analyze_request(Request("pendubot", actuated="3"))
+    with pytest.raises(InputError, match="3 coordinates, the arm has 2 joints"):
+        analyze_request(Request("pendubot", at="q=0,0,0"))

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from armrank.core.analysis.analyze import analyze
+from armrank.core.analysis.request import Request
 from armrank.core.arms.urdf import planar_chain_urdf
 from armrank.core.errors import InputError
 from armrank.core.model.io import IO
@@ -16,7 +17,6 @@ from armrank.core.model.numeric import planar_chain
 from armrank.core.operating.point import operating_point
 from armrank.core.sweep.grid import SweepOptions, parse_over
 from armrank.core.sweep.margins import pbh_margin
-from armrank.core.sweep.recipe import Recipe
 from armrank.core.sweep.run import run_sweep
 
 L = 0.3
@@ -42,8 +42,8 @@ def test_parse_over():
 
 
 def test_lel_and_observability_maps_of_the_2r_arm(p2):
-    opts = SweepOptions(sensed="ee", techniques=("reference",))
-    res = run_sweep(Recipe(p2), ["q1=-pi/2:pi/2:3", "q2=0:pi:3"], opts)
+    opts = SweepOptions(techniques=("reference",))
+    res = run_sweep(Request(p2, sensed="ee"), ["q1=-pi/2:pi/2:3", "q2=0:pi:3"], opts)
     assert res.shape == (3, 3) and res.done == 9 and not res.interrupted
     lel = res.grid("lel_sigma_min")
     # the 2R Jacobian is singular at q2 = 0 and pi, for every q1; at q2 = pi/2: l * sqrt((3 - sqrt 5) / 2)
@@ -54,12 +54,12 @@ def test_lel_and_observability_maps_of_the_2r_arm(p2):
     assert obs[0, 0] == 0 and obs[2, 0] == 0 and obs[1, 0] == 1 and obs[0, 1] == 1
     assert res.grid("obsv_pbh", "reference")[0, 0] < 1e-12 < res.grid("obsv_pbh", "reference")[1, 1]
     # horizontal plane (no gravity): observability is lost on the whole singular lines
-    flat = run_sweep(Recipe(p2, sets=(("g", "0"),)), ["q1=-pi/2:pi/2:3", "q2=0:pi:3"], opts)
+    flat = run_sweep(Request(p2, sets=(("g", "0"),), sensed="ee"), ["q1=-pi/2:pi/2:3", "q2=0:pi:3"], opts)
     assert np.array_equal(flat.grid("obsv_full", "reference"), [[0, 1, 0]] * 3)
 
 
 def test_margins_equal_a_direct_analysis(p2):
-    res = run_sweep(Recipe(p2), ["m2=0.2,0.6", "q2=0.4,1.1"], SweepOptions(sensed="ee", actuated="1", hold="any", at="q=0.3,0"))
+    res = run_sweep(Request(p2, sensed="ee", actuated="1", at="q=0.3,0"), ["m2=0.2,0.6", "q2=0.4,1.1"], SweepOptions(hold="any"))
     from armrank.core.arms.urdf import load_urdf
 
     base = load_urdf(p2)
@@ -88,7 +88,7 @@ def test_pbh_margin_is_zero_exactly_when_uncontrollable():
 
 def test_under_actuated_sweep_follows_the_equilibria(p2):
     """Pendubot-like (joint 1 driven): only points with link 2 vertical can be held."""
-    res = run_sweep(Recipe(p2), ["q1=-1.2:1.2:7"], SweepOptions(actuated="1", techniques=("reference",)))
+    res = run_sweep(Request(p2, actuated="1"), ["q1=-1.2:1.2:7"], SweepOptions(techniques=("reference",)))
     assert any("held only on its equilibria" in s and "solved for X = 0" in s for s in res.notes)
     for p in res.points:
         assert p.equilibrium and p.solved_passive == (abs(p.q[0]) > 0)
@@ -96,7 +96,7 @@ def test_under_actuated_sweep_follows_the_equilibria(p2):
         assert p.techniques["reference"].controllability.full
     assert np.all(res.grid("ctrb_pbh", "reference") > 1e-3)
     # both joints on axes: nothing to solve, off-equilibrium points have no verdicts
-    both = run_sweep(Recipe(p2), ["q1=0,0.5", "q2=-0.5,0"], SweepOptions(actuated="1", techniques=("reference",)))
+    both = run_sweep(Request(p2, actuated="1"), ["q1=0,0.5", "q2=-0.5,0"], SweepOptions(techniques=("reference",)))
     eq = both.grid("equilibrium")
     assert np.array_equal(eq, [[0, 1], [1, 0]])
     assert both.points[0].techniques is None and np.isnan(both.grid("ctrb_pbh", "reference")[0, 0])
@@ -106,10 +106,11 @@ def test_chunking_and_process_pool_do_not_change_the_result(p2):
     from armrank.reports.sweep import sweep_json
 
     overs = ["q1=-1:1:4", "q2=-pi:pi:5"]
-    opts = SweepOptions(sensed="ee", actuated="1,2", techniques=("linearization", "reference"))
-    one = run_sweep(Recipe(p2), overs, opts)
-    tiny = run_sweep(Recipe(p2), overs, opts, chunk=3)
-    pool = run_sweep(Recipe(p2), overs, opts, workers=2, chunk=4)
+    opts = SweepOptions(techniques=("linearization", "reference"))
+    r = Request(p2, sensed="ee", actuated="1,2")
+    one = run_sweep(r, overs, opts)
+    tiny = run_sweep(r, overs, opts, chunk=3)
+    pool = run_sweep(r, overs, opts, workers=2, chunk=4)
     assert sweep_json(one) == sweep_json(tiny)
     one.workers = pool.workers
     assert sweep_json(one) == sweep_json(pool)
@@ -124,7 +125,7 @@ def test_an_interrupted_process_pool_leaves_no_worker_running():
     def stop(done, total):
         raise KeyboardInterrupt
 
-    res = run_sweep(Recipe("pendubot"), ["q1=0:1:4000"], SweepOptions(techniques=("reference",), metrics=("controllability",)),
+    res = run_sweep(Request("pendubot"), ["q1=0:1:4000"], SweepOptions(techniques=("reference",), metrics=("controllability",)),
                     workers=2, chunk=20, progress=stop)
     assert res.interrupted and 0 < res.done < 4000
     assert mp.active_children() == []
@@ -135,11 +136,11 @@ def test_dask_local_cluster_equals_local(p2):
     from armrank.reports.sweep import sweep_json
 
     overs = ["q1=-1:1:3", "q2=0:pi:4"]
-    opts = SweepOptions(sensed="ee", techniques=("reference", "linear"))
-    local = run_sweep(Recipe(p2), overs, opts)
+    opts = SweepOptions(techniques=("reference", "linear"))
+    local = run_sweep(Request(p2, sensed="ee"), overs, opts)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp", host="127.0.0.1",
                                   scheduler_port=0, dashboard_address=None) as cluster:
-        remote = run_sweep(Recipe(p2), overs, opts, scheduler=cluster.scheduler_address, chunk=2)
+        remote = run_sweep(Request(p2, sensed="ee"), overs, opts, scheduler=cluster.scheduler_address, chunk=2)
     assert remote.scheduler.startswith("tcp://127.0.0.1")
     remote.scheduler, remote.workers = None, local.workers
     assert sweep_json(remote) == sweep_json(local)
@@ -153,14 +154,14 @@ def test_interrupt_keeps_what_is_done(p2):
         if len(calls) == 2:
             raise KeyboardInterrupt
 
-    res = run_sweep(Recipe(p2), ["q2=0:1:20"], SweepOptions(techniques=("reference",)), chunk=5, progress=progress)
+    res = run_sweep(Request(p2), ["q2=0:1:20"], SweepOptions(techniques=("reference",)), chunk=5, progress=progress)
     assert res.interrupted and res.done == 10 and res.points[10] is None
     d = res.as_dict()
     assert d["complete"] is False and d["done"] == 10
 
 
 def test_symbolic_preset_sweeps_too():
-    res = run_sweep(Recipe("hao", n=2), ["q2=0,1"], SweepOptions(sensed="ee", techniques=("reference",)))
+    res = run_sweep(Request("hao", n=2, sensed="ee"), ["q2=0,1"], SweepOptions(techniques=("reference",)))
     lel = res.grid("lel_sigma_min")  # eq. (9) uses absolute angles: q1 = q2 is the stretched arm
     assert lel[0] < 1e-12 < lel[1] and res.done == 2
 
@@ -192,7 +193,7 @@ def test_pendubot_preset_follows_its_family_of_equilibria():
     """`pendubot` drives joint 1 only (its preset default): each point solves q2 for X2 = 0 on the branch
     through the start, over the whole circle of q1; linear controllability is lost at q1 = +-pi/2."""
     for at, branch in (("origin", 0.0), ("q=0,pi", math.pi)):
-        res = run_sweep(Recipe("pendubot"), ["q1=-pi:pi:13"], SweepOptions(sensed="q1", at=at, techniques=("reference",)))
+        res = run_sweep(Request("pendubot", sensed="q1", at=at), ["q1=-pi:pi:13"], SweepOptions(techniques=("reference",)))
         assert res.actuated == [0] and any("held only on its equilibria" in s for s in res.notes)
         q1 = np.linspace(-math.pi, math.pi, 13)
         for p, want_q1 in zip(res.points, q1, strict=True):
@@ -219,7 +220,7 @@ def test_sweep_report_shows_the_singular_lines(p2, tmp_path):
     from armrank.core.sweep.gridfile import result_from_dict
     from armrank.reports.sweep import sweep_json, write_sweep_report
 
-    res = run_sweep(Recipe(p2, sets=(("g", "0"),)), ["q1=-pi:pi:5", "q2=-pi:pi:9"], SweepOptions(sensed="ee", techniques=("reference",)))
+    res = run_sweep(Request(p2, sets=(("g", "0"),), sensed="ee"), ["q1=-pi:pi:5", "q2=-pi:pi:9"], SweepOptions(techniques=("reference",)))
     with open(write_sweep_report(res, str(tmp_path / "s.html"))) as f:
         html = f.read()
     assert html.count('src="data:image/png;base64,') == 3  # LEL, observability, controllability maps
@@ -255,7 +256,7 @@ def test_cli_sweep_report_and_report_of_a_grid(p2, tmp_path):
 @pytest.mark.slow
 def test_181_by_181_map_of_the_2r_arm(p2):
     """The issue's grid: q1 x q2 at 2 degrees, end effector measured, two local workers."""
-    res = run_sweep(Recipe(p2), ["q1=-pi:pi:181", "q2=-pi:pi:181"], SweepOptions(sensed="ee", techniques=("reference",)), workers=2)
+    res = run_sweep(Request(p2, sensed="ee"), ["q1=-pi:pi:181", "q2=-pi:pi:181"], SweepOptions(techniques=("reference",)), workers=2)
     assert res.done == 181 * 181
     lel = res.grid("lel_sigma_min")
     q2 = np.linspace(-math.pi, math.pi, 181)
@@ -320,10 +321,11 @@ def _random_axis(name, rng, k, lo=-math.pi, hi=math.pi, extra=()):
     return f"{name}=" + ",".join(repr(float(v)) for v in [*rng.uniform(lo, hi, k), *extra])
 
 
-def _chunk_both(recipe, overs, opts):
+def _chunk_both(recipe, overs, opts, **choice):
     from armrank.core.sweep.evaluate import evaluate_chunk
-    from armrank.core.sweep.recipe import model_for
+    from armrank.core.sweep.models import model_for
 
+    recipe = recipe.with_choice(**choice)
     m = model_for(recipe)
     axes = [parse_over(o, m) for o in overs]
     idx = list(range(int(np.prod([len(a.values) for a in axes]))))
@@ -334,21 +336,21 @@ def _chunk_both(recipe, overs, opts):
 @pytest.mark.parametrize("engine", ["symbolic", "numeric"])
 def test_batched_equals_pointwise_on_random_grids(engine, p2):
     rng = np.random.default_rng(14)
-    recipe = Recipe("planar-chain", 2) if engine == "symbolic" else Recipe(p2)
+    recipe = Request("planar-chain", n=2) if engine == "symbolic" else Request(p2)
     assert _model_for_engine(recipe) == engine
     # random configurations, plus the singular lines q2 = 0, pi (repeated eigenvalues: the pointwise rule decides)
     # and the origin (the modified linear technique's H(z1) is set to 0 there, eq. 26)
     overs = [_random_axis("q1", rng, 5, extra=(math.pi / 2, 0.0)), _random_axis("q2", rng, 5, extra=(0.0, math.pi))]
-    n = _same_points(*_chunk_both(recipe, overs, SweepOptions(sensed="ee")))
+    n = _same_points(*_chunk_both(recipe, overs, SweepOptions(), sensed="ee"))
     assert n == 7 * 7 * 4 * 2  # every technique, both tests, every point
     # a parameter axis (one model per value), an under-actuated arm held on its equilibria, a moving arm
-    _same_points(*_chunk_both(recipe, [overs[1], "m2=0.1,0.45"], SweepOptions(sensed="ee,dq1", techniques=("reference", "linearization"))))
-    _same_points(*_chunk_both(recipe, [overs[0]], SweepOptions(actuated="1", techniques=("reference", "linear"))))
-    _same_points(*_chunk_both(recipe, overs, SweepOptions(actuated="2", sensed="q1", hold="any")))
+    _same_points(*_chunk_both(recipe, [overs[1], "m2=0.1,0.45"], SweepOptions(techniques=("reference", "linearization")), sensed="ee,dq1"))
+    _same_points(*_chunk_both(recipe, [overs[0]], SweepOptions(techniques=("reference", "linear")), actuated="1"))
+    _same_points(*_chunk_both(recipe, overs, SweepOptions(hold="any"), actuated="2", sensed="q1"))
 
 
 def _model_for_engine(recipe):
-    from armrank.core.sweep.recipe import model_for
+    from armrank.core.sweep.models import model_for
 
     return model_for(recipe).engine
 
@@ -359,9 +361,9 @@ def test_batched_three_link_chains_equal_pointwise(tmp_path):
     rng = np.random.default_rng(3)
     urdf = tmp_path / "p3.urdf"
     urdf.write_text(planar_chain_urdf(3, l=L))
-    for recipe, param in ((Recipe("planar-chain", 3), "l2=0.25,0.4"), (Recipe(str(urdf)), "m2=0.2,0.7")):
+    for recipe, param in ((Request("planar-chain", n=3), "l2=0.25,0.4"), (Request(str(urdf)), "m2=0.2,0.7")):
         overs = [_random_axis("q1", rng, 3), _random_axis("q3", rng, 3), param]
-        assert _same_points(*_chunk_both(recipe, overs, SweepOptions(sensed="ee", actuated="1,3", hold="any"))) == 18 * 4 * 2
+        assert _same_points(*_chunk_both(recipe, overs, SweepOptions(hold="any"), sensed="ee", actuated="1,3")) == 18 * 4 * 2
 
 
 def test_batched_points_are_not_evaluated_pointwise(p2, monkeypatch):
@@ -369,15 +371,15 @@ def test_batched_points_are_not_evaluated_pointwise(p2, monkeypatch):
     (a defective double zero eigenvalue, q1 + q2 = pi/2) included."""
     import armrank.core.operating.point as point
     from armrank.core.sweep.evaluate import evaluate_chunk
-    from armrank.core.sweep.recipe import model_for
+    from armrank.core.sweep.models import model_for
 
     calls = []
     real = point.operating_point
     monkeypatch.setattr(point, "operating_point", lambda *a, **k: calls.append(a) or real(*a, **k))
     rng = np.random.default_rng(5)
     overs = [_random_axis("q1", rng, 6, extra=(math.pi / 2, 0.0)), _random_axis("q2", rng, 6, extra=(0.0, math.pi))]
-    axes = [parse_over(o, model_for(Recipe(p2))) for o in overs]
-    evaluate_chunk(Recipe(p2), axes, SweepOptions(sensed="ee"), list(range(64)))  # all four techniques, the origin too
+    axes = [parse_over(o, model_for(Request(p2))) for o in overs]
+    evaluate_chunk(Request(p2, sensed="ee"), axes, SweepOptions(), list(range(64)))  # all four techniques, the origin too
     assert [a for a in calls if a[3:] == ("sweep point",)] == [] and len(calls) == 1  # only parse_at's --at point
 
 
@@ -386,12 +388,12 @@ def test_batched_pool_and_dask_equal_pointwise(p2):
     """The chunks of a process pool and of a Dask cluster, evaluated batched, against the pointwise analyses."""
     distributed = pytest.importorskip("distributed")
     from armrank.core.sweep.evaluate import evaluate_chunk
-    from armrank.core.sweep.recipe import model_for
+    from armrank.core.sweep.models import model_for
 
     rng = np.random.default_rng(8)
     overs = [_random_axis("q1", rng, 4), _random_axis("q2", rng, 4, extra=(0.0,))]
-    opts = SweepOptions(sensed="ee", techniques=("reference", "linearization"))
-    r = Recipe(p2)
+    opts = SweepOptions(techniques=("reference", "linearization"))
+    r = Request(p2, sensed="ee")
     axes = [parse_over(o, model_for(r)) for o in overs]
     pointwise = evaluate_chunk(r, axes, opts, list(range(20)), batched=False)
     pool = run_sweep(r, overs, opts, workers=2, chunk=6)
@@ -408,9 +410,9 @@ def test_distance_metric_records_the_bracket_of_each_test():
     from armrank.core.analysis.pipeline import Request, analyze_request
     from armrank.core.linear.distance import distance
 
-    plain = run_sweep(Recipe("pendubot"), ["q1=-0.5:0.5:3"], SweepOptions(techniques=("reference", "linear")))
+    plain = run_sweep(Request("pendubot"), ["q1=-0.5:0.5:3"], SweepOptions(techniques=("reference", "linear")))
     assert "ctrb_tau" not in plain.points[0].techniques["reference"].to_json()
-    res = run_sweep(Recipe("pendubot"), ["q1=-0.5:0.5:3"],
+    res = run_sweep(Request("pendubot"), ["q1=-0.5:0.5:3"],
                     SweepOptions(techniques=("reference", "linear"), metrics=("controllability", "observability", "distance")))
     for p in res.points:
         for tid in ("reference", "linear"):
@@ -432,5 +434,5 @@ def test_distance_metric_records_the_bracket_of_each_test():
 
 def test_distance_metric_needs_a_rank_test():
     with pytest.raises(InputError) as e:
-        run_sweep(Recipe("pendubot"), ["q1=0:1:2"], SweepOptions(metrics=("lel", "distance")))
+        run_sweep(Request("pendubot"), ["q1=0:1:2"], SweepOptions(metrics=("lel", "distance")))
     assert e.value.field == "metric"

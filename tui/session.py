@@ -103,48 +103,50 @@ def report_formats() -> tuple[str, ...]:
     return tuple(FORMATS)
 
 
-def sweep_recipe(request, model):
-    """How the command line builds the arm of ``request`` (a :class:`~armrank.core.sweep.recipe.Recipe`), so that
-    a sweep exported from the TUI records its target as ``armrank sweep`` does; None for an arm that lives
-    only in the editor (no file to name).
+def sweep_request(request, model):
+    """The request a sweep of the results screen runs: for a target, its Parameters tab's values become ``--set``
+    texts (``repr`` of the value, exact), so that a grid exported from the TUI records its target as
+    ``armrank sweep`` does and the command shown computes the same bytes; an arm that lives only in the editor
+    keeps its spec and parameters (it has no file to name).
 
-    The Parameters tab's values become ``--set`` texts (``repr`` of the value, exact).  ``--set l2=`` on
-    a derived arm also moves its centre of mass with the length, which the tab does not: then ``lc2`` is
-    set too, to the value analysed."""
+    ``--set l2=`` on a derived arm also moves its centre of mass with the length, which the tab does not: then
+    ``lc2`` is set too, to the value analysed."""
     import re
-
-    from armrank.core.sweep.recipe import Recipe
+    from dataclasses import replace
 
     if request.target is None:
-        return None
+        return request
     names = {str(getattr(s, "name", s)): v for s, v in model.params.items()}
-    sets = {**dict(request.sets), **{k: repr(float(v)) for k, v in request.params.items()}}
-    for name in request.params:
+    params = dict(request.params)
+    sets = {**dict(request.sets), **{k: repr(float(v)) for k, v in params.items()}}
+    for name in params:
         m = re.fullmatch(r"l(\d+)", name)
         if m and f"lc{m[1]}" in names and f"lc{m[1]}" not in sets:
             sets[f"lc{m[1]}"] = repr(float(names[f"lc{m[1]}"]))
-    return Recipe(request.target, request.n, tuple(sorted(sets.items())), request.base, request.tip)
+    return replace(request, sets=sets, params=())
 
 
-def sweep_command(recipe, overs: list[str], opts, output: str) -> str:
+def sweep_command(request, overs: list[str], opts, output: str) -> str:
     """The ``armrank sweep`` command that computes the same grid as the TUI's sweep (same JSON bytes)."""
     import shlex
 
-    words = ["armrank", "sweep", recipe.target]
-    if recipe.n is not None:
-        words += ["--n", str(recipe.n)]
-    for k, v in recipe.sets:
+    from armrank.core.analysis.request import motors_text, outputs_text
+
+    words = ["armrank", "sweep", request.target]
+    if request.n is not None:
+        words += ["--n", str(request.n)]
+    for k, v in request.sets:
         words += ["--set", f"{k}={v}"]
-    if recipe.base is not None:
-        words += ["--base", recipe.base]
-    if recipe.tip is not None:
-        words += ["--tip", recipe.tip]
+    if request.base is not None:
+        words += ["--base", request.base]
+    if request.tip is not None:
+        words += ["--tip", request.tip]
     for o in overs:
         words += ["--over", o]
-    words += ["--actuated", opts.actuated or "none"]
-    if opts.sensed is not None:
-        words += ["--sensed", opts.sensed]
-    words += ["--at", opts.at]
+    words += ["--actuated", motors_text(request.actuated) or "all"]
+    if request.sensed:
+        words += ["--sensed", outputs_text(request.sensed)]
+    words += ["--at", str(request.at)]
     for t in opts.techniques:
         words += ["--technique", t]
     words += ["-o", output]

@@ -19,28 +19,33 @@ command line starts through this package).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from pathlib import Path
 
     from armrank.core.analysis.analyze import Analysis
     from armrank.core.analysis.placement import Placement
+    from armrank.core.analysis.request import Request
     from armrank.core.model.protocol import ArmDynamics
     from armrank.core.sweep.grid import SweepResult
 
-__all__ = ["analyze", "load", "placement", "report", "sweep", "__version__"]
+__all__ = ["Request", "analyze", "load", "placement", "report", "sweep", "__version__"]
 
 
-def __getattr__(name: str) -> str:
+def __getattr__(name: str) -> Any:
     if name == "__version__":
         from importlib.metadata import version
 
         return version("armrank")
+    if name == "Request":  # the typed request every front end builds (lazy: importing it costs nothing here)
+        from armrank.core.analysis.request import Request
+
+        return Request
     raise AttributeError(f"module 'armrank' has no attribute {name!r}")
 
 
-def analyze(target: str, *, at: str = "origin", actuated: str | Sequence[int] | None = None,
+def analyze(target: str | Request, *, at: str = "origin", actuated: str | Sequence[int] | None = None,
             sensed: str | Sequence[str] | None = None, n: int | None = None, sets: Mapping[str, str] | None = None,
             engine: str = "auto", base: str | None = None, tip: str | None = None) -> Analysis:
     """The three techniques of Rubio et al. (2022) and the exact reference at one operating point.
@@ -56,10 +61,22 @@ def analyze(target: str, *, at: str = "origin", actuated: str | Sequence[int] | 
     ['pi', '0']
     >>> a.techniques["modified_linear"].verdict
     'uncontrollable, observable'
-    """
-    from armrank.core.analysis.pipeline import Request, analyze_request
 
-    return analyze_request(Request(target, n=n, sets=dict(sets or {}), base=base, tip=tip, engine=engine,
+    A :class:`armrank.Request` (the typed form every front end builds; text is parsed when it is made) may be
+    given instead of a target, with no options:
+
+    >>> r = armrank.Request("pendubot", at="q=pi, 0", actuated="1")
+    >>> r.at, r.actuated
+    (Configuration(q=(Number(text='pi', value=3.141592653589793), Number(text='0', value=0.0))), (0,))
+    >>> str(r.at), armrank.analyze(r).techniques["reference"].verdict
+    ('q=pi,0', 'controllable, observable')
+    """
+    from armrank.core.analysis.pipeline import analyze_request
+    from armrank.core.analysis.request import Request
+
+    if isinstance(target, Request):
+        return analyze_request(target)
+    return analyze_request(Request(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine,
                                    actuated=actuated, sensed=sensed, at=at))
 
 
@@ -72,13 +89,15 @@ def load(target: str, *, n: int | None = None, sets: Mapping[str, str] | None = 
     >>> m.n, m.joint_types
     (2, ['R', 'R'])
     """
-    from armrank.core.analysis.pipeline import Request, build
+    from armrank.core.analysis.pipeline import build
+    from armrank.core.analysis.request import Request
 
-    return build(Request(target, n=n, sets=dict(sets or {}), base=base, tip=tip, engine=engine)).model
+    return build(Request(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine)).model
 
 
-def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuated: str | None = None,
-          sensed: str | None = None, n: int | None = None, sets: Mapping[str, str] | None = None,
+def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuated: str | Sequence[int] | None = None,
+          sensed: str | Sequence[str] | None = None, n: int | None = None, sets: Mapping[str, str] | None = None,
+          engine: str = "auto", base: str | None = None, tip: str | None = None,
           techniques: Sequence[str] | None = None, metrics: Sequence[str] | None = None, hold: str = "equilibria",
           workers: int = 1) -> SweepResult:
     """The verdicts and margins over a grid (``armrank sweep``): ``over`` is one or more ``NAME=a:b:N`` axes.
@@ -88,14 +107,14 @@ def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuate
     >>> len(g.points)
     3
     """
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import DEFAULT_METRICS, TECHNIQUE_IDS, SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
 
     overs = [over] if isinstance(over, str) else list(over)
-    opts = SweepOptions(actuated=actuated, sensed=sensed, at=at, techniques=tuple(techniques or TECHNIQUE_IDS),
-                        metrics=tuple(metrics or DEFAULT_METRICS), hold=hold)
-    return run_sweep(Recipe(target, n, tuple(sorted((sets or {}).items()))), overs, opts, workers=workers)
+    request = Request(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine, actuated=actuated, sensed=sensed, at=at)
+    opts = SweepOptions(techniques=tuple(techniques or TECHNIQUE_IDS), metrics=tuple(metrics or DEFAULT_METRICS), hold=hold)
+    return run_sweep(request, overs, opts, workers=workers)
 
 
 def placement(target: str, *, at: str = "origin", sensors: str = "q", n: int | None = None,

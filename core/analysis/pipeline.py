@@ -1,7 +1,7 @@
 """One path from a target (preset name, spec file, URDF file, or an in-memory spec) to an :class:`Analysis`.
 
 Every front end (the command line, the TUI, the golden files, the tests) states what it wants as a
-:class:`Request` and calls :func:`run` (or :func:`analyze_request`).  The path has four stages, each a
+:class:`~armrank.core.analysis.request.Request` and calls :func:`run` (or :func:`analyze_request`).  The path has four stages, each a
 small function: build the model (:func:`build`), compile its numeric kernels (:func:`compile_kernels`),
 choose the inputs, outputs and operating point (:func:`choose_io`, :func:`choose_point`), and run the
 three techniques of the paper and the exact reference (``analyze``).  A caller may report progress
@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from armrank.core.arms.spec import ArmSpec
+from armrank.core.analysis.request import Request
 from armrank.core.arms.targets import check_param_value, resolve, resolve_spec
 from armrank.core.errors import Cancelled, InputError
 
@@ -28,43 +28,6 @@ if TYPE_CHECKING:  # the stages import sympy and numpy when they run: stating a 
 
 Progress = Callable[[int, int, str], None]
 STAGES = 4  # build, compile, operating point, techniques: the steps ``progress`` counts
-
-
-@dataclass(frozen=True)
-class Request:
-    """What to analyse and how: a ``target`` (preset name, ``.toml`` spec or ``.urdf`` path) or an in-memory
-    ``spec``, and the options every front end shares.
-
-    ``sets`` are overrides applied before the model is built (spec field paths such as ``links.2.mass``,
-    or a parameter name such as ``m2``; text as typed).  ``params`` are parameter values set on the built
-    model by ``with_params`` (nothing re-derived).  ``actuated`` and ``sensed`` are text in the grammar of
-    :mod:`armrank.core.model.io` (``"1,3"``, ``"all"``, ``"q1,ee"``) or the chosen joints (0-based) and
-    outputs; ``None`` takes the arm's own (its spec's or preset's), else every joint and every position.
-    """
-
-    target: str | None = None
-    spec: ArmSpec | None = None
-    n: int | None = None
-    sets: Mapping[str, str] = field(default_factory=dict)
-    params: Mapping[str, float] = field(default_factory=dict)
-    base: str | None = None
-    tip: str | None = None
-    engine: str = "auto"
-    actuated: str | Sequence[int] | None = None
-    sensed: str | Sequence[str] | None = None
-    at: str = "origin"
-
-    def __post_init__(self) -> None:
-        if (self.target is None) == (self.spec is None):
-            raise InputError("target", "give either a target or a spec", "a preset name, a .toml or .urdf path, or a spec")
-        if self.spec is not None and self.n is not None:
-            raise InputError("n", "a spec fixes its number of links", "omit n, or add or remove links in the spec")
-        if self.spec is not None and (self.base is not None or self.tip is not None):
-            raise InputError("base" if self.base is not None else "tip", "only a URDF target has links to choose", "a path ending in .urdf")
-        if self.actuated is not None and not isinstance(self.actuated, str):
-            object.__setattr__(self, "actuated", tuple(self.actuated))
-        if self.sensed is not None and not isinstance(self.sensed, str):
-            object.__setattr__(self, "sensed", tuple(self.sensed))
 
 
 @dataclass(frozen=True)
@@ -138,30 +101,23 @@ def with_params(model, params: Mapping[str, float]):
     return model.with_params(dict(params))
 
 
-def choose_io(actuated: str | Sequence[int] | None, sensed: str | Sequence[str] | None, arm: Arm) -> IO:
-    """The inputs and outputs: the chosen ones (a :class:`Request`'s forms), checked by the one grammar, else
-    the arm's own, else all joints actuated and all joint positions sensed."""
-    from armrank.core.model.io import IO, ee_unavailable, parse_actuated, parse_sensed
+def choose_io(request: Request, arm: Arm) -> IO:
+    """The inputs and outputs: the request's, checked against the arm, else the arm's own, else all joints
+    actuated and all joint positions sensed."""
+    from armrank.core.model.io import ALL, IO, check_motors, check_outputs, ee_unavailable
 
     model = arm.model
-    act = actuated if actuated is not None else arm.actuated
-    if act is None or isinstance(act, str):
-        chosen_act = parse_actuated(act, model.n)
-    else:
-        chosen_act = parse_actuated(",".join(str(j + 1) for j in act), model.n) if act else []
-    sens = sensed if sensed is not None else arm.sensed
-    if sens is None or isinstance(sens, str):
-        chosen_sens = parse_sensed(sens, model.n, ee_unavailable(model))
-    else:
-        chosen_sens = parse_sensed(list(sens), model.n, ee_unavailable(model)) if sens else []
-    return IO(chosen_act, chosen_sens)
+    motors = request.actuated if request.actuated is not None else arm.actuated
+    outputs = request.sensed if request.sensed is not None else arm.sensed
+    return IO(check_motors(ALL if motors is None else motors, model.n),
+              [f"q{i + 1}" for i in range(model.n)] if outputs is None else check_outputs(outputs, model.n, ee_unavailable(model)))
 
 
 def choose_point(request: Request, model, io: IO) -> OperatingPoint:
-    """The operating point ``request.at`` (``origin``, ``q=...``, ``equilibrium:K``)."""
-    from armrank.core.operating.point import parse_at
+    """The operating point of the request on the model (its coordinates checked against the arm)."""
+    from armrank.core.operating.point import point_at
 
-    return parse_at(request.at or "origin", model, io)
+    return point_at(request.at, model, io)
 
 
 def _never() -> bool:
@@ -195,9 +151,9 @@ def run(request: Request, *, arm: Arm | None = None, progress: Progress | None =
     step(1, "compiling the numeric kernels" if compiling else "kernels ready" if is_symbolic(arm.model) else "numeric model ready")
     compile_kernels(arm.model)
     t1 = time.perf_counter()
-    model = with_params(arm.model, request.params)
+    model = with_params(arm.model, dict(request.params))
     step(2, f"operating point {request.at}")
-    io = choose_io(request.actuated, request.sensed, arm)
+    io = choose_io(request, arm)
     point = choose_point(request, model, io)
     step(3, "running the techniques and the reference")
     analysis = analyze(model, point, io, on_stage=lambda text: step(3, text))
@@ -215,6 +171,10 @@ def analyze_request(request: Request, *, arm: Arm | None = None, progress: Progr
 def build_analysis(target: str, **options) -> Analysis:
     """``analyze_request(Request(target, **options))``: a target name or path and the request's options."""
     return analyze_request(Request(target, **options))
+
+
+__all__ = ["STAGES", "Arm", "Progress", "Request", "Run", "analyze_request", "build", "build_analysis", "choose_io",
+           "choose_point", "compile_kernels", "label", "run", "with_params"]
 
 
 def label(request: Request) -> str:

@@ -23,11 +23,13 @@ add the candidate that most raises the reference's rank (then its distance) unti
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
-from armrank.core.analysis.pipeline import Arm, Cancelled, Request, run
+from armrank.core.analysis.pipeline import Arm, Cancelled, run
+from armrank.core.analysis.request import Request
 from armrank.core.errors import InputError
+from armrank.core.operating.point import Origin
 
 EXHAUSTIVE = 10  # candidates up to which every subset is evaluated (2^10 - 1 sets)
 SENSOR_POOLS = ("q", "dq", "ee", "all")
@@ -95,10 +97,10 @@ class Placement:
     actuated_for_sensors: tuple[int, ...]  # 1-based: the motors the sensor search is done with
 
 
-def points_of(request: Request, arm: Arm, at: str) -> tuple[str, ...]:
-    """The operating points: ``at`` itself, or every listed free equilibrium for ``equilibria``."""
-    if at != "equilibria":
-        return (at,)
+def points_of(request: Request, arm: Arm, every_equilibrium: bool = False) -> tuple[str, ...]:
+    """The operating points: the request's, or every listed free equilibrium."""
+    if not every_equilibrium:
+        return (str(request.at),)
     from armrank.core.operating.equilibria import find_equilibria
 
     eq = find_equilibria(arm.model)
@@ -227,27 +229,29 @@ def _minimal(rows: list[SetVerdict], points: tuple[str, ...]) -> list[tuple[str,
 
 
 def placement(target: str, at: str = "origin", sensors: str = "q", *, n: int | None = None,
-              sets: dict[str, str] | None = None, actuated: str | Sequence[int] | None = None) -> Placement:
-    """Every motor set and every sensor set of ``target`` (module docstring)."""
-    return placement_of(Request(target, n=n, sets=dict(sets or {})), at, sensors, actuated=actuated)
+              sets: Mapping[str, str] | Sequence[str] | None = None, actuated: str | Sequence[int] | None = None) -> Placement:
+    """Every motor set and every sensor set of ``target`` (module docstring) at ``at`` (``equilibria``: at every
+    isolated free equilibrium); ``actuated`` the motors of the sensor search (default: the arm's own)."""
+    every = isinstance(at, str) and at.strip() == "equilibria"
+    request = Request(target, n=n, sets=sets or (), actuated=actuated, at="origin" if every else at)
+    return placement_of(request, sensors, every_equilibrium=every)
 
 
-def placement_of(base: Request, at: str = "origin", sensors: str = "q", *, actuated: str | Sequence[int] | None = None,
-                 arm: Arm | None = None, progress: Progress | None = None,
-                 cancelled: Callable[[], bool] | None = None) -> Placement:
-    """:func:`placement` of a :class:`Request` (its spec, parameters and engine kept; its actuation and
-    outputs replaced set by set), re-using ``arm`` when given; ``progress(done, total, text)`` hears of each
-    set, and ``cancelled()`` turning true stops between sets with :class:`Cancelled`."""
-    base = replace(base, at="origin" if at == "equilibria" else at, actuated=None, sensed=None)
+def placement_of(request: Request, sensors: str = "q", *, every_equilibrium: bool = False, arm: Arm | None = None,
+                 progress: Progress | None = None, cancelled: Callable[[], bool] | None = None) -> Placement:
+    """:func:`placement` of a :class:`Request`: at its point (or at every isolated free equilibrium), its spec,
+    parameters and engine kept, its actuation and outputs replaced set by set (its ``actuated``, else the arm's
+    own, are the motors of the sensor search); re-using ``arm`` when given.  ``progress(done, total, text)``
+    hears of each set, and ``cancelled()`` turning true stops between sets with :class:`Cancelled`."""
+    base = replace(request, at=Origin() if every_equilibrium else request.at, actuated=None, sensed=None)
     first = run(base, arm=arm, cancelled=cancelled)
     arm, model = first.arm, first.analysis.model
-    pts = points_of(base, arm, at)
+    pts = points_of(base, arm, every_equilibrium)
     motor_candidates = tuple(str(j + 1) for j in range(model.n))
     sensor_cands = sensor_candidates(sensors, model.n)
     counter = _Counter(_count(len(motor_candidates), len(pts)) + _count(len(sensor_cands), len(pts)), progress, cancelled)
     motors = _search(base, arm, "motors", motor_candidates, pts, counter=counter)
-    act = actuated if actuated is not None else first.analysis.io.actuated
-    io_act = run(replace(base, actuated=act), arm=arm).analysis.io.actuated
+    io_act = first.analysis.io.actuated if request.actuated is None else run(replace(base, actuated=request.actuated), arm=arm).analysis.io.actuated
     sens = _search(base, arm, "sensors", sensor_cands, pts, actuated=tuple(io_act), counter=counter)
     if progress is not None:
         progress(counter.total, counter.total, "done")

@@ -9,19 +9,6 @@ from armrank.core.model.protocol import ArmDynamics
 from armrank.core.numbers import MAX_PHYSICAL, number
 
 
-def parse_sets(items: tuple[str, ...] | list[str]) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for it in items:
-        if "=" not in it:
-            raise InputError("set", f"{it!r} is not of the form path=value", "path=value, e.g. m2=0.5")
-        k, v = it.split("=", 1)
-        k = k.strip()
-        if not k:
-            raise InputError("set", f"{it!r} has an empty path", "path=value")
-        out[k] = v.strip()
-    return out
-
-
 def parse_float(field: str, text: str) -> float:
     """A finite real number typed by the user (:mod:`armrank.core.numbers`); ``InputError`` naming ``field`` otherwise."""
     return number(text, field)

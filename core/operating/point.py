@@ -89,36 +89,89 @@ def held_inputs(model: ArmDynamics, X: np.ndarray, io: IO) -> tuple[np.ndarray, 
     return np.where(np.abs(u) <= 1e-13 * scale, 0.0, u) + 0.0, ~unheld
 
 
-def parse_at(text: str, model: ArmDynamics, io: IO) -> OperatingPoint:
-    """Parse ``at``: ``origin | q=v1,...,vn | equilibrium:K``; typed coordinates are kept exact."""
-    text = text.strip()
-    if text == "origin":
+@dataclass(frozen=True)
+class Origin:
+    """``--at origin``: every joint at zero (exact)."""
+
+    def __str__(self) -> str:
+        return "origin"
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """``--at q=v1,...,vn``: the coordinates as typed (``pi/2`` stays exact, a decimal is a measurement)."""
+
+    q: tuple[Number, ...]
+
+    def __str__(self) -> str:
+        return "q=" + ",".join(x.text for x in self.q)
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """``--at equilibrium:K``: the K-th equilibrium as ``armrank equilibria`` lists it."""
+
+    index: int
+
+    def __str__(self) -> str:
+        return f"equilibrium:{self.index}"
+
+
+At = Origin | Configuration | Equilibrium
+AT_GRAMMAR = "origin | equilibrium:K | q=v1,v2,..."
+
+
+def parse_point(text: str | At) -> At:
+    """The operating point ``text`` names (``origin | q=v1,...,vn | equilibrium:K``), read once; the number of
+    coordinates is checked against the arm by :func:`point_at`."""
+    if isinstance(text, Origin | Configuration | Equilibrium):
+        return text
+    if not isinstance(text, str):
+        raise InputError("at", f"{text!r} is not an operating point", AT_GRAMMAR)
+    s = text.strip()
+    if s == "origin":
+        return Origin()
+    if s.startswith("q="):
+        return Configuration(parse_coordinates(s))
+    if s.startswith("equilibrium:"):
+        k = s.split(":", 1)[1].strip()
+        if not k.isdigit():
+            raise InputError("at", f"bad equilibrium index in {text!r}", "equilibrium:K with K from `armrank equilibria`")
+        return Equilibrium(int(k))
+    raise InputError("at", f"cannot read {text!r}", AT_GRAMMAR)
+
+
+def point_at(at: At, model: ArmDynamics, io: IO) -> OperatingPoint:
+    """The operating point ``at`` of ``model`` with the input that holds it (typed coordinates kept exact)."""
+    if isinstance(at, Origin):
         zero = tuple(Number("0", 0.0) for _ in range(model.n))
         return operating_point(model, np.zeros(model.n), io, "origin", exact=zero)
-    if text.startswith("q="):
-        exact = parse_coordinates(text, model.n)
-        return operating_point(model, np.array([x.value for x in exact]), io, exact=exact)
-    if text.startswith("equilibrium:"):
-        from armrank.core.operating.equilibria import find_equilibria
+    if isinstance(at, Configuration):
+        if len(at.q) != model.n:
+            raise InputError("at", f"operating point has {len(at.q)} coordinates, the arm has {model.n} joints",
+                             f"q=v1,...,v{model.n}")
+        return operating_point(model, np.array([x.value for x in at.q]), io, exact=at.q)
+    from armrank.core.operating.equilibria import find_equilibria
 
-        try:
-            k = int(text.split(":", 1)[1])
-        except ValueError:
-            raise InputError("at", f"bad equilibrium index in {text!r}", "equilibrium:K with K from `armrank equilibria`") from None
-        eqs = find_equilibria(model, io)
-        if not eqs.points:
-            raise InputError("at", f"no isolated equilibria listed for {model.name}: {eqs.message}")
-        if not 0 <= k < len(eqs.points):
-            raise InputError("at", f"equilibrium index {k} out of range", f"0..{len(eqs.points) - 1}")
-        p = eqs.points[k]
-        return operating_point(model, p.q, io, f"equilibrium:{k} ({p.label})", exact=p.exact)
-    raise InputError("at", f"cannot read {text!r}", "origin | equilibrium:K | q=v1,v2,...")
+    eqs = find_equilibria(model, io)
+    if not eqs.points:
+        raise InputError("at", f"no isolated equilibria listed for {model.name}: {eqs.message}")
+    k = at.index
+    if not 0 <= k < len(eqs.points):
+        raise InputError("at", f"equilibrium index {k} out of range", f"0..{len(eqs.points) - 1}")
+    p = eqs.points[k]
+    return operating_point(model, p.q, io, f"equilibrium:{k} ({p.label})", exact=p.exact)
 
 
-def parse_coordinates(text: str, n: int) -> tuple[Number, ...]:
+def parse_at(text: str | At, model: ArmDynamics, io: IO) -> OperatingPoint:
+    """``point_at(parse_point(text), ...)``: the point a text names on ``model``."""
+    return point_at(parse_point(text), model, io)
+
+
+def parse_coordinates(text: str) -> tuple[Number, ...]:
     """The coordinates of ``q=v1,...,vn``, each a typed number; an empty one is refused, not skipped."""
     parts = text.strip().removeprefix("q=").split(",")
-    allowed = f"q=v1,...,v{n} with numbers or pi expressions"
+    allowed = "q=v1,...,vn with numbers or pi expressions, one per joint"
     out = []
     for i, part in enumerate(parts):
         if not part.strip():

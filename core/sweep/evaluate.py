@@ -17,6 +17,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from armrank.core.analysis.pipeline import Arm, choose_io, choose_point
+from armrank.core.analysis.request import Request
 from armrank.core.linear.registry import TechniqueFn
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -24,7 +26,7 @@ from armrank.core.operating.continuation import follow_branch
 from armrank.core.operating.point import OperatingPoint
 from armrank.core.sweep.grid import Axis, SweepOptions, SweepPoint
 from armrank.core.sweep.margins import TechniquePoint, TestMargins, distance_bracket, lel_sigma_min, margins_of
-from armrank.core.sweep.recipe import Recipe, model_for
+from armrank.core.sweep.models import model_for
 
 
 def _wrap(q: np.ndarray, types: Sequence[str]) -> np.ndarray:
@@ -36,9 +38,10 @@ def _wrap(q: np.ndarray, types: Sequence[str]) -> np.ndarray:
     return out + 0.0
 
 
-def evaluate_chunk(recipe: Recipe | None, axes: list[Axis], opts: SweepOptions, indices: list[int],
+def evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indices: list[int],
                    model: ArmDynamics | None = None, batched: bool = True) -> list[tuple[int, SweepPoint]]:
-    """Evaluate the grid points with flat ``indices``; the model is built once per process.
+    """Evaluate the grid points with flat ``indices`` of ``request``'s arm, motors, outputs and point (those
+    :func:`~armrank.core.sweep.run.run_sweep` fixed); the model is built once per process.
 
     ``batched`` evaluates the points of one model together on stacked arrays (:mod:`~armrank.core.sweep.batch`);
     ``False`` runs each technique's full analysis point by point (the reference the batched path is tested
@@ -49,7 +52,7 @@ def evaluate_chunk(recipe: Recipe | None, axes: list[Axis], opts: SweepOptions, 
     from armrank.core.linear.float64 import float64_only
 
     with float64_only(), distance.skipped(), paused_gc():
-        return _evaluate_chunk(recipe, axes, opts, indices, model, batched)
+        return _evaluate_chunk(request, axes, opts, indices, model, batched)
 
 
 @contextlib.contextmanager
@@ -67,14 +70,11 @@ def paused_gc():
             gc.enable()
 
 
-def _evaluate_chunk(recipe: Recipe | None, axes: list[Axis], opts: SweepOptions, indices: list[int],
+def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indices: list[int],
                     model: ArmDynamics | None, batched: bool = True) -> list[tuple[int, SweepPoint]]:
-    from armrank.core.model.io import ee_unavailable, parse_actuated, parse_sensed
-    from armrank.core.operating.point import parse_at
-
-    base_model = model_for(recipe, model)
-    io = IO(parse_actuated(opts.actuated, base_model.n), parse_sensed(opts.sensed, base_model.n, ee_unavailable(base_model)))
-    q_base = parse_at(opts.at, base_model, io).q
+    base_model = model_for(request, model)
+    io = choose_io(request, Arm(base_model, None, None))
+    q_base = choose_point(request, base_model, io).q
     shape = tuple(len(a.values) for a in axes)
     q_axes = {a.index for a in axes if a.kind == "q"}
     passive = [j for j in range(base_model.n) if j not in io.actuated]

@@ -12,9 +12,10 @@ from __future__ import annotations
 import contextlib
 from typing import Any
 
+from armrank.core.analysis.request import Request
 from armrank.core.errors import ComputationError, InputError
 from armrank.core.sweep.evaluate import evaluate_chunk
-from armrank.core.sweep.recipe import Recipe, model_for
+from armrank.core.sweep.models import model_for
 
 CHUNK_TIMEOUT_S = 900.0
 """Seconds a Dask sweep waits for the next chunk to finish before it stops (a worker hung on a chunk)."""
@@ -26,11 +27,11 @@ _STOP: Any = None  # in a pool worker: the pool's stop event (set by the parent 
 
 
 def _dask_chunk(args):
-    recipe, axes, opts, indices = args
-    return evaluate_chunk(recipe, axes, opts, indices)
+    request, axes, opts, indices = args
+    return evaluate_chunk(request, axes, opts, indices)
 
 
-def _pool_init(recipe: Recipe, started, stop) -> None:
+def _pool_init(request: Request, started, stop) -> None:
     """A pool worker's start: Ctrl-C ignored, its pid sent to the parent (which terminates it on a signal),
     the stop event kept, the model built once."""
     import os
@@ -40,17 +41,17 @@ def _pool_init(recipe: Recipe, started, stop) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's: it keeps what is done
     started.put(os.getpid())
     _STOP = stop
-    model_for(recipe)  # build once per worker process
+    model_for(request)  # build once per worker process
 
 
 def _pool_chunk(args):
     if _STOP is not None and _STOP.is_set():  # the sweep is stopping: a chunk still queued is not started
         return []
-    recipe, axes, opts, indices = args
-    return evaluate_chunk(recipe, axes, opts, indices)
+    request, axes, opts, indices = args
+    return evaluate_chunk(request, axes, opts, indices)
 
 
-def run_pool(recipe, axes, opts, parts, workers, take) -> None:
+def run_pool(request: Request, axes, opts, parts, workers, take) -> None:
     """The chunks on a local pool of ``workers`` spawned processes (one BLAS thread each).
 
     On a signal the pool is shut down, the chunks not started are cancelled, and the workers are
@@ -67,11 +68,11 @@ def run_pool(recipe, axes, opts, parts, workers, take) -> None:
     saved = {k: os.environ.get(k) for k in BLAS_ENV}
     os.environ.update({k: "1" for k in BLAS_ENV})
     started, stop = ctx.SimpleQueue(), ctx.Event()
-    ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_pool_init, initargs=(recipe, started, stop))
+    ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_pool_init, initargs=(request, started, stop))
     caught: list[int] = []
     try:
         with _signals_deferred(caught):
-            pending = {ex.submit(_pool_chunk, (recipe, axes, opts, p)) for p in parts}
+            pending = {ex.submit(_pool_chunk, (request, axes, opts, p)) for p in parts}
             while pending:
                 if caught:
                     raise KeyboardInterrupt
@@ -212,15 +213,13 @@ def _stop_workers(procs: list) -> None:
                 proc.join(2)
 
 
-def run_dask(recipe, axes, opts, parts, scheduler, take, chunk_timeout: float = CHUNK_TIMEOUT_S) -> None:
+def run_dask(request: Request, axes, opts, parts, scheduler, take, chunk_timeout: float = CHUNK_TIMEOUT_S) -> None:
     """The chunks on a Dask cluster.  The driver polls the futures (no blocking call into ``distributed``
     that a signal could interrupt while it holds a lock: SIGINT and SIGTERM are recorded, as for the local
     pool, :func:`_signals_deferred`); on a signal, a timeout or a failed chunk the other futures are
     cancelled, then the signal is delivered (``KeyboardInterrupt``) or :class:`ChunkTimeout` raised."""
     import time
 
-    if recipe is None:
-        raise InputError("scheduler", "a distributed sweep needs a TARGET the workers can rebuild")
     try:
         from distributed import Client
     except ImportError:
@@ -231,7 +230,7 @@ def run_dask(recipe, axes, opts, parts, scheduler, take, chunk_timeout: float = 
     caught: list[int] = []
     try:
         with _signals_deferred(caught):
-            futs = client.map(_dask_chunk, [(recipe, axes, opts, p) for p in parts], pure=False)
+            futs = client.map(_dask_chunk, [(request, axes, opts, p) for p in parts], pure=False)
             size = {f.key: len(p) for f, p in zip(futs, parts, strict=True)}
             pending = list(futs)
             last = time.monotonic()

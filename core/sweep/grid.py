@@ -14,12 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from armrank.core.analysis.request import Request
 from armrank.core.errors import InputError
 from armrank.core.linear.registry import IDS
 from armrank.core.model.protocol import ArmDynamics
 from armrank.core.numbers import number
+from armrank.core.operating.point import At
 from armrank.core.sweep.margins import TechniquePoint
-from armrank.core.sweep.recipe import Recipe
 
 SCHEMA = "armrank.sweep/1"
 TECHNIQUE_IDS = IDS
@@ -124,15 +125,12 @@ class SweepPoint:
         return None if t is None else t.metric(key)
 
 
-@dataclass
+@dataclass(frozen=True)
 class SweepOptions:
-    """What each point evaluates: motors, outputs, the ``--at`` point, the techniques and metrics, and ``hold``:
-    ``"equilibria"`` solves the passive joints off the axes for an equilibrium and gives a point that is not one
-    no verdicts; ``"any"`` evaluates it anyway (the linearization of a moving arm)."""
+    """What each point records: the techniques and metrics, and ``hold``: ``"equilibria"`` solves the passive
+    joints off the axes for an equilibrium and gives a point that is not one no verdicts; ``"any"`` evaluates it
+    anyway (the linearization of a moving arm).  The motors, outputs and ``--at`` point are the request's."""
 
-    actuated: str | None = None
-    sensed: str | None = None
-    at: str = "origin"
     techniques: tuple[str, ...] = TECHNIQUE_IDS
     metrics: tuple[str, ...] = DEFAULT_METRICS
     hold: str = "equilibria"  # "equilibria" | "any"
@@ -140,13 +138,15 @@ class SweepOptions:
 
 @dataclass
 class SweepResult:
-    """A sweep: its recipe, axes and options, and its points in grid order (None where not computed)."""
+    """A sweep: its request (``None`` for a grid read from a file that names no target), axes, options and point
+    ``at`` (the coordinates off the axes), and its points in grid order (None where not computed)."""
 
-    recipe: Recipe | None
+    request: Request | None
     model_name: str
     n: int
     axes: list[Axis]
     options: SweepOptions
+    at: At
     actuated: list[int]
     sensed: list[str]
     points: list[SweepPoint | None]  # grid order (C order over the axes); None = not computed
@@ -177,15 +177,15 @@ class SweepResult:
     def as_dict(self) -> dict:
         return {
             "schema": SCHEMA,
-            "target": None if self.recipe is None else {
-                "target": self.recipe.target, "n": self.recipe.n, "sets": dict(self.recipe.sets),
-                "base": self.recipe.base, "tip": self.recipe.tip},
+            "target": None if self.request is None or self.request.target is None or self.request.params else {
+                "target": self.request.target, "n": self.request.n, "sets": dict(self.request.sets),
+                "base": self.request.base, "tip": self.request.tip},
             "arm": {"name": self.model_name, "n": self.n},
             "axes": [a.as_dict() for a in self.axes],
             "shape": list(self.shape),
             "actuated": [j + 1 for j in self.actuated],
             "sensed": self.sensed,
-            "at": self.options.at,
+            "at": str(self.at),
             "hold": self.options.hold,
             "techniques": list(self.options.techniques),
             "metrics": list(self.options.metrics),

@@ -14,10 +14,11 @@ from typing import Any, TypeGuard
 
 import numpy as np
 
+from armrank.core.analysis.request import Request
 from armrank.core.errors import InputError
+from armrank.core.operating.point import parse_point
 from armrank.core.sweep.grid import MAX_POINTS, METRICS, SCHEMA, TECHNIQUE_IDS, Axis, SweepOptions, SweepPoint, SweepResult
 from armrank.core.sweep.margins import TEST_PREFIXES
-from armrank.core.sweep.recipe import Recipe
 
 
 def _bad(where: str, why: str, allowed: str | None = None) -> InputError:
@@ -161,14 +162,14 @@ def result_from_dict(d: dict) -> SweepResult:
     check_sweep_dict(d)
     try:
         t = d.get("target")
-        recipe = None if t is None else Recipe(t["target"], t.get("n"), tuple(sorted((t.get("sets") or {}).items())),
-                                                 t.get("base"), t.get("tip"))
+        request = None if t is None else Request(t["target"], n=t.get("n"), sets=t.get("sets") or {}, base=t.get("base"), tip=t.get("tip"),
+                                                 actuated=[j - 1 for j in d["actuated"]], sensed=d["sensed"], at=d["at"])
         axes = []
         for a in d["axes"]:
             m = re.fullmatch(r"q(\d+)", a["name"])
             axes.append(Axis(a["name"], a["kind"], np.asarray(a["values"], float), int(m.group(1)) - 1 if a["kind"] == "q" and m else None))
-        opts = SweepOptions(at=d["at"], techniques=tuple(d["techniques"]), metrics=tuple(d["metrics"]), hold=d["hold"])
-        res = SweepResult(recipe, d["arm"]["name"], int(d["arm"]["n"]), axes, opts, [j - 1 for j in d["actuated"]],
+        opts = SweepOptions(techniques=tuple(d["techniques"]), metrics=tuple(d["metrics"]), hold=d["hold"])
+        res = SweepResult(request, d["arm"]["name"], int(d["arm"]["n"]), axes, opts, parse_point(d["at"]), [j - 1 for j in d["actuated"]],
                           list(d["sensed"]), [None if p is None else SweepPoint.from_json(p) for p in d["points"]],
                           interrupted=not d.get("complete", True), notes=list(d.get("notes", [])))
     except (KeyError, TypeError, ValueError) as e:

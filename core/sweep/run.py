@@ -3,7 +3,7 @@
 :func:`run_sweep` checks the options, parses the axes (:mod:`~armrank.core.sweep.grid`), cuts the grid
 into chunks and runs them in this process, on a local process pool or on a Dask cluster
 (:mod:`~armrank.core.sweep.executors`); each chunk is evaluated by :mod:`~armrank.core.sweep.evaluate`
-on the model of the :mod:`~armrank.core.sweep.recipe`, built once per process, and records the
+on the request's model (:mod:`~armrank.core.sweep.models`, built once per process), and records the
 margins of :mod:`~armrank.core.sweep.margins`.  An under-actuated arm is evaluated on its equilibria
 (``hold="equilibria"``, the default: the passive joints off the axes follow the branch through the
 ``at`` point, :mod:`~armrank.core.operating.continuation`).  A sweep file is read back by
@@ -18,15 +18,17 @@ from dataclasses import replace
 
 import numpy as np
 
+from armrank.core.analysis.pipeline import Arm, choose_io, choose_point
+from armrank.core.analysis.request import Request
 from armrank.core.errors import InputError
 from armrank.core.sweep.evaluate import evaluate_chunk
 from armrank.core.sweep.executors import CHUNK_TIMEOUT_S, ChunkTimeout, check_scheduler, run_dask, run_pool
 from armrank.core.sweep.grid import MAX_POINTS, METRICS, TECHNIQUE_IDS, SweepOptions, SweepResult, chunks_of, parse_over
-from armrank.core.sweep.recipe import Recipe, model_for, resolved
+from armrank.core.sweep.models import arm_for, model_for
 
 
 def run_sweep(
-    recipe: Recipe | None,
+    request: Request,
     overs: list[str],
     opts: SweepOptions | None = None,
     workers: int = 1,
@@ -36,13 +38,14 @@ def run_sweep(
     model=None,
     chunk_timeout: float = CHUNK_TIMEOUT_S,
 ) -> SweepResult:
-    """Evaluate the grid given by ``overs`` (``--over`` texts).
+    """Evaluate the grid given by ``overs`` (``--over`` texts) for the arm, motors, outputs and point of ``request``
+    (the coordinates that are not on an axis are ``request.at``'s).
 
     ``workers = 1`` runs in this process; ``workers > 1`` uses a local process pool; ``scheduler``
     (``tcp://host:port`` or a ``distributed.Client``) uses Dask.  ``KeyboardInterrupt`` stops the
     run and returns what is done (``interrupted = True``); so does a Dask run in which no chunk
-    finishes for ``chunk_timeout`` seconds (a hung worker), with ``stopped`` saying so.  ``model``
-    may replace the recipe for in-process runs.
+    finishes for ``chunk_timeout`` seconds (a hung worker), with ``stopped`` saying so.  ``model`` (the
+    request's model, already built) saves building it again in this process.
     """
     opts = opts or SweepOptions()
     if isinstance(scheduler, str):
@@ -62,26 +65,23 @@ def run_sweep(
         raise InputError("chunk-timeout", f"{chunk_timeout!r} is not a number of seconds", "a finite number > 0")
     if not overs:
         raise InputError("over", "a sweep needs at least one axis", "NAME=start:stop:count")
-    m0 = model_for(recipe, model)
-    if recipe is not None and model is None:  # the target's own actuation / outputs when not given (one rule, the pipeline's)
-        from armrank.core.analysis.pipeline import Arm, choose_io
-
-        _, act0, sens0 = resolved(recipe)
-        own = choose_io(opts.actuated, opts.sensed, Arm.of(m0, act0, sens0))
-        opts = replace(opts, actuated=",".join(str(j + 1) for j in own.actuated) or "none", sensed=",".join(own.sensed) or None)
+    if not isinstance(request, Request):
+        raise InputError("target", f"{request!r} is not a request", "an armrank Request (armrank.sweep takes a target)")
+    m0 = model_for(request, model)
+    # the target's own actuation / outputs when not given (one rule, the pipeline's), then fixed in the request
+    # every worker gets; the point is checked once, here
+    arm = Arm(m0, None, None) if model is not None else arm_for(request)
+    io = choose_io(request, arm)
+    request = replace(request, actuated=tuple(io.actuated), sensed=tuple(io.sensed))
     axes = [parse_over(o, m0) for o in overs]
     names = [a.name for a in axes]
     if len(set(names)) != len(names):
         raise InputError("over", "an axis is given twice", ", ".join(names))
-    from armrank.core.model.io import IO, ee_unavailable, parse_actuated, parse_sensed
-    from armrank.core.operating.point import parse_at
-
-    io = IO(parse_actuated(opts.actuated, m0.n), parse_sensed(opts.sensed, m0.n, ee_unavailable(m0)))
-    parse_at(opts.at, m0, io)  # validate once, here
+    choose_point(request, m0, io)
     total = int(np.prod([len(a.values) for a in axes]))
     if total > MAX_POINTS:
         raise InputError("over", f"the grid has {total} points", f"at most {MAX_POINTS}")
-    res = SweepResult(recipe, m0.name, m0.n, axes, opts, io.actuated, io.sensed, [None] * total,
+    res = SweepResult(request, m0.name, m0.n, axes, opts, request.at, io.actuated, io.sensed, [None] * total,
                       workers=workers, scheduler=None if scheduler is None else str(scheduler))
     passive = [j for j in range(m0.n) if j not in io.actuated]
     if passive:
@@ -106,12 +106,12 @@ def run_sweep(
 
     try:
         if scheduler is not None:
-            run_dask(recipe, axes, opts, parts, scheduler, take, chunk_timeout)
-        elif workers <= 1 or recipe is None:
+            run_dask(request, axes, opts, parts, scheduler, take, chunk_timeout)
+        elif workers <= 1:
             for part in parts:
-                take(evaluate_chunk(recipe, axes, opts, part, model=model))
+                take(evaluate_chunk(request, axes, opts, part, model=model))
         else:
-            run_pool(recipe, axes, opts, parts, workers, take)
+            run_pool(request, axes, opts, parts, workers, take)
     except KeyboardInterrupt:
         res.interrupted = True
     except ChunkTimeout as e:

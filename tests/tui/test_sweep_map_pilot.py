@@ -12,13 +12,14 @@ from tuihelp import make_app, sync
 async def test_two_axis_sweep_draws_a_map_with_the_singular_lines():
     from textual.widgets import Input, Select, Static
 
+    from armrank.core.analysis.request import Request
     from armrank.core.arms.targets import load_model
     from armrank.tui.screens.sweep import SweepScreen
 
     app = make_app(show_timings=False)
     async with app.run_test(size=(100, 40)) as pilot:
         model = load_model("planar-chain", n=2)
-        await app.push_screen(SweepScreen(model, [0, 1], ["q1", "q2", "ee"], "origin"))
+        await app.push_screen(SweepScreen(model, [0, 1], ["q1", "q2", "ee"], "origin", Request("planar-chain", n=2)))
         await pilot.pause()
         scr = app.screen
         scr.query_one("#sweep-metric", Select).value = "lel_sigma_min"

@@ -40,8 +40,8 @@ async def wait_sweep(pilot, timeout: float = 60.0):
 async def test_open_urdf_and_sweep_the_elbow(urdf2):
     from textual.widgets import Input, Select, Static
 
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
     from armrank.tui.screens.sweep import SweepScreen
     from armrank.tui.widgets.verdicts import TechniqueColumn
@@ -74,7 +74,7 @@ async def test_open_urdf_and_sweep_the_elbow(urdf2):
         sw = await wait_sweep(pilot)
         assert sw.result.done == 13 and not sw.result.interrupted
         # the numbers on the screen are the core's: the same sweep on the command-line path
-        want = run_sweep(Recipe(urdf2), ["q2=-pi:pi:13"], SweepOptions(techniques=("reference",)))
+        want = run_sweep(Request(urdf2), ["q2=-pi:pi:13"], SweepOptions(techniques=("reference",)))
         key, y = sw.plotted
         assert key == "lel_sigma_min"
         assert np.allclose(y, want.grid("lel_sigma_min"), rtol=1e-12, atol=1e-15)
@@ -169,8 +169,8 @@ async def _sweep_and_export(pilot, tmp_path, names):
 async def test_sweep_exports_its_grid_as_the_command_line_does(tmp_path):
     """The grid exported from the sweep view is byte for byte the one `armrank sweep` writes for the same
     arm and grid (the command shown under the plot): here computed in process with that command's options."""
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
-    from armrank.core.sweep.recipe import Recipe
     from armrank.core.sweep.run import run_sweep
     from armrank.reports.sweep import write_sweep
 
@@ -182,8 +182,8 @@ async def test_sweep_exports_its_grid_as_the_command_line_does(tmp_path):
     assert command == ("armrank sweep pendubot --set l2=0.45 --set lc2=0.15 --over q1=-pi:pi:31 --actuated 1 "
                        "--sensed q1,q2 --at origin --technique reference -o pendubot-sweep.json")
     # that command's options, as cli/main.py's sweep builds them
-    recipe = Recipe("pendubot", None, (("l2", "0.45"), ("lc2", "0.15")))
-    res = run_sweep(recipe, ["q1=-pi:pi:31"], SweepOptions(actuated="1", sensed="q1,q2", at="origin", techniques=("reference",)))
+    recipe = Request("pendubot", sets=(("l2", "0.45"), ("lc2", "0.15")), actuated="1", sensed="q1,q2", at="origin")
+    res = run_sweep(recipe, ["q1=-pi:pi:31"], SweepOptions(techniques=("reference",)))
     write_sweep(res, str(tmp_path / "cli.json"))
     assert (tmp_path / "tui.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
 

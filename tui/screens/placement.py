@@ -9,6 +9,8 @@ effector, all).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from rich.text import Text
 from textual import work
 from textual.app import ComposeResult
@@ -108,7 +110,9 @@ class PlacementScreen(Screen):
                 self.app.call_from_thread(self._progress, gen, done, total, text)
 
         try:
-            p = placement_of(self.request, at, sensors, actuated=self.actuated, arm=self.arm, progress=progress, cancelled=stopped)
+            every = at == "equilibria"
+            request = replace(self.request, at=self.request.at if every else at, actuated=tuple(self.actuated))
+            p = placement_of(request, sensors, every_equilibrium=every, arm=self.arm, progress=progress, cancelled=stopped)
         except Cancelled:
             return
         except Exception as e:  # noqa: BLE001 - every error becomes a message on the screen

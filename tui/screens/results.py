@@ -381,7 +381,7 @@ class ResultsScreen(Screen):
         except InputError as e:
             self.app.notify(describe(e), severity="error", title="not applied")
             return
-        self.request = replace(self.request, params={**self.request.params, name: v})
+        self.request = replace(self.request, params={**dict(self.request.params), name: v})
         if self.on_params is not None:
             self.on_params(dict(self.request.params))
         self.start()
@@ -393,7 +393,7 @@ class ResultsScreen(Screen):
     def _param_values(self) -> dict[str, float]:
         """The parameter values in force (the analysed model's, with the edits applied)."""
         base = {s.name: v for s, v in self.analysis.model.params.items()} if self.analysis is not None else {}
-        return {**base, **self.request.params}
+        return {**base, **dict(self.request.params)}
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         """The tab keys ``1``..``6`` are priority bindings, so they work wherever focus is; in an input
@@ -431,7 +431,7 @@ class ResultsScreen(Screen):
                 self.request = replace(self.request, at=at)
                 self.start()
 
-        self.app.push_screen(OperatingPointScreen(a.model, list(a.io.actuated), list(a.io.sensed), self.request.at), done)
+        self.app.push_screen(OperatingPointScreen(a.model, list(a.io.actuated), list(a.io.sensed), str(self.request.at)), done)
 
     def action_io(self) -> None:
         if not self._need_model():
@@ -493,11 +493,11 @@ class ResultsScreen(Screen):
         from armrank.tui.screens.sweep import SweepScreen
 
         a = self.analysis
-        from armrank.tui.session import sweep_recipe
+        from armrank.tui.session import sweep_request
 
-        model = with_params(self.arm.model, self.request.params)
-        self.app.push_screen(SweepScreen(model, list(a.io.actuated), list(a.io.sensed), self.request.at or "origin",
-                                         recipe=sweep_recipe(self.request, model)))
+        model = with_params(self.arm.model, dict(self.request.params))
+        self.app.push_screen(SweepScreen(model, list(a.io.actuated), list(a.io.sensed), str(self.request.at),
+                                         request=sweep_request(self.request, model)))
 
     def action_placement(self) -> None:
         """Every motor set and sensor set at this point, the minimal ones first (the "Which motors?" view)."""
@@ -505,4 +505,4 @@ class ResultsScreen(Screen):
             return
         from armrank.tui.screens.placement import PlacementScreen
 
-        self.app.push_screen(PlacementScreen(self.request, self.arm, self.request.at or "origin", list(self.analysis.io.actuated)))
+        self.app.push_screen(PlacementScreen(self.request, self.arm, str(self.request.at), list(self.analysis.io.actuated)))

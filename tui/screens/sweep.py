@@ -43,10 +43,10 @@ class SweepScreen(Screen):
         Binding("question_mark,f1", "app.help", "Help"),  # the fields are NumberInputs: ? is never typed
     ]
 
-    def __init__(self, model, actuated: list[int], sensed: list[str], at: str, recipe=None, **kw):
+    def __init__(self, model, actuated: list[int], sensed: list[str], at: str, request, **kw):
         super().__init__(**kw)
         self.model, self.actuated, self.sensed, self.at = model, list(actuated), list(sensed), at
-        self.recipe = recipe  # how the command line builds this arm (recorded in the exported grid), None for an editor arm
+        self.request = request  # the arm as the command line builds it (its target is recorded in the exported grid)
         self.overs: list[str] = []  # the axes of the last run, as --over texts
         self.command: str | None = None  # the armrank sweep command of the grid shown
         self.result = None
@@ -152,7 +152,8 @@ class SweepScreen(Screen):
 
         opts = self.options()
         try:
-            res = run_sweep(self.recipe, over, opts, model=self.model, progress=progress, chunk=chunk)
+            request = self.request.with_choice(actuated=tuple(self.actuated), sensed=tuple(self.sensed), at=self.at)
+            res = run_sweep(request, over, opts, model=self.model, progress=progress, chunk=chunk)
         except Exception as e:  # noqa: BLE001 - every error becomes a message on the screen
             self.app.call_from_thread(self._failed, gen, e)
             return
@@ -161,8 +162,7 @@ class SweepScreen(Screen):
     def options(self):
         from armrank.core.sweep.grid import SweepOptions
 
-        return SweepOptions(actuated=",".join(str(j + 1) for j in self.actuated) or "none", sensed=",".join(self.sensed) or None,
-                            at=self.at, techniques=(TECHNIQUE,))
+        return SweepOptions(techniques=(TECHNIQUE,))
 
     def _progress(self, gen: int, done: int, total: int) -> None:
         if gen == self.generation and self.running:
@@ -218,10 +218,10 @@ class SweepScreen(Screen):
             s.append(f"below {tol:.0e} (rank lost): {lost_rank(res, y, tol)}\n", style="bold red" if (y < tol).any() else "green")
         for n in res.notes:
             s.append("• " + n + "\n", style="dim")
-        if self.recipe is not None:
+        if res.request is not None and res.request.target is not None:
             from armrank.tui.session import sweep_command
 
-            self.command = sweep_command(self.recipe, self.overs, res.options, f"{self.model.name}-sweep.json")
+            self.command = sweep_command(res.request, self.overs, res.options, f"{self.model.name}-sweep.json")
             s.append("the same grid from the command line (ctrl+s writes these bytes):\n  " + self.command + "\n", style="dim")
         self.query_one("#sweep-summary", Static).update(s)
 
