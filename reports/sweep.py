@@ -272,7 +272,7 @@ def sweep_view(result, technique: str = "reference", margin: str = "pbh") -> dic
             "target": (d["target"] or {}).get("target", result.model_name),
             "actuated": ", ".join(str(j + 1) for j in result.actuated) or "none",
             "sensed": ", ".join(result.sensed) or "none",
-            "at": result.options.at, "hold": result.options.hold,
+            "at": str(result.at), "hold": result.options.hold,
             "techniques": ", ".join(result.options.techniques),
             "done": result.done, "total": len(result.points), "complete": d["complete"],
             "notes": result.notes, "axes": axes,
