@@ -39,9 +39,8 @@ test-all: $(STAMP)
 # ruff's rules and mypy's files are in pyproject.toml; import-linter checks the layers and that no cycle returns
 lint: $(STAMP)
 	$(BIN)/ruff check .
-	sh tests/layout.sh build/mypy-src  # the tree as installed (armrank/ with links to the folders): mypy and import-linter read it
 	$(BIN)/mypy
-	PYTHONPATH=build/mypy-src $(BIN)/lint-imports
+	PYTHONPATH=. $(BIN)/lint-imports  # armrank/ (links to the folders) is the tree as installed
 
 report: $(STAMP)
 	mkdir -p out

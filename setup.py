@@ -13,8 +13,7 @@ from setuptools import find_namespace_packages, setup
 ROOTS = {"armrank.core": "core", "armrank.cli": "cli", "armrank.tui": "tui", "armrank.reports": "reports",
          "armrank.templates": "templates"}
 
-# cli/toplevel is the armrank package's own folder (below: the public API and __main__), not a package of the command line
-NOT_PACKAGES = ["toplevel", "toplevel.*", "__pycache__", "*.__pycache__"]
+NOT_PACKAGES = ["__pycache__", "*.__pycache__"]
 
 
 def packages_under(name: str, folder: str) -> list[str]:
@@ -24,6 +23,7 @@ def packages_under(name: str, folder: str) -> list[str]:
 
 packages = [pkg for name, folder in ROOTS.items() for pkg in packages_under(name, folder)]
 
-# cli/toplevel holds ``armrank`` itself: __init__.py, the public API (lazy: the console script starts through it),
-# and __main__.py (``python -m armrank``)
-setup(packages=["armrank", *packages], package_dir={"armrank": "cli/toplevel", **ROOTS})
+# armrank/ holds ``armrank`` itself: __init__.py, the public API (lazy: the console script starts through it), and
+# __main__.py (``python -m armrank``); its links to the top-level folders are for tools that read the tree (mypy,
+# import-linter, pyright), not for the wheel: each subpackage comes from its own folder (ROOTS)
+setup(packages=["armrank", *packages], package_dir={"armrank": "armrank", **ROOTS})

@@ -184,7 +184,7 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
         from armrank.core.analysis.pipeline import analyze_request
         from armrank.core.analysis.request import Request
 
-        request = Request(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip, engine=engine)
+        request = Request.parse(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip, engine=engine)
         st.target(1, 1, target)
         a = analyze_request(request, progress=st.pipeline)
     if fmt == "json":
@@ -254,7 +254,7 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
         from armrank.core.analysis.request import Request
         from armrank.reports.pdf import PdfUnavailable
 
-        requests = [Request(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip, engine=engine)
+        requests = [Request.parse(t, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip, engine=engine)
                     for t in targets]
         analyses = []
         for k, (t, request) in enumerate(zip(targets, requests, strict=True), 1):
@@ -263,7 +263,7 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
         placements = None
         if placement_at is not None:
             every = placement_at.strip() == "equilibria"
-            placements = [_placement_for_report(request if placement_at == "" or every else replace(request, at=place_at),
+            placements = [_placement_for_report(request if place_at is None else replace(request, at=place_at),
                                                 sensors or "q", every, placement_at != "", st) for request in requests]
         written = []
         for output in outputs:
@@ -385,7 +385,7 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
     techs = TECHNIQUE_IDS if "all" in techniques else tuple(t for t in TECHNIQUE_IDS if t in techniques)
     if plot is not None and plot_technique not in techs:
         raise InputError("--plot-technique", f"{plot_technique!r} is not among the techniques run", ", ".join(techs))
-    request = Request(target, n=n, sets=sets, base=base, tip=tip, actuated=actuated, sensed=sensed, at=at)
+    request = Request.parse(target, n=n, sets=sets, base=base, tip=tip, actuated=actuated, sensed=sensed, at=at)
     opts = SweepOptions(techniques=techs, metrics=mets, hold=hold)
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -453,7 +453,7 @@ def equilibria(target, n, actuated, sets, fmt) -> None:
     from armrank.core.operating.equilibria import find_equilibria
 
     # the equilibria are found on the symbolic model where there is one (closed forms, exact coordinates)
-    request = Request(target, n=n, sets=sets, actuated=actuated, engine="auto" if target.lower().endswith(".urdf") else "symbolic")
+    request = Request.parse(target, n=n, sets=sets, actuated=actuated, engine="auto" if target.lower().endswith(".urdf") else "symbolic")
     arm = build(request)
     model, act = arm.model, choose_io(request, arm).actuated
     eq = find_equilibria(model, IO(act, []))

@@ -23,7 +23,7 @@ def technique_title(tid: str) -> str:
     return BY_ID[tid].title if tid in BY_ID else str(tid)
 
 
-def _env(**kw) -> jinja2.Environment:
+def template_env(**kw) -> jinja2.Environment:
     env = jinja2.Environment(
         loader=jinja2.FunctionLoader(template_text),
         trim_blocks=True,
@@ -41,7 +41,7 @@ def _env(**kw) -> jinja2.Environment:
 def html_env() -> jinja2.Environment:
     from armrank.reports.mathsvg import math_html, step_html
 
-    env = _env(autoescape=True)
+    env = template_env(autoescape=True)
     env.filters["math"] = lambda latex, inline=False: Markup(math_html(str(latex), inline))
     env.filters["step"] = lambda latex: Markup(step_html(str(latex)))
     return env

@@ -7,7 +7,7 @@ from __future__ import annotations
 import re
 
 from armrank.reports.context import report_view
-from armrank.reports.html import _env
+from armrank.reports.html import template_env
 
 _TEX_ESC = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
             "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
@@ -32,7 +32,7 @@ def tex_step(latex: str) -> str:
 
 
 def latex_env():
-    env = _env(block_start_string="<%", block_end_string="%>", variable_start_string="<<",
+    env = template_env(block_start_string="<%", block_end_string="%>", variable_start_string="<<",
                variable_end_string=">>", comment_start_string="<#", comment_end_string="#>")
     env.filters["tex"] = tex_escape
     env.filters["step"] = tex_step

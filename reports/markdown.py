@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from armrank.reports.context import report_view
-from armrank.reports.html import _env
+from armrank.reports.html import template_env
 
 
 def md_cell(s) -> str:
@@ -13,6 +13,6 @@ def md_cell(s) -> str:
 
 def render_markdown(analyses: list, *, view: dict | None = None, stamp: str | None = None, placements: list | None = None) -> str:
     v = view or report_view(analyses, figures=False, stamp=stamp, placements=placements)
-    env = _env()
+    env = template_env()
     env.filters["cell"] = md_cell
     return env.get_template("report.md.j2").render(**v)

@@ -46,7 +46,7 @@ print(core)
 """
 
 
-def _env(**extra: str) -> dict:
+def template_env(**extra: str) -> dict:
     e = {k: v for k, v in os.environ.items() if k not in KERNEL_VARS}
     e.update(PYTHONSAFEPATH="1", ARMRANK_CACHE_DIR="", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     e.update(extra)
@@ -55,7 +55,7 @@ def _env(**extra: str) -> dict:
 
 def _trial(**extra: str) -> str | None:
     """The OpenBLAS core a fresh process runs under ``extra`` (None: it could not run)."""
-    r = subprocess.run([sys.executable, "-W", "error::ImportWarning", "-c", TRIAL], env=_env(**extra),
+    r = subprocess.run([sys.executable, "-W", "error::ImportWarning", "-c", TRIAL], env=template_env(**extra),
                        capture_output=True, text=True, timeout=120)
     return r.stdout.strip() if r.returncode == 0 else None
 
@@ -64,7 +64,7 @@ def _npy_features() -> str | None:
     """The issue's SIMD features that this numpy dispatches and this CPU has (numpy refuses others)."""
     code = ("from numpy._core._multiarray_umath import __cpu_dispatch__ as d, __cpu_features__ as f; "
             f"print(' '.join(x for x in {NPY_FEATURES!r} if x in d and f.get(x)))")
-    r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=120)
+    r = subprocess.run([sys.executable, "-c", code], env=template_env(), capture_output=True, text=True, timeout=120)
     return r.stdout.strip() or None if r.returncode == 0 else None
 
 
@@ -101,7 +101,7 @@ def run_setting(name: str, extra: dict, tmp: Path) -> list[str]:
     """Regenerate every golden and run the README recipe under one setting; the problems found."""
     out = tmp / name
     out.mkdir()
-    env = _env(**extra)
+    env = template_env(**extra)
     problems = []
     r = subprocess.run([sys.executable, str(GOLDEN / "make_golden.py"), str(out)], env=env, capture_output=True,
                        text=True, timeout=300, cwd=tmp)

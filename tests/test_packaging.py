@@ -37,12 +37,48 @@ def test_import_contracts(tmp_path):
     import re
 
     lint = os.path.join(os.path.dirname(sys.executable), "lint-imports")
-    tree = tmp_path / "src"
-    subprocess.run(["sh", os.path.join(REPO, "tests", "layout.sh"), str(tree)], check=True)  # the tree as installed
-    r = subprocess.run([lint, "--no-cache"], capture_output=True, text=True, cwd=REPO, env={**os.environ, "PYTHONPATH": str(tree)})
+    # the tree as installed: armrank/ links to the top-level folders, so the repository root is all a tool needs
+    r = subprocess.run([lint, "--no-cache"], capture_output=True, text=True, cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)})
     assert r.returncode == 0, r.stdout + r.stderr
     kept = re.search(r"Contracts: (\d+) kept, 0 broken", r.stdout)
-    assert kept and int(kept.group(1)) >= 5, r.stdout  # headless core, CLI without Textual, two layer stacks, no cycles
+    assert kept and int(kept.group(1)) >= 6, r.stdout  # headless core, CLI and reports without Textual, two layer stacks, no cycles
+
+
+def test_no_module_imports_another_modules_private_names():
+    """A leading underscore means "this module's own": no module imports one from another module (``from
+    armrank.x import _y``) or reads one off an imported module (``x._y``)."""
+    import ast
+    import os
+
+    roots = {"core": "armrank.core", "cli": "armrank.cli", "tui": "armrank.tui", "reports": "armrank.reports"}
+    files = {f: ".".join([pkg, *[p for p in os.path.relpath(f[:-3], os.path.join(REPO, d)).split(os.sep) if p != "__init__"]])
+             for d, pkg in roots.items() for f in _py_files(os.path.join(REPO, d))}
+    modules = set(files.values())
+    bad = []
+    for f, mod in files.items():
+        with open(f, encoding="utf-8") as fh:
+            tree = ast.parse(fh.read())
+        bound = {}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0 and node.module.startswith("armrank"):
+                for a in node.names:
+                    if a.name.startswith("_") and not a.name.startswith("__") and node.module != mod:
+                        bad.append(f"{f}:{node.lineno}: from {node.module} import {a.name}")
+                    if f"{node.module}.{a.name}" in modules:
+                        bound[a.asname or a.name] = f"{node.module}.{a.name}"
+            elif isinstance(node, ast.Import):
+                bound.update({a.asname: a.name for a in node.names if a.asname and a.name in modules})
+        bad += [f"{f}:{n.lineno}: {bound[n.value.id]}.{n.attr}" for n in ast.walk(tree)
+                if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name) and n.value.id in bound
+                and n.attr.startswith("_") and not n.attr.startswith("__")]
+    assert not bad, "\n".join(bad)
+    assert len(files) > 100  # the walk saw the tree
+
+
+def _py_files(folder: str) -> list[str]:
+    import os
+
+    return [os.path.join(d, f) for d, _, fs in os.walk(folder) for f in fs if f.endswith(".py")]
 
 
 def test_help_and_presets_do_not_import_heavy_libraries():

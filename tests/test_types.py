@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import os
 import re
 import subprocess
 import sys
@@ -26,11 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.mark.skipif(not (ROOT / "pyproject.toml").exists() or not (ROOT / "core").is_dir(), reason="needs the source tree")
 @pytest.mark.slow  # 30 s; make lint runs the same mypy
 def test_mypy_on_core_is_clean():
-    """``[tool.mypy]`` checks armrank.core through the link build/mypy-src/armrank/core -> core/."""
-    link = ROOT / "build" / "mypy-src" / "armrank" / "core"
-    link.parent.mkdir(parents=True, exist_ok=True)
-    if not link.exists():
-        os.symlink("../../../core", link)
+    """``[tool.mypy]`` checks the packages by their installed names, from the tree (armrank/core -> core/)."""
     r = subprocess.run([sys.executable, "-m", "mypy", "--no-incremental"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
     checked = re.search(r"no issues found in (\d+) source files", r.stdout)

@@ -22,8 +22,8 @@ from conftest import REPO, run_cli
 
 ROOTS = {"core": "armrank/core", "cli": "armrank/cli", "tui": "armrank/tui", "reports": "armrank/reports",
          "templates": "armrank/templates"}
-TOPLEVEL = "cli/toplevel"  # installed as the armrank namespace itself: armrank/__main__.py
-SOURCES = [*ROOTS, "setup.py", "pyproject.toml", "README.md"]
+TOPLEVEL = "armrank"  # the armrank package's own folder (its links to the folders above are not shipped twice)
+SOURCES = [*ROOTS, TOPLEVEL, "setup.py", "pyproject.toml", "README.md"]
 SHIPPED = {".py", ".j2", ".css", ".tcss", ".toml"}  # modules, templates, stylesheets, example specs
 
 
@@ -33,7 +33,7 @@ def source_files() -> dict[str, Path]:
     for folder, target in ROOTS.items():
         for path in sorted(Path(REPO, folder).rglob("*")):
             rel = path.relative_to(REPO).as_posix()
-            if path.suffix not in SHIPPED or "__pycache__" in path.parts or rel.startswith(TOPLEVEL + "/"):
+            if path.suffix not in SHIPPED or "__pycache__" in path.parts:
                 continue
             out[target + rel[len(folder):]] = path
     for name in ("__init__.py", "__main__.py"):  # the armrank package's own files: the public API, python -m armrank
@@ -47,7 +47,7 @@ def build_wheel(workdir: Path, *pip_args: str) -> tuple[Path, str]:
     for name in SOURCES:
         p = Path(REPO, name)
         if p.is_dir():
-            shutil.copytree(p, src / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+            shutil.copytree(p, src / name, symlinks=True, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
         else:
             src.mkdir(parents=True, exist_ok=True)
             shutil.copy(p, src / name)

@@ -144,8 +144,8 @@ def _all_full(v: SetVerdict) -> bool:
 
 def _request(base: Request, kind: str, members: tuple[str, ...], point: str, actuated) -> Request:
     if kind == "motors":
-        return replace(base, actuated=tuple(int(m) - 1 for m in members), at=point)
-    return replace(base, sensed=tuple(members), actuated=actuated, at=point)
+        return replace(base.with_choice(at=point), actuated=tuple(int(m) - 1 for m in members))
+    return replace(base.with_choice(at=point), sensed=tuple(members), actuated=actuated)
 
 
 def _search(base: Request, arm: Arm, kind: str, candidates: tuple[str, ...], points: tuple[str, ...],
@@ -233,7 +233,7 @@ def placement(target: str, at: str = "origin", sensors: str = "q", *, n: int | N
     """Every motor set and every sensor set of ``target`` (module docstring) at ``at`` (``equilibria``: at every
     isolated free equilibrium); ``actuated`` the motors of the sensor search (default: the arm's own)."""
     every = isinstance(at, str) and at.strip() == "equilibria"
-    request = Request(target, n=n, sets=sets or (), actuated=actuated, at="origin" if every else at)
+    request = Request.parse(target, n=n, sets=sets or (), actuated=actuated, at="origin" if every else at)
     return placement_of(request, sensors, every_equilibrium=every)
 
 

@@ -17,7 +17,7 @@ from typing import Any
 
 from armrank.core.arms.spec import ArmSpec
 from armrank.core.errors import InputError
-from armrank.core.model.io import ALL, Motors, parse_motors, parse_outputs
+from armrank.core.model.io import Motors, parse_motors, parse_outputs
 from armrank.core.operating.point import At, Origin, parse_point
 
 Sets = tuple[tuple[str, str], ...]  # spec field paths or parameter names, and the value as typed (a TOML value)
@@ -94,14 +94,28 @@ class Request:
             raise InputError("base" if self.base is not None else "tip", "only a URDF target has links to choose", "a path ending in .urdf")
         if self.n is not None and (isinstance(self.n, bool) or not isinstance(self.n, int)):
             raise InputError("n", f"{self.n!r} is not a number of links", "a whole number")
-        set_ = object.__setattr__  # frozen: the parsed forms replace the given ones once, here
-        set_(self, "sets", parse_sets(self.sets))  # type: ignore[arg-type]
-        set_(self, "params", _params(self.params))  # type: ignore[arg-type]
+        # text given straight to the constructor (tests, a notebook) is parsed too: the parsed forms replace the
+        # given ones once, here (each parser takes its own output unchanged)
+        set_ = object.__setattr__
+        set_(self, "sets", parse_sets(self.sets))
+        set_(self, "params", _params(self.params))
         if self.actuated is not None:
-            set_(self, "actuated", parse_motors(self.actuated))  # type: ignore[arg-type]
+            set_(self, "actuated", parse_motors(self.actuated))
         if self.sensed is not None:
             set_(self, "sensed", parse_outputs(self.sensed))
         set_(self, "at", parse_point(self.at if self.at is not None else "origin"))
+
+    @classmethod
+    def parse(cls, target: str | None = None, *, spec: ArmSpec | None = None, n: int | None = None,
+              sets: Mapping[str, str] | Iterable[str] | Iterable[tuple[str, str]] | None = None,
+              params: Mapping[str, float] | None = None, base: str | None = None, tip: str | None = None,
+              engine: str = "auto", actuated: str | Sequence[int] | None = None, sensed: str | Sequence[str] | None = None,
+              at: str | At = "origin") -> Request:
+        """The request of options in the command line's grammar (``at="q=pi/2,0"``, ``actuated="1,3"``,
+        ``sensed="q1,ee"``, ``sets=["m2=0.5"]``): the one parser of the command line, the TUI and the Python API."""
+        return cls(target, spec, n, parse_sets(sets), _params(params), base, tip, engine,
+                   None if actuated is None else parse_motors(actuated), None if sensed is None else parse_outputs(sensed),
+                   parse_point(at))
 
     # --- the forms other requests and files need -------------------------------------------------
     def arm(self) -> Request:
@@ -113,16 +127,16 @@ class Request:
         """A hashable identity of :meth:`arm` (a spec by its text)."""
         return (self.target, repr(self.spec) if self.spec is not None else None, self.n, self.sets, self.base, self.tip, self.engine)
 
-    def with_choice(self, *, actuated: Motors | str | Sequence[int] | None = None, sensed: str | Sequence[str] | None = None,
+    def with_choice(self, *, actuated: str | Sequence[int] | None = None, sensed: str | Sequence[str] | None = None,
                     at: At | str | None = None) -> Request:
-        """This request with other motors, outputs or operating point (each ``None``: unchanged)."""
+        """This request with other motors, outputs or operating point (each ``None``: unchanged; text parsed)."""
         changes: dict[str, Any] = {}
         if actuated is not None:
-            changes["actuated"] = actuated
+            changes["actuated"] = parse_motors(actuated)
         if sensed is not None:
-            changes["sensed"] = sensed
+            changes["sensed"] = parse_outputs(sensed)
         if at is not None:
-            changes["at"] = at
+            changes["at"] = parse_point(at)
         return replace(self, **changes)
 
 
@@ -130,7 +144,7 @@ def motors_text(motors: Motors | None) -> str | None:
     """The command line's form of a choice of motors (``1,3``, ``all``, ``none``), ``None`` for the arm's own."""
     if motors is None:
         return None
-    if motors == ALL:
+    if isinstance(motors, str):  # ALL
         return "all"
     return ",".join(str(j + 1) for j in motors) or "none"
 

@@ -90,9 +90,9 @@ def spec_values(spec) -> dict[str, float]:
     """The parameter values of a spec under the model's names (planar: ``m1, l1, lc1, I1, b1, g``)."""
     if spec.kind == "planar":
         return chain_values(spec)
-    from armrank.core.arms.lagrange import _dh_values
+    from armrank.core.arms.lagrange import dh_values
 
-    return _dh_values(spec)
+    return dh_values(spec)
 
 
 def choose(spec, engine: str = "auto") -> tuple[str, str]:
@@ -258,11 +258,11 @@ def dh_chain_from_spec(spec):
     ``E_i = Tz(d_i) Tx(a_i) Rx(alpha_i)``, carries link ``i``'s inertial (given in frame ``i``) into the joint
     frame and is the origin of joint ``i + 1`` (with its ``Rz(theta_(i+1))``); the end effector is the origin
     of frame ``n``.  The parameters carry the symbolic model's names (``a1, d1, m1, b1, cx1, Ixx1, g``)."""
-    from armrank.core.arms.lagrange import _dh_values
+    from armrank.core.arms.lagrange import dh_values
 
     structure = (tuple(lk.joint for lk in spec.links), tuple(float(lk.alpha) for lk in spec.links),
                  tuple(float(lk.theta) for lk in spec.links), spec.name, tuple(lk.label for lk in spec.links))
-    return _dh_chain(structure, _dh_values(spec))
+    return _dh_chain(structure, dh_values(spec))
 
 
 def _rot_x(a: float):

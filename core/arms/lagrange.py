@@ -49,7 +49,7 @@ def derive(spec: ArmSpec) -> ArmModel:
     else:
         key = tuple(_dh_key(lk) for lk in spec.links)
         s = Derivation(**_dh(key, spec.gravity != 0))
-        values = _dh_values(spec)
+        values = dh_values(spec)
         actuation = None  # DH joint variables are the joints' own (relative) coordinates
     W, V, X, F, ee = s.W, s.V, s.X, s.F, s.ee
     params = {sym: values[sym.name] for sym in s.all_symbols}
@@ -113,7 +113,7 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol]) -> sp.M
             trig_diff[key] = None if d == 0 else d.as_independent(sp.sin, sp.cos, as_Add=False)
         return trig_diff[key]
 
-    pairs = [[_pairs(W[i, j]) for j in range(n)] for i in range(n)]
+    pairs = [[trig_pairs(W[i, j]) for j in range(n)] for i in range(n)]
 
     def dW(i: int, j: int, k: int) -> dict:
         out: dict = {}
@@ -149,7 +149,7 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol]) -> sp.M
     return V
 
 
-def _pairs(e: sp.Expr) -> list[tuple[sp.Expr, sp.Expr]]:
+def trig_pairs(e: sp.Expr) -> list[tuple[sp.Expr, sp.Expr]]:
     """``e`` as (trigonometric factor, coefficient) pairs, one per trigonometric factor."""
     groups: dict = {}
     for t in sp.Add.make_args(sp.expand(e)):
@@ -158,7 +158,7 @@ def _pairs(e: sp.Expr) -> list[tuple[sp.Expr, sp.Expr]]:
     return [(trig, sp.Add(*cs)) for trig, cs in groups.items()]
 
 
-def _tidy(e: sp.Expr) -> sp.Expr:
+def tidy(e: sp.Expr) -> sp.Expr:
     """Expand, group the terms by their trigonometric factor and pull common factors out of each
     coefficient, so entries print legibly (``g*(l1*m2 + lc1*m1)*sin(z1_1)``).  Linear-time, unlike
     ``collect``/``trigsimp`` on the whole expression."""
@@ -375,7 +375,7 @@ def _planar_gravity(sy: PlanarSymbols, q: list[sp.Symbol], phi: list[sp.Expr], L
         return sp.sin(phi[s] + z0)
 
     P = sy.g * sum((sy.m[k] * (sum((L[s] * up(s) for s in range(k)), sp.S.Zero) + Lc[k] * up(k)) for k in range(n)), sp.S.Zero)
-    return sp.Matrix([_tidy(sp.diff(P, q[i])) for i in range(n)])
+    return sp.Matrix([tidy(sp.diff(P, q[i])) for i in range(n)])
 
 
 def _planar_tip(phi: list[sp.Expr], L: list, z0: sp.Expr) -> sp.Matrix:
@@ -556,11 +556,11 @@ def _dh(key: tuple, gravity: bool) -> dict:
         P += m[i] * g * pc[2]
     trig = {x: f(th) for pair, th in zip([p for p in cs if p is not None], angles, strict=True)
             for x, f in zip(pair, (sp.cos, sp.sin), strict=True)}
-    W = _inertia_reduced(bodies, cs, n).applyfunc(lambda e: _tidy(e.xreplace(trig)))
+    W = _inertia_reduced(bodies, cs, n).applyfunc(lambda e: tidy(e.xreplace(trig)))
     V = christoffel_V(W, q, dq)
-    X = sp.Matrix([_tidy(_reduced(_d_dq(P, j, q, cs), cs).xreplace(trig)) for j in range(n)]) if gravity else sp.zeros(n, 1)
+    X = sp.Matrix([tidy(_reduced(_d_dq(P, j, q, cs), cs).xreplace(trig)) for j in range(n)]) if gravity else sp.zeros(n, 1)
     F = sp.diag(*b)
-    ee = frames[-1][:3, 3].applyfunc(lambda e: _tidy(TR8(e.xreplace(trig))))  # products to sums: a1 cos(q1) + a2 cos(q1 + q2)
+    ee = frames[-1][:3, 3].applyfunc(lambda e: tidy(TR8(e.xreplace(trig))))  # products to sums: a1 cos(q1) + a2 cos(q1 + q2)
     order = list(syms.values()) + [s for s in m + b if s.name not in syms]
     all_symbols = list(dict.fromkeys(order))
     if gravity:
@@ -677,7 +677,7 @@ def _d_dq(e: sp.Expr, j: int, q: list, cs: list) -> sp.Expr:
     return sp.expand(-s * sp.diff(e, c) + c * sp.diff(e, s))
 
 
-def _dh_values(spec: ArmSpec) -> dict[str, float]:
+def dh_values(spec: ArmSpec) -> dict[str, float]:
     v: dict[str, float] = {"g": spec.gravity}
     for i, lk in enumerate(spec.links):
         k = i + 1

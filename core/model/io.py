@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Final, Literal
 
 from armrank.core.errors import InputError
 from armrank.core.model.protocol import ArmDynamics
@@ -63,7 +63,7 @@ def motor_torques(model: ArmDynamics, X: np.ndarray) -> np.ndarray:
     return np.asarray(X, dtype=float) if S is None else np.linalg.solve(actuation_matrix(model), X)
 
 
-ALL = "all"  # every joint has a motor
+ALL: Final = "all"  # every joint has a motor
 Motors = tuple[int, ...] | Literal["all"]  # 0-based joints, or all of them (a request's choice)
 MOTORS_GRAMMAR = "comma-separated joints (1-based), all, none"
 
@@ -99,7 +99,7 @@ def parse_motors(text: str | Sequence[int]) -> Motors:
 
 def check_motors(motors: Motors, n: int) -> list[int]:
     """The motors of an n-joint arm (0-based), each a joint it has."""
-    if motors == ALL:
+    if isinstance(motors, str):  # ALL
         return list(range(n))
     for j in motors:
         if not 0 <= j < n:

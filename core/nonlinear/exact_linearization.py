@@ -259,9 +259,9 @@ def simplify_minor(d):
     import sympy as sp
     from sympy.simplify.fu import TR8
 
-    from armrank.core.arms.lagrange import _tidy
+    from armrank.core.arms.lagrange import tidy
 
-    return sp.factor_terms(_tidy(TR8(sp.expand(d))))
+    return sp.factor_terms(tidy(TR8(sp.expand(d))))
 
 
 def _minor_2x2(a: Any, b: Any, c: Any, e: Any) -> Any:  # sympy expressions (sympy is imported inside)
@@ -396,9 +396,9 @@ def _singular_minors(J, model: ArmModel, out: SingularConfigurations) -> Singula
         out.equations.append(f"{sp.sstr(d)} = 0")
     out.listed = True
     if m == n:
-        from armrank.core.arms.lagrange import _pairs
+        from armrank.core.arms.lagrange import trig_pairs
 
-        terms = len(_pairs(minors[0]))
+        terms = len(trig_pairs(minors[0]))
         if terms > MAX_SOLVED_TERMS:
             out.solutions = None
             out.solutions_note = (f"not solved: the minor has {terms} trigonometric terms (sympy.solve is tried on at most "

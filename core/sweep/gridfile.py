@@ -162,7 +162,7 @@ def result_from_dict(d: dict) -> SweepResult:
     check_sweep_dict(d)
     try:
         t = d.get("target")
-        request = None if t is None else Request(t["target"], n=t.get("n"), sets=t.get("sets") or {}, base=t.get("base"), tip=t.get("tip"),
+        request = None if t is None else Request.parse(t["target"], n=t.get("n"), sets=t.get("sets") or {}, base=t.get("base"), tip=t.get("tip"),
                                                  actuated=[j - 1 for j in d["actuated"]], sensed=d["sensed"], at=d["at"])
         axes = []
         for a in d["axes"]:

@@ -492,7 +492,7 @@ class EditorScreen(Screen):
             self.app.notify(str(e), title="the arm is not valid", severity="error")
             return
         analysed = copy.deepcopy(self.spec)
-        self.app.push_screen(ResultsScreen(Request(spec=spec, actuated=spec.actuated, sensed=list(self.spec["sensed"])),
+        self.app.push_screen(ResultsScreen(Request.parse(spec=spec, actuated=spec.actuated, sensed=list(self.spec["sensed"])),
                                            on_params=lambda params: self.take_params(analysed, params)))
 
     def take_params(self, analysed: dict, params: dict[str, float]) -> None:

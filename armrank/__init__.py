@@ -65,7 +65,7 @@ def analyze(target: str | Request, *, at: str = "origin", actuated: str | Sequen
     A :class:`armrank.Request` (the typed form every front end builds; text is parsed when it is made) may be
     given instead of a target, with no options:
 
-    >>> r = armrank.Request("pendubot", at="q=pi, 0", actuated="1")
+    >>> r = armrank.Request.parse("pendubot", at="q=pi, 0", actuated="1")
     >>> r.at, r.actuated
     (Configuration(q=(Number(text='pi', value=3.141592653589793), Number(text='0', value=0.0))), (0,))
     >>> str(r.at), armrank.analyze(r).techniques["reference"].verdict
@@ -76,7 +76,7 @@ def analyze(target: str | Request, *, at: str = "origin", actuated: str | Sequen
 
     if isinstance(target, Request):
         return analyze_request(target)
-    return analyze_request(Request(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine,
+    return analyze_request(Request.parse(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine,
                                    actuated=actuated, sensed=sensed, at=at))
 
 
@@ -92,7 +92,7 @@ def load(target: str, *, n: int | None = None, sets: Mapping[str, str] | None = 
     from armrank.core.analysis.pipeline import build
     from armrank.core.analysis.request import Request
 
-    return build(Request(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine)).model
+    return build(Request.parse(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine)).model
 
 
 def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuated: str | Sequence[int] | None = None,
@@ -112,7 +112,7 @@ def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuate
     from armrank.core.sweep.run import run_sweep
 
     overs = [over] if isinstance(over, str) else list(over)
-    request = Request(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine, actuated=actuated, sensed=sensed, at=at)
+    request = Request.parse(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine, actuated=actuated, sensed=sensed, at=at)
     opts = SweepOptions(techniques=tuple(techniques or TECHNIQUE_IDS), metrics=tuple(metrics or DEFAULT_METRICS), hold=hold)
     return run_sweep(request, overs, opts, workers=workers)
 
