@@ -9,12 +9,12 @@ shows what changed.
 
 from __future__ import annotations
 
-import contextlib
 import re
-from functools import lru_cache
 from html import escape
 
 import sympy as sp
+
+from armrank.core import cache
 
 LINE_CHARS = 68  # visible characters of one display line on an A4 page at the report's size
 
@@ -23,56 +23,44 @@ SIZE, SIZE_INLINE, PRECISION = 15, 14, 2
 
 
 def cache_dir() -> str | None:
-    """Where typeset equations are kept between runs: ``$ARMRANK_CACHE_DIR`` (empty: no disk cache),
-    else ``$XDG_CACHE_HOME/armrank/math`` (``~/.cache/armrank/math``)."""
+    """Where typeset equations are kept between runs: the ``math`` area of the disk cache
+    (:func:`armrank.core.cache.cache_root`; None when there is none)."""
     import os
 
-    d = os.environ.get("ARMRANK_CACHE_DIR")
-    if d is not None:
-        return os.path.join(d, "math") if d else None
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "armrank", "math")
+    root = cache.cache_root()
+    return os.path.join(root, "math") if root else None
 
 
-@lru_cache(maxsize=4096)
+@cache.memo(maxsize=4096)
 def latex_svg(latex: str, inline: bool = False) -> str:
     """The SVG drawing of one LaTeX formula (deterministic: same LaTeX, same bytes).
 
     Typesetting is the largest part of rendering a report, and the output depends only on the LaTeX, the options and the
-    ziamath version, so drawings are also kept on disk (:func:`cache_dir`), keyed by a hash of
-    all of these; an unreadable or unwritable cache is ignored."""
+    ziamath version, so drawings are also kept on disk (:data:`DISK`, files handled by :mod:`armrank.core.cache`), keyed by
+    a hash of all of these; an unreadable or unwritable cache is ignored."""
     import hashlib
-    import os
 
     import ziamath as zm
 
-    d = cache_dir()
     key = hashlib.sha256(f"{zm.__version__}|svg1.1|{inline}|{SIZE}|{SIZE_INLINE}|{PRECISION}|{latex}".encode()).hexdigest()
-    path = os.path.join(d, key[:2], key + ".svg") if d else None
-    if path:
-        cached = read_entry(path)
+    raw = DISK.get(key)
+    if raw is not None:
+        cached = entry_svg(raw)
         if cached is not None:
             return cached
     zm.config.svg2 = False  # paths inline, no <symbol id=...> to collide across equations
     zm.config.precision = PRECISION
     svg = zm.Latex(latex, inline=inline, size=SIZE_INLINE if inline else SIZE).svg()
-    if path:
-        try:
-            os.makedirs(os.path.dirname(path), exist_ok=True)
-            tmp = f"{path}.{os.getpid()}.tmp"
-            with open(tmp, "w", encoding="utf-8") as f:
-                f.write(entry_text(svg))
-            os.replace(tmp, path)
-        except OSError:  # the cache is an optimisation: a read-only or full disk must not fail a report
-            pass
+    DISK.put(key, entry_text(svg).encode("utf-8"))  # a bad entry is replaced; a read-only or full disk is ignored
     return svg
 
 
 # --- the disk cache's entries: checksummed, and validated as the SVG ziamath draws before use -------------
 # A cache directory may be shared (or tampered with): an entry is pasted into the HTML only when its checksum
 # matches and it is an SVG of the few elements and attributes ziamath writes, with plain numbers and colours as
-# values (no script, no links, no entities, no text).  Anything else is deleted and typeset again.
+# values (no script, no links, no entities, no text).  Anything else is typeset again and replaced.
 ENTRY_MAX_BYTES = 8 << 20
+DISK = cache.DiskCache("math", max_bytes=ENTRY_MAX_BYTES, suffix=".svg")
 SVG_NS = "{http://www.w3.org/2000/svg}"
 SVG_ELEMENTS = frozenset({"svg", "g", "path", "rect", "line", "polyline", "polygon", "circle", "ellipse"})
 SVG_ATTRIBUTES = frozenset({"x", "y", "width", "height", "d", "viewBox", "fill", "stroke", "stroke-width", "transform",
@@ -87,27 +75,16 @@ def entry_text(svg: str) -> str:
     return hashlib.sha256(svg.encode("utf-8")).hexdigest() + "\n" + svg
 
 
-def read_entry(path: str) -> str | None:
-    """The SVG of the cache entry at ``path`` when it is intact and safe; None otherwise (a bad entry is removed)."""
+def entry_svg(raw: bytes) -> str | None:
+    """The SVG of a cache entry's bytes when it is intact (:func:`entry_text`) and safe (:func:`safe_svg`); None otherwise."""
     import hashlib
-    import os
 
     try:
-        with open(path, "rb") as f:
-            raw = f.read(ENTRY_MAX_BYTES + 1)
-    except OSError:  # not cached yet, or an unreadable cache: typeset afresh
-        return None
-    try:
         head, sep, svg = raw.decode("utf-8").partition("\n")
-        good = (len(raw) <= ENTRY_MAX_BYTES and sep == "\n" and head == hashlib.sha256(svg.encode("utf-8")).hexdigest()
-                and safe_svg(svg))
     except UnicodeDecodeError:
-        good = False
-    if good:
-        return svg
-    with contextlib.suppress(OSError):
-        os.unlink(path)
-    return None
+        return None
+    good = sep == "\n" and head == hashlib.sha256(svg.encode("utf-8")).hexdigest() and safe_svg(svg)
+    return svg if good else None
 
 
 def safe_svg(text: str) -> bool:
