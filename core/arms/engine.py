@@ -26,13 +26,14 @@ import json
 import math
 from typing import Any
 
+from armrank.core.cache import LRU
 from armrank.core.errors import InputError
 
 ENGINES = ("auto", "symbolic", "numeric")
 AUTO_NUMERIC_ABOVE = 6  # auto: numeric for n > 6, where the first symbolic analysis passes a second
 CACHE_MAX = 16
 
-_CACHE: dict[str, Any] = {}
+_MODELS: LRU[str, Any] = LRU("core.arms.engine.models", CACHE_MAX)  # geometry_key -> the built model, never handed out
 
 
 def check_engine(engine: str | None) -> str:
@@ -138,9 +139,7 @@ def model_for_spec(spec, engine: str = "auto", cache: bool = True):
     if not cache:
         model.engine_reason = reason
         return model
-    if len(_CACHE) >= CACHE_MAX:
-        _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[geometry_key(spec, used)] = model
+    _MODELS.put(geometry_key(spec, used), model)
     hit = cached(spec, engine)  # a miss hands out a copy too: no caller holds (or labels) the cached instance
     assert hit is not None
     return hit
@@ -149,7 +148,7 @@ def model_for_spec(spec, engine: str = "auto", cache: bool = True):
 def cached(spec, engine: str = "auto"):
     """The cached model for ``spec`` (its parameter values set), or ``None`` when its geometry was not built."""
     used, reason = choose(spec, engine)
-    base = _CACHE.get(geometry_key(spec, used))
+    base = _MODELS.get(geometry_key(spec, used))
     if base is None:
         return None
     names = set(base.param_values())
@@ -159,7 +158,8 @@ def cached(spec, engine: str = "auto"):
 
 
 def clear_cache() -> None:
-    _CACHE.clear()
+    """Forget every cached model (:func:`armrank.core.cache.clear_caches` empties this cache and the others)."""
+    _MODELS.clear()
 
 
 def _build(spec, engine: str):

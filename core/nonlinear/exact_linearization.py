@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from armrank.core.cache import LRU
 from armrank.core.errors import ComputationError
 from armrank.core.model.io import IO
 from armrank.core.model.numeric import NumericChainModel
@@ -190,8 +191,9 @@ def _kinematics(model: ArmDynamics) -> tuple[Kernel, Kernel, Kernel]:
     return hq, Jq, Jdq
 
 
-_PARTS: dict = {}  # (h(q), q, parameter symbols) -> J, lambdified kernels, singular configurations
 _PARTS_MAX = 32
+_PARTS: LRU[tuple, dict] = LRU("core.nonlinear.exact_linearization.parts", _PARTS_MAX)
+"""(h(q), q, parameter symbols) -> J, lambdified kernels, singular configurations (shared, filled in as used)."""
 
 
 def _symbolic_parts(model: ArmModel) -> dict:
@@ -202,9 +204,8 @@ def _symbolic_parts(model: ArmModel) -> dict:
     key = (tuple(h), tuple(model.q), tuple(model.param_symbols))
     parts = _PARTS.get(key)
     if parts is None:
-        if len(_PARTS) >= _PARTS_MAX:
-            _PARTS.pop(next(iter(_PARTS)))
-        parts = _PARTS[key] = {"h": h, "J": h.jacobian(model.q)}
+        parts = {"h": h, "J": h.jacobian(model.q)}
+        _PARTS.put(key, parts)
     return parts
 
 
