@@ -44,17 +44,15 @@ TOL = 1e-9
 
 
 def _clear_caches() -> None:
-    """sympy's cache and armrank's own (model cache, derived structures, LEL parts): every run derives afresh."""
+    """sympy's cache and armrank's own (armrank.core.cache: models, derived structures, LEL parts): every run derives afresh."""
     from sympy.core.cache import clear_cache
 
-    from armrank.core.arms import engine, lagrange
-    from armrank.core.nonlinear import exact_linearization
+    from armrank.core import cache
+    from armrank.core.arms import engine, lagrange  # noqa: F401 - loaded, so their caches are registered
+    from armrank.core.nonlinear import exact_linearization  # noqa: F401
 
     clear_cache()
-    engine.clear_cache()
-    lagrange._planar.cache_clear()
-    lagrange._dh.cache_clear()
-    exact_linearization._PARTS.clear()
+    cache.clear_caches()
 
 
 def armrank_symbolic(n: int) -> dict:

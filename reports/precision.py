@@ -38,9 +38,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from decimal import ROUND_CEILING, ROUND_FLOOR, ROUND_HALF_EVEN, Decimal
 from fnmatch import fnmatchcase
-from functools import lru_cache
 from typing import Any
 
+from armrank.core.cache import memo
 from armrank.core.linear.distance import REL as DEFAULT_ACCURACY  # a bracket's accuracy when the report does not say
 
 EPS = 2.220446049250313e-16
@@ -178,7 +178,7 @@ RULES: tuple[tuple[str, Rule], ...] = (
 )
 
 
-@lru_cache(maxsize=4096)
+@memo(maxsize=4096)
 def rule_for(path: str) -> Rule | None:
     """The rule of a field path (``techniques.linear.A0.#.#``), None for the 12-digit default."""
     for pattern, rule in RULES:

@@ -24,13 +24,13 @@ term by term modulo ``sin^2 + cos^2 = 1``, the fixed twists and offsets by their
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any, cast
 
 import sympy as sp
 from sympy.simplify.fu import TR8
 
 from armrank.core.arms.spec import ArmSpec
+from armrank.core.cache import memo
 from armrank.core.model.pose import Skeleton
 from armrank.core.model.symbolic import ArmModel, JointType, joint_symbols
 
@@ -236,7 +236,7 @@ class Derivation:
 _ZERO_REF = {"horizontal": "from the horizontal", "down": "from hanging down", "up": "from upright"}
 
 
-@lru_cache(maxsize=64)
+@memo(maxsize=64)
 def _planar(joints: tuple[str, ...], plane: str, angles: str, zero: str, friction_model: str, offsets: tuple) -> Derivation:
     n = len(joints)
     q, dq = joint_symbols(n)
@@ -484,7 +484,7 @@ def _dh_key(lk) -> tuple:
     )
 
 
-@lru_cache(maxsize=32)
+@memo(maxsize=32)
 def _dh(key: tuple, gravity: bool) -> dict:
     n = len(key)
     q, dq = joint_symbols(n)

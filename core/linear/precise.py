@@ -18,6 +18,7 @@ import mpmath
 import numpy as np
 import sympy as sp
 
+from armrank.core.cache import attached
 from armrank.core.linear.float64 import extended_allowed, float64_only
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -25,7 +26,7 @@ from armrank.core.operating.point import OperatingPoint
 
 __all__ = ["MpEval", "evaluate", "float64_only", "pair", "point_kind", "supports"]
 
-_CACHE_KEY = "_mpmath_kernels"
+_CACHE_KEY = "_mpmath_kernels"  # kept on model.kernels (armrank.core.cache.attached): shared by with_params copies
 
 
 @dataclass(frozen=True)
@@ -173,9 +174,7 @@ def _modified(ev: MpEval, S):
 
 def _kernels(model) -> dict:
     """mpmath kernels of the model's expressions, compiled once and shared by its parameter copies."""
-    holder = model.kernels.__dict__
-    cache = holder.get(_CACHE_KEY)
-    if cache is None:
+    def compile_all() -> dict:
         ps = model.param_symbols
         args = [list(model.q), list(ps) if ps else [sp.Symbol("_unused")]]
 
@@ -190,8 +189,9 @@ def _kernels(model) -> dict:
         cache["dW"] = _LazyList(lambda k: lam(model.W.diff(model.q[k])), model.n)
         if model.ee is not None:
             cache["J"] = lam(model.ee.jacobian(model.q))
-        holder[_CACHE_KEY] = cache
-    return cache
+        return cache
+
+    return attached(model.kernels, _CACHE_KEY, compile_all)
 
 
 class _LazyList:
