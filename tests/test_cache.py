@@ -344,7 +344,7 @@ def test_clear_caches_empties_every_registered_cache_and_memo():
     from armrank.reports import mathsvg, precision
 
     names = cache.registered()
-    for name in ("core.arms.engine.models", "core.nonlinear.exact_linearization.parts", "armrank.core.arms.lagrange._planar",
+    for name in ("armrank.core.arms.engine.models", "armrank.core.nonlinear.exact_linearization.parts", "armrank.core.arms.lagrange._planar",
                  "armrank.core.arms.lagrange._dh", "armrank.core.linear.distance._remembered",
                  "armrank.reports.mathsvg.latex_svg", "armrank.reports.precision.rule_for"):
         assert name in names, name

@@ -33,7 +33,7 @@ ENGINES = ("auto", "symbolic", "numeric")
 AUTO_NUMERIC_ABOVE = 6  # auto: numeric for n > 6, where the first symbolic analysis passes a second
 CACHE_MAX = 16
 
-_MODELS: LRU[str, Any] = LRU("core.arms.engine.models", CACHE_MAX)  # geometry_key -> the built model, never handed out
+_MODELS: LRU[str, Any] = LRU("armrank.core.arms.engine.models", CACHE_MAX)  # geometry_key -> the built model, never handed out
 
 
 def check_engine(engine: str | None) -> str:

@@ -192,7 +192,7 @@ def _kinematics(model: ArmDynamics) -> tuple[Kernel, Kernel, Kernel]:
 
 
 _PARTS_MAX = 32
-_PARTS: LRU[tuple, dict] = LRU("core.nonlinear.exact_linearization.parts", _PARTS_MAX)
+_PARTS: LRU[tuple, dict] = LRU("armrank.core.nonlinear.exact_linearization.parts", _PARTS_MAX)
 """(h(q), q, parameter symbols) -> J, lambdified kernels, singular configurations (shared, filled in as used)."""
 
 
