@@ -111,8 +111,8 @@ def lost_modes(a) -> tuple[list[LostMode], list[str]]:
                                       ("unobservable", r.observability, unobservable_motion, r.D0)):
             if test is None or test.full:
                 continue
-            for mm in test.details.get("modes_moved", []):
-                lam = complex(*mm["eigenvalue"])
+            for mm in test.details.modes_moved or []:
+                lam = complex(*mm.eigenvalue)
                 w = motion(r.A0, M, test.rank, lam)
                 if w is None:
                     continue

@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from armrank.core.linear.details import RankDetails
 
 SCHEMA = "armrank.analysis/1"
 DIGITS = 12
@@ -69,6 +72,52 @@ def determined(obj: Any, prefix: tuple[str, ...] = ()) -> Any:
     return plain(apply(plain(obj, _exact), prefix))
 
 
+def details_dict(d: RankDetails, kind: str) -> dict:
+    """A rank test's :class:`~armrank.core.linear.details.RankDetails` under its JSON keys: the dimension and modes
+    named for ``kind`` (``controllable_dim``, ``uncontrollable_modes``; ``observable_dim``, ``unobservable_modes``);
+    an absent record (``None``) is left out."""
+    subspace = "controllable" if kind == "controllability" else "observable"
+    modes = "uncontrollable_modes" if kind == "controllability" else "unobservable_modes"
+    out: dict[str, Any] = {}
+    if d.decided_by is not None:
+        out["decided_by"] = d.decided_by
+    if d.decision is not None:
+        out["decision"] = d.decision
+    if (st := d.staircase) is not None:
+        out["staircase"] = {"routine": st.routine, f"{subspace}_dim": st.dim, "blocks": st.blocks, modes: st.modes,
+                            "tolerance": st.tolerance, "margin": st.margin, "neglected": st.neglected,
+                            "rounded_away": st.rounded_away, "full": st.full}
+    if (pb := d.pbh) is not None:
+        out["pbh"] = {"full": pb.full,
+                      modes: [{"eigenvalue": f.eigenvalue, "rank": f.rank, "deficiency": f.deficiency} for f in pb.modes],
+                      "margin": pb.margin, "tolerance": pb.tolerance, "eigenvalues_tested": pb.eigenvalues_tested}
+    if (k := d.kalman_svd) is not None:
+        out["kalman_svd"] = {"rank": k.rank, "full": k.full, "tolerance": k.tolerance, "gap": k.gap}
+    if (tau := d.distance) is not None:  # its evaluations and Gu tests are a cost, not a result: not written
+        out["distance"] = {"upper": tau.upper, "lower": tau.lower, "s": list(tau.s), "relative": tau.relative,
+                           "scale": tau.scale, "certified": tau.certified, "accuracy": tau.accuracy,
+                           "method": tau.method, "reason": tau.reason}
+    if d.modes_moved is not None:
+        out["modes_moved"] = [{"eigenvalue": m.eigenvalue, "states": m.states} for m in d.modes_moved]
+    if (ext := d.extended) is not None:
+        e: dict[str, Any] = {"why": ext.why, "float64_dim": ext.float64_dim, "note": ext.note}
+        if ext.runs is not None:
+            e["point"] = ext.point
+            e["runs"] = [{"digits": r.digits, f"{subspace}_dim": r.dim, "blocks": r.blocks, "margin": r.margin,
+                          "neglected": r.neglected, "scale": r.scale} for r in ext.runs]
+            e[modes] = ext.modes
+        out["extended"] = e
+    if (ip := d.input_precision) is not None:
+        p: dict[str, Any] = {"inexact": list(ip.inexact), "failed": list(ip.failed), "roundoff": ip.roundoff,
+                             "perturbation": ip.perturbation, "decisive": ip.decisive, "holds": ip.holds, "proved": ip.proved}
+        if ip.before is not None:
+            p["before"] = {"rank": ip.before.rank, "decision": ip.before.decision}
+            p[f"{subspace}_dim"] = ip.dim
+            p[modes] = ip.modes
+        out["input_precision"] = p
+    return out
+
+
 def rank_dict(t) -> dict | None:
     if t is None:
         return None
@@ -80,7 +129,7 @@ def rank_dict(t) -> dict | None:
         "tolerance": t.tolerance,
         "gap": t.gap,
         "method": t.method,
-        "details": t.details,
+        "details": details_dict(t.details, t.kind),
         "warnings": t.warnings,
     }
 

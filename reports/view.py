@@ -10,8 +10,12 @@ technique agrees with the reference and the warnings are each worded in one plac
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from armrank.core.linear.info import BY_ID, IDS
+
+if TYPE_CHECKING:
+    from armrank.core.linear.distance import Distance
 
 AT_INPUT = "deficient at the input's precision"
 
@@ -106,32 +110,31 @@ def order(analysis) -> list[str]:
     return [t for t in IDS if t in analysis.techniques] + [t for t in analysis.techniques if t not in IDS]
 
 
-def distance_text(details: dict) -> tuple[str | None, bool | None]:
+def distance_text(d: Distance | None) -> tuple[str | None, bool | None]:
     """A rank test's distance bracket as the views print it: its bounds rounded outward as the canonical JSON
     writes them (an upper bound up, a lower bound down), then to 3 digits."""
     from armrank.core.linear.distance import bracket_text
     from armrank.reports.precision import lower_bound, upper_bound
 
-    d = details.get("distance") if isinstance(details, dict) else None
     if d is None:
         return None, None
-    acc, scale = d.get("accuracy"), float(d.get("scale") or 1.0)
-    up = upper_bound(d["upper"], acc, scale)
-    lo = None if d["lower"] is None else lower_bound(d["lower"], acc, scale)
-    return bracket_text(up, lo, bool(d["certified"])), bool(d["certified"])
+    acc, scale = d.accuracy, float(d.scale or 1.0)
+    up = upper_bound(d.upper, acc, scale)
+    lo = None if d.lower is None else lower_bound(d.lower, acc, scale)
+    return bracket_text(up, lo, bool(d.certified)), bool(d.certified)
 
 
 def test_view(rt) -> TestView:
     from armrank.core.linear.modes import modes_text
 
-    det = rt.details if isinstance(rt.details, dict) else {}
-    dist, certified = distance_text(det)
+    det = rt.details
+    dist, certified = distance_text(det.distance)
     from armrank.reports.precision import to_quantum
 
     tol = float(rt.tolerance)
     sv = tuple(to_quantum(float(x), tol) if tol > 0 else float(x) for x in rt.singular_values)
-    return TestView(rt.kind, rt.rank, rt.required, rt.full, rt.verdict, rt.word, rt.method, det.get("decision") or "",
-                    rt.tolerance, rt.gap, dist, certified, modes_text(det.get("modes_moved"), rt.required // 2),
+    return TestView(rt.kind, rt.rank, rt.required, rt.full, rt.verdict, rt.word, rt.method, det.decision or "",
+                    rt.tolerance, rt.gap, dist, certified, modes_text(det.modes_moved, rt.required // 2),
                     tuple(rt.warnings), sv)
 
 

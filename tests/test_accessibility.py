@@ -78,7 +78,7 @@ def test_pendubot_upright():
     assert p.free_equilibrium
     a = analyze(m, p, io)
     ref = a.techniques["reference"]
-    assert ref.controllability.full and ref.controllability.details["pbh"]["full"]
+    assert ref.controllability.full and ref.controllability.details.pbh.full
     assert ref.observability.full
     r = accessibility(m, p, io, depth=4)
     assert ranks(r.controllability) == [1, 2, 3, 4]

@@ -139,7 +139,7 @@ def test_family_against_exact_rank(name, spec, at, q_exact, actuated, sensed, ph
     exact = exact_ranks(model, q_exact, io)
     assert exact == physics
     for rt, want in ((ref.controllability, exact[0]), (ref.observability, exact[1])):
-        assert rt.details["decision"] in CERTAIN, rt.warnings
+        assert rt.details.decision in CERTAIN, rt.warnings
         assert (rt.rank, rt.full) == (want, want == 2 * model.n), (name, rt.kind, rt.warnings)
 
 
@@ -185,8 +185,8 @@ def test_a_real_but_tiny_coupling_is_undecided_not_wrong():
     A = np.array([[0.0, 1.0], [0.0, 0.0]])
     B = np.array([[0.0], [1e-30]])
     t = rank.robust_test(A, B, "controllability", np.hstack([B, A @ B]), refine=_mp_pair(A, B))
-    assert t.details["decision"] == "undecided"
-    assert [r["controllable_dim"] for r in t.details["extended"]["runs"]] == [0, 2]
+    assert t.details.decision == "undecided"
+    assert [r.dim for r in t.details.extended.runs] == [0, 2]
     assert any("undecided" in w and "float64's staircase gives controllable dimension" in w for w in t.warnings)
 
 
@@ -194,11 +194,11 @@ def test_a_small_but_real_margin_is_confirmed():
     A = np.array([[0.0, 1.0], [0.0, 0.0]])
     B = np.array([[0.0], [1e-13]])
     t = rank.robust_test(A, B, "controllability", np.hstack([B, A @ B]), refine=_mp_pair(A, B), point="exact as typed")
-    assert t.details["decision"] == "confirmed at 50 digits" and t.full and t.rank == 2
+    assert t.details.decision == "confirmed at 50 digits" and t.full and t.rank == 2
     # matrices are what they are, whatever the point was: whether a point's own 16 digits leave the rank
     # standing is decided by the input-precision rule of the analysis (core/linear/inputs.py), not here
     t = rank.robust_test(A, B, "controllability", np.hstack([B, A @ B]), refine=_mp_pair(A, B))
-    assert t.details["decision"] == "confirmed at 50 digits" and t.full
+    assert t.details.decision == "confirmed at 50 digits" and t.full
 
 
 def test_mp_staircase_finds_the_uncontrollable_mode():
@@ -212,7 +212,7 @@ def test_mismatched_extended_matrices_are_refused():
     B = np.array([[0.0], [1e-13]])
     wrong = lambda d: (mpmath.matrix(A.tolist()), mpmath.matrix([[0], [1]]))  # noqa: E731
     t = rank.robust_test(A, B, "controllability", np.hstack([B, A @ B]), refine=wrong)
-    assert t.details["decision"] == "undecided" and "differ from float64's" in t.details["extended"]["note"]
+    assert t.details.decision == "undecided" and "differ from float64's" in t.details.extended.note
 
 
 # -- property: random small arms at exactly deficient equilibria -------------------------------
@@ -256,7 +256,7 @@ def test_certified_verdict_equals_exact_rank(arm):
     exact = exact_ranks(model, q_exact, io)
     assert exact[0] < 2 * model.n  # built to be deficient
     for rt, want in ((ref.controllability, exact[0]), (ref.observability, exact[1])):
-        assert rt.details["decision"] in CERTAIN, rt.warnings
+        assert rt.details.decision in CERTAIN, rt.warnings
         assert rt.rank == want, (spec, at, sensed, rt.kind, rt.warnings)
 
 
@@ -281,11 +281,11 @@ def test_a_decimal_point_does_not_certify_its_own_round_off():
                      ("equilibrium:0", "confirmed at 50 digits"), ("q=-pi/2,-pi/2,-pi/2", "confirmed at 50 digits")):
         a = build_analysis("lee-3link", actuated="1", sensed="q1", at=at, sets=sets)
         c = a.techniques["modified_linear"].controllability
-        assert c.rank == 4 and not c.full and c.details["decision"] == want, (at, c.warnings)
+        assert c.rank == 4 and not c.full and c.details.decision == want, (at, c.warnings)
         if want.startswith("deficient"):
-            ip = c.details["input_precision"]
-            assert ip["decisive"] <= ip["perturbation"] and ip["before"]["rank"] > 4  # 50 digits see the decimal's own coupling
-            assert "q1" in ip["inexact"] and any("q=-pi/2,-pi/2,-pi/2" in w for w in c.warnings)
+            ip = c.details.input_precision
+            assert ip.decisive <= ip.perturbation and ip.before.rank > 4  # 50 digits see the decimal's own coupling
+            assert "q1" in ip.inexact and any("q=-pi/2,-pi/2,-pi/2" in w for w in c.warnings)
 
 
 def test_float64_only_blocks_extended_precision():
@@ -295,8 +295,8 @@ def test_float64_only_blocks_extended_precision():
     model, io, _ = _verdict(FLAT2, "q=pi/2,-pi/2", "1", "q1")
     with float64_only():
         c = reference(model, parse_at("q=pi/2,-pi/2", model, io), io).controllability
-    assert c.details["decision"] == "undecided" and "sweeps" in c.details["extended"]["note"]
-    assert (c.rank, c.details["extended"]["float64_dim"]) == (4, 4)  # float64's verdict, marked as not certified
+    assert c.details.decision == "undecided" and "sweeps" in c.details.extended.note
+    assert (c.rank, c.details.extended.float64_dim) == (4, 4)  # float64's verdict, marked as not certified
 
 
 def test_the_rank_tab_says_how_the_verdict_was_decided():
@@ -317,5 +317,5 @@ def test_a_failing_extended_evaluation_leaves_float64_undecided():
         return mpmath.inverse(mpmath.zeros(2, 2)), mpmath.matrix(B.tolist())
 
     t = rank.robust_test(A, B, "controllability", np.hstack([B, A @ B]), refine=singular, point="exact as typed")
-    assert t.details["decision"] == "undecided" and t.rank == 2
-    assert t.details["extended"]["note"].startswith("extended precision failed (ZeroDivisionError")
+    assert t.details.decision == "undecided" and t.rank == 2
+    assert t.details.extended.note.startswith("extended precision failed (ZeroDivisionError")

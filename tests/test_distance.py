@@ -186,9 +186,9 @@ def test_rank_test_reports_the_distance_and_warns_when_near():
 
     A, B = np.array([[0.0, 1.0], [1e-6, 0.0]]), np.array([[1.0], [0.0]])
     t = robust_test(A, B, "controllability", np.hstack([B, A @ B]))
-    d = t.details["distance"]
-    assert t.full and d["certified"] and d["lower"] <= 1e-6 <= d["upper"] * (1 + 1e-9)
-    assert d["upper"] < t.details["pbh"]["margin"] / 100
+    d = t.details.distance
+    assert t.full and d.certified and d.lower <= 1e-6 <= d.upper * (1 + 1e-9)
+    assert d.upper < t.details.pbh.margin / 100
     assert any("the nearest uncontrollable arm is a perturbation of norm 1e-06 away" in w for w in t.warnings)
 
 
@@ -199,13 +199,13 @@ def test_analysis_distances_bracket_a_grid_of_their_own_matrices():
     A, B, D = a.techniques["reference"].system()
     for kind, (P, Q) in (("controllability", (A, B)), ("observability", (A.T, D.T))):
         rt = a.techniques["reference"].controllability if kind == "controllability" else a.techniques["reference"].observability
-        d = rt.details["distance"]
-        s0 = complex(*d["s"])
+        d = rt.details.distance
+        s0 = complex(*d.s)
         # a fine local grid around the reported minimiser: nothing below the lower bound, upper attained
         g = s0 + (np.linspace(-0.05, 0.05, 201)[:, None] + 1j * np.linspace(-0.05, 0.05, 201)[None, :]).ravel()
         vals = sigma_min(P, Q, g)
-        assert vals.min() >= d["lower"] - 1e-12
-        assert vals.min() <= d["upper"] * (1 + 1e-6) and d["upper"] <= rt.details["pbh"]["margin"] * (1 + 1e-9)
+        assert vals.min() >= d.lower - 1e-12
+        assert vals.min() <= d.upper * (1 + 1e-6) and d.upper <= rt.details.pbh.margin * (1 + 1e-9)
 
 
 def test_an_arm_whose_pbh_margin_is_orders_above_its_distance():
@@ -216,24 +216,24 @@ def test_an_arm_whose_pbh_margin_is_orders_above_its_distance():
 
     a = analyze_request(Request("pendubot", sets={"gravity": "1e-5"}, sensed="dq1,dq2"))
     rt = a.techniques["reference"].observability
-    d, margin = rt.details["distance"], rt.details["pbh"]["margin"]
-    assert rt.full and d["certified"]
-    assert d["lower"] <= d["upper"] <= 1.02 * d["lower"] * (1 + 1e-9)
-    assert margin > 100 * d["upper"]  # 3.5e-3 against 2.4e-5
+    d, margin = rt.details.distance, rt.details.pbh.margin
+    assert rt.full and d.certified
+    assert d.lower <= d.upper <= 1.02 * d.lower * (1 + 1e-9)
+    assert margin > 100 * d.upper  # 3.5e-3 against 2.4e-5
     A, B, D = a.techniques["reference"].system()
     # and without the short branch and bound first: Gu's test cannot decide here at its numerical margins (an
     # eigenvalue of its pencil has condition ~1e17), so the fallback branch and bound certifies the same bracket
     g = distance(A.T, D.T, quick=0)
     assert g.certified and g.method in (METHOD_GU, METHOD_BB) and g.tests >= 1
-    assert max(g.lower, d["lower"]) <= min(g.upper, d["upper"]) * (1 + 1e-12)
+    assert max(g.lower, d.lower) <= min(g.upper, d.upper) * (1 + 1e-12)
     assert np.min(sigma_min(A.T, D.T, np.linalg.eigvals(A))) == pytest.approx(margin, rel=1e-6)
-    assert sigma_min(A.T, D.T, np.array([complex(*d["s"])]))[0] == pytest.approx(d["upper"], rel=1e-6)
+    assert sigma_min(A.T, D.T, np.array([complex(*d.s)]))[0] == pytest.approx(d.upper, rel=1e-6)
     # and controllability: the acrobot with a light, short second link (72 g, 0.142 m under 2.4 kg, 0.9 m)
     b = analyze_request(Request("acrobot", sets={"links.1.mass": "2.4", "links.1.length": "0.9",
                                                  "links.2.mass": "0.072", "links.2.length": "0.14157"}))
     rc = b.techniques["reference"].controllability
-    dc = rc.details["distance"]
-    assert rc.full and dc["certified"] and rc.details["pbh"]["margin"] > 10 * dc["upper"]  # 0.117 against 0.0081
+    dc = rc.details.distance
+    assert rc.full and dc.certified and rc.details.pbh.margin > 10 * dc.upper  # 0.117 against 0.0081
 
 
 def test_a_bracket_closed_by_one_test_is_certified_despite_rounding():
@@ -255,8 +255,8 @@ def test_sweeps_skip_the_distance():
     A = np.array([[0.0, 1.0], [-2.0, -0.3]])
     B = np.array([[0.0], [1.0]])
     M = controllability_matrix(A, B)
-    assert "distance" in robust_test(A, B, "controllability", M).details
+    assert robust_test(A, B, "controllability", M).details.distance is not None
     with dist.skipped():
         t = robust_test(A, B, "controllability", M)
-    assert "distance" not in t.details and t.full
+    assert t.details.distance is None and t.full
     assert dist.wanted()

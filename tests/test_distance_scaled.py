@@ -202,13 +202,13 @@ def test_hunt52_bracket_holds_the_true_distance_or_is_not_certified(tmp_path):
     path.write_text(HUNT52, encoding="utf-8")
     a = build_analysis(str(path), at="q=-0.164395,1.314771,1.917651,-1.270817", actuated="2", sensed="dq1,dq3")
     t = a.techniques["reference"]
-    d = t.controllability.details["distance"]
+    d = t.controllability.details.distance
     A, B, _ = t.system()
-    assert d["upper"] == pytest.approx(HUNT52_TAU, rel=1e-4)  # the search finds the basin at s = -41.911
-    assert d["s"][0] == pytest.approx(-41.911, abs=1e-2)
+    assert d.upper == pytest.approx(HUNT52_TAU, rel=1e-4)  # the search finds the basin at s = -41.911
+    assert d.s[0] == pytest.approx(-41.911, abs=1e-2)
     assert sigma_min(A, B, np.array([-41.911]))[0] == pytest.approx(HUNT52_TAU, rel=1e-4)
     assert _mp_sigma_min(A, B, -41.911) == pytest.approx(HUNT52_TAU, rel=1e-4)
-    assert d["lower"] <= HUNT52_TAU <= d["upper"] * (1 + 1e-6) or not d["certified"]
-    assert d["lower"] <= HUNT52_TAU  # the lower bound is valid even when not certified
-    if not d["certified"]:
-        assert d["reason"]
+    assert d.lower <= HUNT52_TAU <= d.upper * (1 + 1e-6) or not d.certified
+    assert d.lower <= HUNT52_TAU  # the lower bound is valid even when not certified
+    if not d.certified:
+        assert d.reason

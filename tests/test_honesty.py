@@ -43,8 +43,8 @@ def test_ill_conditioned_inertia_warns_with_its_condition_number_and_verdict_sta
                      f"A0, B0 built from it, may have lost about {np.log10(c):.0f} of 16 significant digits"], r.warnings
     ref = TECHNIQUES["reference"](m, op, io)
     assert ref.controllability.full and ref.controllability.rank == 4
-    assert ref.controllability.details["staircase"]["blocks"] == [2, 2]
-    assert ref.controllability.details["pbh"]["full"] and ref.controllability.details["kalman_svd"]["rank"] == 4
+    assert ref.controllability.details.staircase.blocks == [2, 2]
+    assert ref.controllability.details.pbh.full and ref.controllability.details.kalman_svd.rank == 4
 
 
 def test_singular_inertia_is_not_evaluated_and_json_has_no_nan():
@@ -99,7 +99,7 @@ def test_small_singular_value_gap_warns_with_the_singular_values():
     io = IO([0], ["q1"])
     ref = TECHNIQUES["reference"](m, operating_point(m, np.zeros(6), io), io)
     t = ref.controllability
-    sv, r = t.singular_values, t.details["kalman_svd"]["rank"]
+    sv, r = t.singular_values, t.details.kalman_svd.rank
     assert 0 < r < sv.size and t.gap == pytest.approx(sv[r - 1] / sv[r])
     assert t.gap < 1e3
     want = (f"controllability Kalman rank {r} decided with a small singular-value gap: sigma_{r} = {sv[r - 1]:.3e}, "
@@ -121,7 +121,7 @@ def test_direct_gap_and_margin_warnings():
     assert t.full
     assert "controllability: the float64 staircase decided full rank with a small margin: smallest block singular value " \
            "1.000e-13, tolerance 8.882e-16; the verdict is undecided" in t.warnings
-    assert t.details["decision"] == "undecided" and t.details["extended"]["float64_dim"] == 2
+    assert t.details.decision == "undecided" and t.details.extended.float64_dim == 2
 
 
 def test_method_disagreement_warns_with_both_ranks():

@@ -743,10 +743,10 @@ def _decisive_within(c) -> bool:
     """Whether a rank test's deciding number is within 1e3 of its tolerance (the staircase's, as the README says)."""
     from armrank.core.linear.rank import UNSURE
 
-    st = c.details["staircase"]
-    if st["full"]:
-        return st["margin"] < UNSURE * st["tolerance"]
-    return max(st["neglected"], st["rounded_away"]) > st["tolerance"] / UNSURE
+    st = c.details.staircase
+    if st.full:
+        return st.margin < UNSURE * st.tolerance
+    return max(st.neglected, st.rounded_away) > st.tolerance / UNSURE
 
 
 @functools.cache
@@ -766,15 +766,15 @@ def test_every_technique_says_when_a_light_link_decides_the_verdict(m2):
     for tid, t in a.techniques.items():
         for c in (t.controllability, t.observability):
             if _decisive_within(c):
-                assert c.details["decision"] != FLOAT64, (m2, tid, c.kind)
-                st = c.details["staircase"]
-                assert any(f"{st['tolerance']:.3e}" in w for w in c.warnings), (m2, tid, c.warnings)
+                assert c.details.decision != FLOAT64, (m2, tid, c.kind)
+                st = c.details.staircase
+                assert any(f"{st.tolerance:.3e}" in w for w in c.warnings), (m2, tid, c.warnings)
 
 
 def test_the_light_links_linearization_is_re_decided_not_rounded_away():
     c = _light_link("1e-15").techniques["linearization"].controllability
-    assert c.details["staircase"]["rounded_away"] == pytest.approx(1e-15 * 9.81 * 0.15 / 0.00225, rel=1e-6)  # m2 g lc2 / W22
-    assert c.details["decision"] == "decided at 50 digits" and c.full  # A0's coupling is there, 6.54e-13
+    assert c.details.staircase.rounded_away == pytest.approx(1e-15 * 9.81 * 0.15 / 0.00225, rel=1e-6)  # m2 g lc2 / W22
+    assert c.details.decision == "decided at 50 digits" and c.full  # A0's coupling is there, 6.54e-13
     assert any("entries of A0/B0 up to 6.540e-13 were rounded to zero" in w and "tolerance 3.158e-13" in w for w in c.warnings)
 
 
@@ -789,10 +789,10 @@ def test_a_deficiency_after_rounding_is_undecided_without_extended_precision():
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [clean(A21), np.zeros((2, 2))]])
     B = np.array([[0.0], [0.0], [89.0], [0.0]])
     t = robust_test(A, B, "controllability", np.hstack([B, A @ B]), cleaned=rounded_away(A21))
-    assert t.rank == 2 and t.details["decision"] == UNDECIDED
+    assert t.rank == 2 and t.details.decision == UNDECIDED
     assert any("6.500e-13" in w for w in t.warnings)
     quiet = robust_test(A, B, "controllability", np.hstack([B, A @ B]))  # nothing rounded away: an exact zero, decided
-    assert quiet.details["decision"] == "float64 staircase" and not quiet.warnings
+    assert quiet.details.decision == "float64 staircase" and not quiet.warnings
 
 
 # ----------------------------------------------------------------------------- part 11: Dask sweeps that hang or are stopped

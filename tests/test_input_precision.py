@@ -38,14 +38,14 @@ def test_pendubot_at_a_decimal_singular_point_is_uncontrollable_at_the_inputs_pr
     a = build_analysis("pendubot", at=f"q={HALF},0")
     c = a.techniques["reference"].controllability
     assert (c.rank, c.full) == (2, False)
-    assert c.details["decision"] == "deficient at the input's precision"
-    assert c.details["decided_by"] == "input precision"
-    ip = c.details["input_precision"]
-    assert ip["decisive"] <= ip["perturbation"] and "q1" in ip["inexact"] and "q2" not in ip["inexact"]
-    assert ip["before"]["rank"] == 4 and ip["uncontrollable_modes"] == [[0.0, 0.0]]
+    assert c.details.decision == "deficient at the input's precision"
+    assert c.details.decided_by == "input precision"
+    ip = c.details.input_precision
+    assert ip.decisive <= ip.perturbation and "q1" in ip.inexact and "q2" not in ip.inexact
+    assert ip.before.rank == 4 and ip.modes == [[0.0, 0.0]]
     assert any("q=pi/2,0" in w for w in c.warnings)  # the hint names the point itself
     exact = build_analysis("pendubot", at="q=pi/2,0").techniques["reference"].controllability
-    assert (exact.rank, exact.full) == (2, False) and exact.details["decision"] != "deficient at the input's precision"
+    assert (exact.rank, exact.full) == (2, False) and exact.details.decision != "deficient at the input's precision"
 
 
 def test_planar_flat2_at_decimals_answers_the_exact_rank(tmp_path):
@@ -77,7 +77,7 @@ def test_generic_points_keep_their_verdicts(target, at, want):
     ref = a.techniques["reference"]
     assert (ref.controllability.full, ref.observability.full) == want
     for t in ref.tests():
-        assert t.details["decision"] != "deficient at the input's precision"
+        assert t.details.decision != "deficient at the input's precision"
 
 
 def test_exact_equilibria_are_decided_at_the_point_itself():
@@ -88,7 +88,7 @@ def test_exact_equilibria_are_decided_at_the_point_itself():
         if r.applicable:
             for t in r.tests():
                 assert t.decided, (r.id, t.warnings)
-                assert t.details["decision"] != "deficient at the input's precision"
+                assert t.details.decision != "deficient at the input's precision"
 
 
 def test_exact_text_names_multiples_of_pi():
@@ -105,9 +105,9 @@ def _no_full_rank_at_zero_distance(a) -> None:
             ub = decisive(t)
             if t.full:
                 assert ub is None or ub > 0, (a.model.name, a.point.label, r.id, t.kind, t.warnings)
-                ip = t.details.get("input_precision")
+                ip = t.details.input_precision
                 if ip is not None:
-                    assert ub > ip["perturbation"], (a.model.name, a.point.label, r.id, t.kind)
+                    assert ub > ip.perturbation, (a.model.name, a.point.label, r.id, t.kind)
 
 
 POINTS = [("pendubot", f"q={HALF},0"), ("pendubot", "q=pi/2,0"), ("pendubot", "equilibrium:1"), ("acrobot", f"q={HALF},0"),

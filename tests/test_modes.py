@@ -43,8 +43,8 @@ def test_pendubot_modified_linear_names_the_velocities():
 
     a = analyze_request(Request("pendubot"))
     c = a.techniques["modified_linear"].controllability
-    assert not c.full and [m["states"] for m in c.details["modes_moved"]] == [[2, 3]]
-    assert "modes_moved" not in a.techniques["reference"].controllability.details  # controllable: no modes
+    assert not c.full and [m.states for m in c.details.modes_moved] == [[2, 3]]
+    assert a.techniques["reference"].controllability.details.modes_moved is None  # controllable: no modes
 
 
 

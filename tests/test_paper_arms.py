@@ -70,8 +70,8 @@ def test_scara_modified_linear_and_reference(paper):
     ml = paper["scara"].techniques["modified_linear"]
     assert any("undefined at z1 = 0" in w and "unbounded" in w for w in ml.warnings)
     # the probe: |W^-1 X H| = |W0^-1 X(0)| / r = 3.333 * 2.943 / r = 9.81 / r
-    p = ml.extras["h_at_origin"]
-    np.testing.assert_allclose(p["max_norm_per_radius"][1], 9.81 / 1e-2, rtol=1e-3)
+    p = ml.extras.h_at_origin
+    np.testing.assert_allclose(p.max_norm_per_radius[1], 9.81 / 1e-2, rtol=1e-3)
 
 
 def test_two_link_all_techniques_agree(paper):

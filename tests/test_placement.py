@@ -28,7 +28,7 @@ def _oracle(target: str, kind: str, candidates: list[str], points: list[str], ac
                     a = analyze_request(Request(target, sensed=",".join(s), actuated=actuated, at=p))
                     rt = a.techniques["reference"].observability
                 oks.append(rt.full)
-                ds.append(rt.details["distance"]["upper"])
+                ds.append(rt.details.distance.upper)
                 techs[(s, p)] = {t: ((r.controllability if kind == "motors" else r.observability).full if r.applicable else None)
                                  for t, r in a.techniques.items() if t != "reference"}
             full[s], tau[s] = all(oks), min(ds)

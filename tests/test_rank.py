@@ -18,8 +18,8 @@ def test_staircase_and_pbh_find_the_uncontrollable_mode():
     np.testing.assert_allclose(st.uncontrollable_modes, [[3.0, 0.0]], atol=1e-12)
     pb = rank.pbh(A, B)
     assert not pb.full
-    assert len(pb.uncontrollable_modes) == 1
-    np.testing.assert_allclose(pb.uncontrollable_modes[0].eigenvalue, [3.0, 0.0], atol=1e-12)
+    assert len(pb.modes) == 1
+    np.testing.assert_allclose(pb.modes[0].eigenvalue, [3.0, 0.0], atol=1e-12)
 
 
 def test_pbh_merges_a_defective_eigenvalue():
@@ -28,12 +28,12 @@ def test_pbh_merges_a_defective_eigenvalue():
     B = np.array([[0.0], [0.0], [2.0], [-1.0]])
     assert rank.distinct_eigenvalues(A) == [0j]
     pb = rank.pbh(A, B)
-    assert not pb.full and pb.uncontrollable_modes[0].deficiency == 1
+    assert not pb.full and pb.modes[0].deficiency == 1
     c, o = rank.rank_tests(A, B, np.array([[1.0, 0, 0, 0]]))
     assert (c.rank, c.full, c.method) == (2, False, "staircase")
-    assert c.details["staircase"]["controllable_dim"] == 2
+    assert c.details.staircase.dim == 2
     assert (o.rank, o.full) == (2, False)
-    assert o.details["staircase"]["observable_dim"] == 2 and not o.details["pbh"]["full"]
+    assert o.details.staircase.dim == 2 and not o.details.pbh.full
     assert o.matrix.shape == (4, 4)
 
 
@@ -41,7 +41,7 @@ def test_no_inputs_and_no_outputs():
     A = np.array([[0.0, 1.0], [-1.0, 0.0]])
     c, o = rank.rank_tests(A, np.zeros((2, 0)), np.zeros((0, 2)))
     assert (c.rank, c.full, o.rank, o.full) == (0, False, 0, False)
-    assert c.details["pbh"]["full"] is False
+    assert c.details.pbh.full is False
 
 
 def chain(n):
@@ -63,8 +63,8 @@ def test_fully_actuated_hanging_chain_is_controllable_by_every_technique(n):
         assert r.verdict == "controllable, observable", tid
         c = r.controllability
         assert (c.rank, c.required, c.method) == (2 * n, 2 * n, "staircase")
-        assert c.details["decided_by"] == "staircase" and c.details["pbh"]["full"]
-        assert c.details["staircase"]["blocks"] == [n, n]
+        assert c.details.decided_by == "staircase" and c.details.pbh.full
+        assert c.details.staircase.blocks == [n, n]
 
 
 def test_plain_kalman_rank_is_wrong_for_long_chains():
@@ -76,8 +76,8 @@ def test_plain_kalman_rank_is_wrong_for_long_chains():
         ref = chain(n).techniques["reference"]
         kc = np.linalg.matrix_rank(control.ctrb(ref.A0, ref.B0))
         ko = np.linalg.matrix_rank(control.obsv(ref.A0, ref.D0))
-        assert ref.controllability.details["kalman_svd"]["rank"] == kc
-        assert ref.observability.details["kalman_svd"]["rank"] == ko
+        assert ref.controllability.details.kalman_svd.rank == kc
+        assert ref.observability.details.kalman_svd.rank == ko
         if kc < 2 * n or ko < 2 * n:
             wrong[n] = (kc, ko)
             assert any("Kalman matrix rank with numpy's default tolerance is" in w for w in ref.controllability.warnings)
@@ -89,7 +89,7 @@ def test_plain_kalman_rank_is_wrong_for_long_chains():
 def test_paper_scara_verdict_names_its_method(paper):
     for tid in ("linearization", "modified_linear", "reference"):
         c = paper["scara"].techniques[tid].controllability
-        assert c.method == "staircase" and c.details["kalman_svd"]["rank"] == 6 and c.details["pbh"]["full"]
+        assert c.method == "staircase" and c.details.kalman_svd.rank == 6 and c.details.pbh.full
 
 
 def test_kalman_matrices_equal_python_control():

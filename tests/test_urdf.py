@@ -274,7 +274,7 @@ def test_reference_linearization_agrees_with_pinocchio(case, tmp_path):
     F = np.diag([j.friction for j in m.joints])
     pin.computeABADerivatives(model, data, q, np.zeros(n), point.u)
     Minv = np.triu(data.Minv) + np.triu(data.Minv, 1).T
-    assert np.abs(ref.extras["acceleration_at_point"]).max() > 0.1
+    assert np.abs(ref.extras.acceleration_at_point).max() > 0.1
     assert np.abs(ref.A0[n:, :n] - data.ddq_dq).max() < 1e-8
     assert np.abs(ref.A0[n:, n:] - (data.ddq_dv - Minv @ F)).max() < 1e-8  # ABA has no damping: add -W^-1 F
     assert np.abs(ref.B0[n:] - Minv[:, io.actuated]).max() < 1e-8

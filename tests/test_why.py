@@ -47,7 +47,7 @@ def test_why_rows_in_every_report_of_the_pendubot_upright():
     a = analyze_request(Request("pendubot", at="q=pi/2,-pi/2"))
     rows = {r["id"]: r for r in why_rows(a)}
     ref = a.techniques["reference"].controllability
-    lam = ref.details["modes_moved"][0]["eigenvalue"]
+    lam = ref.details.modes_moved[0].eigenvalue
     assert lam[0] == 0 and abs(lam[1] - 7.0036) < 1e-3  # an undamped oscillation no input reaches
     assert rows["reference"]["modes_c"] == "±7.004j: q1, q2, dq1 and dq2"
     assert rows["linear"]["modes_c"] == rows["reference"]["modes_c"] and rows["linear"]["dropped"] == "same A0, B0"

@@ -10,9 +10,9 @@ command line starts through this package).
 >>> ref = a.techniques["reference"]
 >>> ref.controllability.rank, ref.controllability.full
 (2, False)
->>> ref.controllability.details["decision"]
+>>> ref.controllability.details.decision
 'confirmed at 50 digits'
->>> armrank.analyze("pendubot", at="q=1.5707963267948966,0").techniques["reference"].controllability.details["decision"]
+>>> armrank.analyze("pendubot", at="q=1.5707963267948966,0").techniques["reference"].controllability.details.decision
 "deficient at the input's precision"
 """
 

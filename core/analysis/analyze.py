@@ -9,7 +9,7 @@ import numpy as np
 
 from armrank.core.analysis.audit import audit
 from armrank.core.errors import ComputationError
-from armrank.core.linear.registry import COMPARED, IDS, INFO, REFERENCE_ID, REGISTRY
+from armrank.core.linear.registry import COMPARED, IDS, INFO, REFERENCE_ID, REGISTRY, TechniqueFn
 from armrank.core.linear.result import TechniqueResult
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -92,7 +92,7 @@ def nonlinear_tests(model: ArmDynamics, point: OperatingPoint, io: IO, ref: Tech
     return NonlinearTests(acc, lel, tuple(warnings))
 
 
-def at_input_precision(run, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> None:
+def at_input_precision(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> None:
     """Decide ``r``'s full verdicts at the input's precision (:mod:`armrank.core.linear.inputs`): only where one
     is close enough to losing rank for the inputs' 16 digits to matter."""
     from armrank.core.linear import inputs, rank
@@ -105,8 +105,7 @@ def at_input_precision(run, model: ArmDynamics, point: OperatingPoint, io: IO, r
     hint = exact_hint(point.q)
     for t, (P, Q), delta, roundoff in ((ctr, (A, B), pert.controllability, pert.roundoff_controllability),
                                        (obs, (A.T, D.T), pert.observability, pert.roundoff_observability)):
-        record = {"inexact": list(pert.inexact), "failed": list(pert.failed), "roundoff": roundoff}
-        rank.at_input_precision(t, P, Q, delta, record, hint)
+        rank.at_input_precision(t, P, Q, delta, pert.inexact, pert.failed, roundoff, hint)
         typed = point.exact is not None and all(x.exact for x in point.exact)
         if not t.decided and not typed and all(parse_number(x, "at").exact for x in hint[2:].split(",")):
             t.warnings.append(f"{t.kind}: undecided at {point.label}; typed exactly, as {hint}, the point itself may be decided")

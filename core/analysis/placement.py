@@ -127,12 +127,13 @@ def _verdict(a, kind: str, members: tuple[str, ...], point: str) -> SetVerdict:
     techs = {tid: (test(r).full if r.applicable else None) for tid, r in a.techniques.items() if tid != REFERENCE_ID}
     ref = a.techniques[REFERENCE_ID]
     rt = test(ref)
-    d = rt.details.get("distance", {})
+    d = rt.details.distance
     acc = a.accessibility
     lie = None
     if isinstance(acc, AccessibilityResult):
         lie = bool((acc.controllability if kind == "motors" else acc.observability).full)
-    return SetVerdict(members, point, True, bool(rt.full), techs, d.get("upper"), d.get("certified"), lie,
+    return SetVerdict(members, point, True, bool(rt.full), techs, None if d is None else d.upper,
+                      None if d is None else d.certified, lie,
                       bool(a.point.free_equilibrium))
 
 

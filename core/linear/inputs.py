@@ -104,7 +104,7 @@ def needs_probe(r: TechniqueResult) -> bool:
         ub = decisive(t)
         if t.full and ub is not None and ub <= PROBE * max(_pair_norm(P, Q), EPS):
             return True
-        if t.details.get("decision") not in (None, "float64 staircase"):
+        if t.details.decision not in (None, "float64 staircase"):
             return True
     return False
 

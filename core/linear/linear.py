@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
+from armrank.core.linear.details import TechniqueExtras
 from armrank.core.linear.info import LINEAR
 from armrank.core.linear.result import Step, TechniqueResult, rank_step
 from armrank.core.model.io import IO
@@ -28,6 +29,7 @@ from armrank.core.text import vector
 
 
 def linear(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
+    """The quasi-linear model (14) evaluated at the point (15), its rank tests (16)-(17)."""
     if not model.all_rotational:
         prism = [str(i + 1) for i, t in enumerate(model.joint_types) if t == "P"]
         return TechniqueResult(
@@ -52,7 +54,7 @@ def linear(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult
     a0 = Winv @ (point.u - ev.X)
     if np.abs(a0).max() > 1e-9:
         res.warnings.append("the point is not an equilibrium: the quasi-linear model (14) drops the dW/dz1 * z2' terms")
-    res.extras["G0"] = G0
+    res.extras = TechniqueExtras(G0=G0)
     res.steps = [
         Step("(8)-(9)", "W(z1) z2' + V(z1, z2) z2 + X(z1) = u with all joints rotational",
              r"$W(z_1) \dot{z}_2 + V(z_1, z_2) z_2 + X(z_1) = u$ with all joints rotational"),

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
+from armrank.core.linear.details import TechniqueExtras
 from armrank.core.linear.info import LINEARIZATION
 from armrank.core.linear.result import Step, TechniqueResult, rank_step
 from armrank.core.model.io import IO
@@ -33,6 +34,7 @@ def _rowwise(ev: EvaluatedDynamics, u: np.ndarray, S: np.ndarray) -> tuple[np.nd
 
 
 def linearization(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
+    """The row-wise Jacobian (5), (29)-(30) at the point, its rank tests (6)-(7)."""
     ev = model.eval(point.q)
     warn = check_inertia(ev, point.label)
     if np.any(np.diag(ev.W) == 0):
@@ -45,7 +47,7 @@ def linearization(model: ArmDynamics, point: OperatingPoint, io: IO) -> Techniqu
     # the paper evaluates at u = 0 (eq. 5); say whether that would change A0
     A21_u0, _, _ = _rowwise(ev, np.zeros(model.n), S)
     diff = float(np.abs(A21_u0 - A21).max())
-    res.extras["max_abs_diff_A0_at_u_zero"] = diff
+    res.extras = TechniqueExtras(max_abs_diff_A0_at_u_zero=diff)
     if diff > 1e-12 * max(1.0, float(np.abs(A21).max())):
         res.warnings.append(
             f"evaluated at u = 0 as eq. (5) prints, A0 would differ from A0 at u0 by up to {diff:.4g}"

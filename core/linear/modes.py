@@ -9,9 +9,15 @@ observability the pair is the dual ``(A^T, D^T)`` and ``w`` is (the conjugate of
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from armrank.core.text import number
+
+if TYPE_CHECKING:
+    from armrank.core.linear.details import MovedMode
 
 SHARE = 0.1  # a state is named when its weight in the null vectors is at least this share of the largest
 
@@ -61,9 +67,9 @@ def eigenvalue_text(re: float, im: float) -> str:
     return (f"{number(re, 4)}" if re != 0 else "") + f"±{number(abs(im), 4)}j"
 
 
-def modes_text(modes: list[dict] | None, n: int) -> str:
-    """The ``modes_moved`` of a rank test's details (``{"eigenvalue": [re, im], "states": [...]}``) in words:
+def modes_text(modes: Sequence[MovedMode] | None, n: int) -> str:
+    """The ``modes_moved`` of a rank test's details (each an eigenvalue ``[re, im]`` and its states) in words:
     ``0: dq1 and dq2; ±7.004j: q1, q2, dq1 and dq2``; ``none`` when there is no such mode."""
     if not modes:
         return "none"
-    return "; ".join(f"{eigenvalue_text(*m['eigenvalue'])}: {state_names(m['states'], n)}" for m in modes)
+    return "; ".join(f"{eigenvalue_text(*m.eigenvalue)}: {state_names(m.states, n)}" for m in modes)

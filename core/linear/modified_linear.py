@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
+from armrank.core.linear.details import OriginProbe, TechniqueExtras
 from armrank.core.linear.info import MODIFIED_LINEAR
 from armrank.core.linear.result import Step, TechniqueResult, rank_step
 from armrank.core.model.io import IO
@@ -42,7 +43,7 @@ def h_row(q: np.ndarray) -> np.ndarray:
     return (q / r)[None, :] / r
 
 
-def probe_origin(model: ArmDynamics, seed: int = 0) -> dict:
+def probe_origin(model: ArmDynamics, seed: int = 0) -> OriginProbe:
     """Norms of ``-W^-1 X H`` at ``|z1| = r`` along fixed directions: is the term bounded at 0?"""
     n = model.n
     rng = np.random.default_rng(seed)
@@ -55,13 +56,7 @@ def probe_origin(model: ArmDynamics, seed: int = 0) -> dict:
     if bounded:
         smallest = [float(np.linalg.norm(xh_block(model, 1e-6 * d), 2)) for d in dirs]
         spread = max(smallest) - min(smallest)
-    return {
-        "radii": list(PROBE_RADII),
-        "max_norm_per_radius": [max(r) for r in norms],
-        "X0": X0,
-        "bounded": bounded,
-        "direction_spread": spread,
-    }
+    return OriginProbe(list(PROBE_RADII), [max(r) for r in norms], X0, bounded, spread)
 
 
 def modified_linear_blocks(st: StackedDynamics, U: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -81,6 +76,7 @@ def modified_linear_blocks(st: StackedDynamics, U: np.ndarray, S: np.ndarray) ->
 
 
 def modified_linear(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
+    """The quasi-linear model (25) at the point, ``H(z1)`` treated as eq. (26) says, its rank tests (27)-(28)."""
     ev = model.eval(point.q)
     warn = check_inertia(ev, point.label)
     Winv = np.linalg.inv(ev.W)
@@ -97,28 +93,29 @@ def modified_linear(model: ArmDynamics, point: OperatingPoint, io: IO) -> Techni
     res.warnings += warn
     if at_origin:
         p = probe_origin(model)
-        res.extras["h_at_origin"] = p
-        if p["bounded"]:
+        spread = p.direction_spread or 0.0
+        if p.bounded:
             how = ("bounded near 0 (X(0) = 0); its value depends on the direction of approach "
-                   f"(spread {p['direction_spread']:.3g} at |z1| = 1e-6)" if p["direction_spread"] > 1e-9
+                   f"(spread {spread:.3g} at |z1| = 1e-6)" if spread > 1e-9
                    else "bounded near 0 and tends to 0")
         else:
-            how = ("unbounded near 0 because X(0) = " + vector(p["X0"], 6) + " != 0: "
-                   + ", ".join(f"|z1| = {r:g}: {v:.4g}" for r, v in zip(p["radii"], p["max_norm_per_radius"], strict=True)))
-        res.extras["h_treatment"] = "set to 0 at z1 = 0 as eq. (26) does"
+            how = ("unbounded near 0 because X(0) = " + vector(p.X0, 6) + " != 0: "
+                   + ", ".join(f"|z1| = {r:g}: {v:.4g}" for r, v in zip(p.radii, p.max_norm_per_radius, strict=True)))
+        treatment = "set to 0 at z1 = 0 as eq. (26) does"
+        res.extras = TechniqueExtras(h_treatment=treatment, h_at_origin=p)
         res.warnings.append(f"H(z1) = (z1^T z1)^-1 z1^T is undefined at z1 = 0; -W^-1 X H is set to 0 there as in eq. (26); the term is {how}")
-        if not p["bounded"] or (p["direction_spread"] or 0) > 1e-9:
+        if not p.bounded or spread > 1e-9:
             res.warnings.append("the gravity term -W^-1 X of eq. (21) is discarded at the origin, so A0 ignores gravity there")
     else:
-        res.extras["h_treatment"] = "evaluated at q0 != 0, where H is defined"
+        treatment = "evaluated at q0 != 0, where H is defined"
+        res.extras = TechniqueExtras(h_treatment=treatment)
     res.steps = [
         Step("(19)-(21)", "z2' = -W^-1 V z2 - W^-1 X + W^-1 u", r"$\dot{z}_2 = {-W^{-1}} V z_2 - W^{-1} X + W^{-1} u$"),
         Step("(22)-(24)", "H(z1) = (z1^T z1)^-1 z1^T, so -W^-1 X = -W^-1 X H z1",
              r"$H(z_1) = (z_1^T z_1)^{-1} z_1^T$, so $-W^{-1} X = {-W^{-1}} X H z_1$"),
         Step("(25)", "A = [[0, I], [-W^-1 X H, -W^-1 V]], B = [0; W^-1]",
              r"$A = \begin{bmatrix} 0 & I \\ -W^{-1} X H & -W^{-1} V \end{bmatrix}$, $B = \begin{bmatrix} 0 \\ W^{-1} \end{bmatrix}$"),
-        Step("(26)", "evaluated at the point: " + res.extras["h_treatment"],
-             "evaluated at the point: " + H_TREATMENT_LATEX[res.extras["h_treatment"]]),
+        Step("(26)", "evaluated at the point: " + treatment, "evaluated at the point: " + H_TREATMENT_LATEX[treatment]),
         rank_step("(27)-(28)"),
     ]
     return res

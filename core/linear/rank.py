@@ -1,7 +1,7 @@
 """Rank tests of controllability and observability (eqs. 6-7, 16-17, 27-28), decided robustly.
 
 (Over 500 lines, one concept: the three tests, the decision rule over them and its extended-precision and
-input-precision steps read as one argument; the details records become typed in the issue "One contract".)
+input-precision steps read as one argument; their records are the typed ones of :mod:`~armrank.core.linear.details`.)
 
 Three tests are computed for every ``(A0, B0, D0)``:
 
@@ -20,19 +20,31 @@ Three tests are computed for every ``(A0, B0, D0)``:
 
 A disagreement between any two tests becomes a warning with the numbers, and so does a staircase
 decision within ``UNSURE`` of its tolerance; either sends the verdict to extended precision
-(:func:`decide`): ``details["decision"]`` says ``float64 staircase``, ``confirmed at 50 digits``,
+(:func:`decide`): ``details.decision`` says ``float64 staircase``, ``confirmed at 50 digits``,
 ``decided at 50 digits`` or ``undecided``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from armrank.core.errors import ComputationError
 from armrank.core.linear.certify import DIGITS, Certificate, certify
+from armrank.core.linear.details import (
+    Extended,
+    ExtendedRun,
+    InputPrecision,
+    KalmanTest,
+    MovedMode,
+    Pbh,
+    PbhMode,
+    PriorVerdict,
+    RankDetails,
+    StaircaseTest,
+)
 from armrank.core.linear.distance import NEAR, distance, nearest_text, wanted
 from armrank.core.linear.modes import distinct_modes, moved_states
 from armrank.core.linear.result import RankTest
@@ -106,27 +118,6 @@ class Staircase:
     tolerance: float
     margin: float
     neglected: float
-
-
-@dataclass(frozen=True)
-class PbhMode:
-    """An eigenvalue where ``[lambda I - A, B]`` loses rank, as ``[re, im]``."""
-
-    eigenvalue: list[float]
-    rank: int
-    deficiency: int
-
-
-@dataclass(frozen=True)
-class Pbh:
-    """The PBH test: ``full``, the failing eigenvalues, the smallest singular value found over the
-    eigenvalues (``margin``, ``None`` without eigenvalues) and the tolerance at that eigenvalue."""
-
-    full: bool
-    uncontrollable_modes: list[PbhMode]
-    margin: float | None
-    tolerance: float
-    eigenvalues_tested: int
 
 
 def staircase(A: np.ndarray, B: np.ndarray, rtol: float | None = None) -> Staircase:
@@ -294,48 +285,32 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
     ``singular_values``, ``tolerance`` and ``gap`` are the Kalman matrix's (eq. 6/7), the matrix in
     ``matrix`` (``M``); for observability ``(A, B)`` is the dual pair ``(A0^T, D0^T)`` and ``refine(d)``
     gives that pair in mpmath at ``d`` digits; ``rank``, ``full`` and ``method`` come from the
-    staircase; ``details`` holds each test's own numbers and the ``decision``.  ``cleaned`` is the largest entry
-    of ``A``/``B`` rounded to zero before the test (:func:`~armrank.core.linear.common.rounded_away`).
+    staircase; ``details`` (:class:`~armrank.core.linear.details.RankDetails`) holds each test's own numbers and
+    the ``decision``.  ``cleaned`` is the largest entry of ``A``/``B`` rounded to zero before the test
+    (:func:`~armrank.core.linear.common.rounded_away`).
     """
     N = A.shape[0]
     kal = svd_rank(M, N, kind)
     st = staircase(A, B)
     pb = pbh(A, B)
-    modes_key = "uncontrollable_modes" if kind == "controllability" else "unobservable_modes"
     subspace = "controllable" if kind == "controllability" else "observable"
     dec = decide(st, unsure(st, pb, kal, N, cleaned), N, refine, point, (A, B))
-    details: dict = {
-        "decided_by": DECIDER,
-        "decision": dec.how,
-        "staircase": {
-            "routine": "SLICOT AB01ND" + (" on (A0^T, D0^T)" if kind == "observability" else ""),
-            f"{subspace}_dim": st.dim,
-            "blocks": st.blocks,
-            modes_key: st.uncontrollable_modes,
-            "tolerance": st.tolerance,
-            "margin": st.margin,
-            "neglected": st.neglected,
-            "rounded_away": cleaned,
-            "full": st.dim >= N,
-        },
-        "pbh": {
-            "full": pb.full,
-            modes_key: [asdict(f) for f in pb.uncontrollable_modes],
-            "margin": pb.margin,
-            "tolerance": pb.tolerance,
-            "eigenvalues_tested": pb.eigenvalues_tested,
-        },
-        "kalman_svd": {"rank": kal.rank, "full": kal.full, "tolerance": kal.tolerance, "gap": kal.gap},
-    }
     tau = distance(A, B) if wanted() else None
-    if tau is not None:
-        details["distance"] = _distance_details(tau)
+    moved = None
     if dec.dim < N:
         scale = float(np.linalg.norm(A, 2))
-        details["modes_moved"] = [{"eigenvalue": _cplx(z), "states": moved_states(A, B, z)}
-                                  for z in distinct_modes(dec.modes, scale)]
-    if dec.how != FLOAT64:
-        details["extended"] = _extended_details(dec, st, subspace, modes_key)
+        moved = [MovedMode(_cplx(z), moved_states(A, B, z)) for z in distinct_modes(dec.modes, scale)]
+    details = RankDetails(
+        decided_by=DECIDER,
+        decision=dec.how,
+        staircase=StaircaseTest("SLICOT AB01ND" + (" on (A0^T, D0^T)" if kind == "observability" else ""), st.dim,
+                                st.blocks, st.uncontrollable_modes, st.tolerance, st.margin, st.neglected, cleaned, st.dim >= N),
+        pbh=pb,
+        kalman_svd=KalmanTest(kal.rank, kal.full, kal.tolerance, kal.gap),
+        distance=tau,
+        modes_moved=moved,
+        extended=None if dec.how == FLOAT64 else _extended(dec, st),
+    )
     t = RankTest(kind, M, dec.dim, N, dec.dim >= N, kal.singular_values, kal.tolerance, DECIDER, kal.gap,
                  details=details)
     t.warnings += kal.warnings
@@ -343,7 +318,7 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
     if pb.full != (st.dim >= N):
         t.warnings.append(
             f"{kind}: the PBH test says {'full' if pb.full else 'deficient'} "
-            f"({len(pb.uncontrollable_modes)} failing eigenvalue(s), smallest singular value {pb.margin:.3e}, "
+            f"({len(pb.modes)} failing eigenvalue(s), smallest singular value {pb.margin:.3e}, "
             f"tolerance {pb.tolerance:.3e}) but the float64 staircase says {subspace} dimension {st.dim} of {N}; {follows}"
         )
     if kal.rank != st.dim:
@@ -393,12 +368,12 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
 def decisive(t: RankTest) -> float | None:
     """An upper bound of the distance to losing rank: the PBH margin (``sigma_min`` at the eigenvalues) or the
     distance bracket's upper bound, whichever is smaller, plus what was rounded away (``None`` without either)."""
-    d = t.details if isinstance(t.details, dict) else {}
-    values = [d.get("pbh", {}).get("margin"), (d.get("distance") or {}).get("upper")]
+    d = t.details
+    values = [None if d.pbh is None else d.pbh.margin, None if d.distance is None else d.distance.upper]
     finite = [float(v) for v in values if v is not None and np.isfinite(v)]
     # both are of the pair as rounded (entries below 1e-13 of their block set to zero): the pair itself is at
     # most that far further away (the distance is 1-Lipschitz in the pair)
-    rounded = float(d.get("staircase", {}).get("rounded_away") or 0.0)
+    rounded = float(d.staircase.rounded_away or 0.0) if d.staircase is not None else 0.0
     return min(finite) + rounded if finite else None
 
 
@@ -425,45 +400,41 @@ def deficiency_at(A: np.ndarray, B: np.ndarray, delta: float) -> tuple[int, list
     return N - len(lost), lost
 
 
-def at_input_precision(t: RankTest, A: np.ndarray, B: np.ndarray, delta: float, record: dict, hint: str) -> None:
+def at_input_precision(t: RankTest, A: np.ndarray, B: np.ndarray, delta: float, inexact: tuple[str, ...],
+                       failed: tuple[str, ...], roundoff: float, hint: str) -> None:
     """Decide a verdict at the input's precision (module :mod:`~armrank.core.linear.inputs`): a full one whose
     :func:`decisive` number is at or below ``delta``, or one float64 could not settle whose pair loses more
     directions within ``delta`` (:func:`deficiency_at`), becomes :data:`AT_INPUT` with that dimension; otherwise
-    it stands and ``record`` says by how much.  ``(A, B)`` is the pair tested (the dual ``(A0^T, D0^T)`` for
-    observability); ``hint`` names the point typed exactly."""
+    it stands and ``details.input_precision`` says by how much.  ``(A, B)`` is the pair tested (the dual
+    ``(A0^T, D0^T)`` for observability); ``inexact``, ``failed`` and ``roundoff`` are the probe's
+    (:class:`~armrank.core.linear.inputs.Perturbation`); ``hint`` names the point typed exactly."""
     N = A.shape[0]
     ub = decisive(t)
-    dist = t.details.get("distance") or {}
-    entry = {**record, "perturbation": delta, "decisive": ub}
+    dist = t.details.distance
     subspace = "controllable" if t.kind == "controllability" else "observable"
-    modes_key = "uncontrollable_modes" if t.kind == "controllability" else "unobservable_modes"
-    lower = dist.get("lower")
+    lower = None if dist is None else dist.lower
     if t.full and (ub is None or ub > delta):  # the claim of full rank, checked: by how much it stands
-        entry["holds"] = True
-        entry["proved"] = bool(dist.get("certified")) and lower is not None and lower > delta
-        t.details["input_precision"] = entry
+        proved = dist is not None and bool(dist.certified) and lower is not None and lower > delta
+        t.details = replace(t.details, input_precision=InputPrecision(inexact, failed, roundoff, delta, ub, True, proved))
         return
-    if not t.full and t.details.get("decision") in (None, FLOAT64):
+    if not t.full and t.details.decision in (None, FLOAT64):
         return  # float64's own deficiency, decided with room: no arm nearer loses more
     dim, modes = deficiency_at(A, B, delta)
     if t.full and dim >= N:
-        s = dist.get("s") or [0.0, 0.0]
+        s = (dist.s if dist is not None else None) or [0.0, 0.0]
         dim, modes = N - 1, [[float(s[0]), float(s[1])]]
     if dim >= t.rank:
         return
     modes = [_cplx(z) for z in distinct_modes(modes, float(np.linalg.norm(A, 2)))]  # a Jordan pair split by round-off, once
-    entry.update({"holds": False, "proved": True, "before": {"rank": t.rank, "decision": t.details.get("decision")},
-                  f"{subspace}_dim": dim, modes_key: modes})
-    t.details["input_precision"] = entry
-    t.details["decided_by"] = INPUT_DECIDER
-    t.details["decision"] = AT_INPUT
+    before = t.rank
+    entry = InputPrecision(inexact, failed, roundoff, delta, ub, False, True, PriorVerdict(t.rank, t.details.decision), dim, modes)
+    t.details = replace(t.details, input_precision=entry, decided_by=INPUT_DECIDER, decision=AT_INPUT,
+                        modes_moved=[MovedMode(z, moved_states(A, B, complex(*z))) for z in modes])
     t.rank, t.full = dim, False
-    t.details["modes_moved"] = [{"eigenvalue": z, "states": moved_states(A, B, complex(*z))} for z in modes]
     word = "uncontrollable" if t.kind == "controllability" else "unobservable"
-    inputs = ", ".join(record.get("inexact", ())) or "none; the float64 round-off alone"
+    inputs = ", ".join(inexact) or "none; the float64 round-off alone"
     shown = ", ".join(_fmt_mode(z) for z in modes)
-    before = entry["before"]["rank"]
-    tol = float(t.details.get("staircase", {}).get("tolerance") or 0.0)
+    tol = float(t.details.staircase.tolerance or 0.0) if t.details.staircase is not None else 0.0
     # numbers at round-off level differ between CPUs' kernels: said as such, the rest to 2 digits (warnings are canonical JSON)
     at_most = "round-off" if ub is None or ub <= tol else f"{ub:.2g}"
     t.warnings.append(
@@ -473,12 +444,6 @@ def at_input_precision(t: RankTest, A: np.ndarray, B: np.ndarray, delta: float, 
         f"The point itself is decided only if typed exactly ({hint})")
 
 
-def _distance_details(d) -> dict:
-    """The ``distance`` entry of a rank test's details (module :mod:`~armrank.core.linear.distance`)."""
-    return {"upper": d.upper, "lower": d.lower, "s": list(d.s), "relative": d.relative, "scale": d.scale,
-            "certified": d.certified, "accuracy": d.accuracy, "method": d.method, "reason": d.reason}
-
-
 def _follows(dec: Decision) -> str:
     return {FLOAT64: "the verdict follows the staircase",
             CONFIRMED: f"the staircase's verdict is confirmed at {DIGITS[0]} digits",
@@ -486,18 +451,14 @@ def _follows(dec: Decision) -> str:
             UNDECIDED: "the verdict is undecided"}[dec.how]
 
 
-def _extended_details(dec: Decision, st: Staircase, subspace: str, modes_key: str) -> dict:
-    """The ``extended`` entry of a rank test's details: why, and each precision's numbers."""
-    out: dict = {"why": dec.why, "float64_dim": st.dim, "note": dec.note}
+def _extended(dec: Decision, st: Staircase) -> Extended:
+    """The extended-precision record of a rank test: why, and each precision's numbers."""
     c = dec.certificate
-    if c is not None:
-        out.update({
-            "point": c.point,
-            "runs": [{"digits": r.digits, f"{subspace}_dim": r.dim, "blocks": list(r.blocks), "margin": r.margin,
-                      "neglected": r.neglected, "scale": r.scale} for r in c.runs],
-            modes_key: [_cplx(z) for z in c.modes],
-        })
-    return out
+    if c is None:
+        return Extended(dec.why, st.dim, dec.note)
+    return Extended(dec.why, st.dim, dec.note, c.point,
+                    [ExtendedRun(r.digits, r.dim, list(r.blocks), r.margin, r.neglected, r.scale) for r in c.runs],
+                    [_cplx(z) for z in c.modes])
 
 
 def _fmt_mode(z: list[float]) -> str:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
+from armrank.core.linear.details import TechniqueExtras
 from armrank.core.linear.info import REFERENCE
 from armrank.core.linear.result import Step, TechniqueResult
 from armrank.core.model.io import IO
@@ -21,6 +22,7 @@ from armrank.core.text import vector
 
 
 def reference(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
+    """The exact Jacobian of eq. (19) at ``(q0, 0, u0)``, its rank tests (6)-(7)."""
     ev = model.eval(point.q)
     warn = check_inertia(ev, point.label)
     Winv = np.linalg.inv(ev.W)
@@ -32,7 +34,7 @@ def reference(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueRes
     Bq = Winv @ io.input_map(model)
     res = assemble(REFERENCE, A21, A22, Bq, output_matrix(model, point, io), io, model, point)
     res.warnings += warn
-    res.extras["acceleration_at_point"] = a0
+    res.extras = TechniqueExtras(acceleration_at_point=a0)
     res.steps = [
         Step("(19)", "explicit model z2' = W^-1(z1)(u - V(z1,z2) z2 - F z2 - X(z1))",
              r"explicit model $\dot{z}_2 = W^{-1}(z_1) \left(u - V(z_1, z_2) z_2 - F z_2 - X(z_1)\right)$"),

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from armrank.core.linear.details import RankDetails, TechniqueExtras
+
 
 @dataclass
 class RankTest:
@@ -24,14 +26,14 @@ class RankTest:
     tolerance: float
     method: str
     gap: float | None  # sigma_r / sigma_{r+1}; None when r is 0 or the full dimension
-    details: dict = field(default_factory=dict)
+    details: RankDetails = field(default_factory=RankDetails)
     warnings: list[str] = field(default_factory=list)
 
     @property
     def decided(self) -> bool:
         """False when neither float64 nor extended precision could decide the rank (``decision: undecided``):
         ``rank`` and ``full`` are then float64's guess, and every view shows the verdict as undecided."""
-        return not (isinstance(self.details, dict) and self.details.get("decision") == "undecided")
+        return self.details.decision != "undecided"
 
     @property
     def verdict(self) -> bool | None:
@@ -77,7 +79,7 @@ class TechniqueResult:
     observability: RankTest | None = None
     warnings: list[str] = field(default_factory=list)
     steps: list[Step] = field(default_factory=list)
-    extras: dict = field(default_factory=dict)
+    extras: TechniqueExtras = field(default_factory=TechniqueExtras)
 
     def tests(self) -> tuple[RankTest, RankTest]:
         """The controllability (eq. 6) and observability (eq. 7) tests of an applicable result."""

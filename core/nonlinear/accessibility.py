@@ -415,7 +415,8 @@ def _numeric_levels(model: ArmDynamics, point: OperatingPoint, io: IO, ref: Tech
     if ref is None or not ref.applicable:
         ref = reference(model, point, io)
     A0, B0, _ = ref.system()
-    a0 = ref.extras["acceleration_at_point"]
+    a0 = ref.extras.acceleration_at_point
+    assert a0 is not None, "the reference records its acceleration at the point"
     f0 = np.concatenate([np.zeros(n), a0])
     level1 = [f0] + [B0[:, j] for j in range(B0.shape[1])]
     level2 = [-A0 @ B0[:, j] for j in range(B0.shape[1])]

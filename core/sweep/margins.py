@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from armrank.core.linear.distance import Distance
 from armrank.core.linear.result import RankTest
 
 
@@ -131,30 +132,28 @@ def margins_of(t: RankTest, A: np.ndarray, M: np.ndarray, observe: bool, with_di
     them, else the PBH margin computed here; with ``with_distance`` also ``tau`` and ``tau_lower``."""
     sv = np.asarray(t.singular_values, float)
     N = t.required
-    details = t.details if isinstance(t.details, dict) else {}
-    pb = details.get("pbh")
-    pbh = pb.get("margin") if isinstance(pb, dict) else None  # the rank test's own PBH, when it ran one
-    st = details.get("staircase")
-    stair = st.get("margin") if isinstance(st, dict) else None  # smallest singular value of the staircase blocks
+    d = t.details
+    pbh = None if d.pbh is None else d.pbh.margin  # the rank test's own PBH, when it ran one
+    stair = None if d.staircase is None else d.staircase.margin  # smallest singular value of the staircase blocks
     return TestMargins(
         full=bool(t.full),
         rank=int(t.rank),
         method=t.method,
         sigma_min=float(sv[N - 1]) if sv.size >= N else 0.0,
-        pbh=float(pbh) if isinstance(pbh, (int, float)) else pbh_margin(A, M, observe),
-        staircase=float(stair) if isinstance(stair, (int, float)) else None,
-        **(distance_bracket(details.get("distance"), A, M, observe) if with_distance else {}),
+        pbh=float(pbh) if pbh is not None else pbh_margin(A, M, observe),
+        staircase=float(stair) if stair is not None else None,
+        **(distance_bracket(d.distance, A, M, observe) if with_distance else {}),
     )
 
 
-def distance_bracket(d: Any, A: np.ndarray, M: np.ndarray, observe: bool) -> dict:
+def distance_bracket(d: Distance | None, A: np.ndarray, M: np.ndarray, observe: bool) -> dict:
     """``tau`` and ``tau_lower`` of a test: the rank test's own bracket, or computed on ``(A, B)`` (``(A^T, D^T)``)."""
-    if not (isinstance(d, dict) and _finite(d.get("upper")) and _finite(d.get("lower"))):
+    if d is None or not (_finite(d.upper) and _finite(d.lower)):
         from armrank.core.linear.distance import distance
 
         t = distance(A.T, M.T) if observe else distance(A, M)
         return {"tau": t.upper, "tau_lower": float(t.lower or 0.0)}
-    return {"tau": float(d["upper"]), "tau_lower": float(d["lower"])}
+    return {"tau": float(d.upper), "tau_lower": float(d.lower or 0.0)}
 
 
 def lel_sigma_min(J: np.ndarray) -> float:
