@@ -289,12 +289,14 @@ def test_a_decimal_point_does_not_certify_its_own_round_off():
 
 
 def test_float64_only_blocks_extended_precision():
-    """Sweeps evaluate inside ``float64_only``: the issue's point is then undecided, never certified."""
-    from armrank.core.linear.precise import float64_only
+    """Sweeps pass ``RankOptions(float64_only=True)``: the issue's point is then undecided, never certified
+    (and by default, the same call, it is certified)."""
+    from armrank.core.linear.options import RankOptions
 
     model, io, _ = _verdict(FLAT2, "q=pi/2,-pi/2", "1", "q1")
-    with float64_only():
-        c = reference(model, parse_at("q=pi/2,-pi/2", model, io), io).controllability
+    at = parse_at("q=pi/2,-pi/2", model, io)
+    assert reference(model, at, io).controllability.details.decision in CERTAIN
+    c = reference(model, at, io, options=RankOptions(float64_only=True)).controllability
     assert c.details.decision == "undecided" and "sweeps" in c.details.extended.note
     assert (c.rank, c.details.extended.float64_dim) == (4, 4)  # float64's verdict, marked as not certified
 

@@ -248,15 +248,14 @@ def test_a_bracket_closed_by_one_test_is_certified_despite_rounding():
 
 
 def test_sweeps_skip_the_distance():
-    """Sweeps record margins only: within ``distance.skipped()`` a rank test computes no distance."""
-    from armrank.core.linear import distance as dist
+    """Sweeps record margins only: with ``RankOptions(distance=False)`` a rank test computes no distance."""
+    from armrank.core.linear.options import SWEEP, RankOptions
     from armrank.core.linear.rank import controllability_matrix, robust_test
 
     A = np.array([[0.0, 1.0], [-2.0, -0.3]])
     B = np.array([[0.0], [1.0]])
     M = controllability_matrix(A, B)
     assert robust_test(A, B, "controllability", M).details.distance is not None
-    with dist.skipped():
-        t = robust_test(A, B, "controllability", M)
+    t = robust_test(A, B, "controllability", M, options=RankOptions(distance=False))
     assert t.details.distance is None and t.full
-    assert dist.wanted()
+    assert not SWEEP.distance and SWEEP.float64_only

@@ -1,19 +1,24 @@
 """Typed sub-results and explicit rank options (issue 23, "One contract").
 
 A rank test's details are frozen records (core/linear/details.py) that the canonical JSON writes under the keys it
-always had.
+always had; the switches that sweeps and the input-precision probe flip are a ``RankOptions`` passed at the call.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 
 import pytest
 
 from armrank.core.analysis.pipeline import Request, analyze_request
 from armrank.core.linear import details as det
+from armrank.core.linear.options import DEFAULT, SWEEP, RankOptions
+from armrank.core.linear.registry import REGISTRY
+from armrank.core.model.io import IO
+from armrank.core.operating.point import parse_at
 from armrank.reports.canonical import details_dict, report_json
 
 GOLDEN = Path(__file__).parent / "golden"
@@ -98,3 +103,60 @@ def test_bare_kalman_test_has_empty_details():
 
     t = svd_rank(np.eye(2), 2, "controllability")
     assert t.details == det.RankDetails() and details_dict(t.details, t.kind) == {} and t.decided
+
+
+# -- explicit options --------------------------------------------------------------------------------------------
+
+
+def _pendubot_point(at: str):
+    import armrank
+
+    m = armrank.load("pendubot")
+    io = IO([0], ["q1", "q2"])
+    return m, parse_at(at, m, io), io
+
+
+def test_sweep_options_give_float64_decisions_at_a_sweep_point():
+    """The pendubot at q = (pi/2, 0), motor 1: float64 cannot settle controllability of the techniques whose B0 keeps
+    W's coupling (its staircase and Kalman rank disagree).  With ``SWEEP`` (what every sweep point runs) the verdict
+    is float64's, undecided, rank 2, no distance; by default 50 digits confirm it.  The numbers are those the former
+    ContextVars ``float64_only()`` and ``distance.skipped()`` gave at this point."""
+    m, pt, io = _pendubot_point("q=pi/2,0")
+    want = {"linearization": (2, False, "undecided"), "linear": (2, False, "undecided"),
+            "modified_linear": (4, True, "float64 staircase"), "reference": (2, False, "undecided")}
+    for t in REGISTRY:
+        c, o = t.run(m, pt, io, options=SWEEP).tests()
+        assert (c.rank, c.full, c.details.decision) == want[t.id], t.id
+        assert (o.rank, o.full, o.details.decision) == (4, True, "float64 staircase"), t.id
+        assert c.details.distance is None and o.details.distance is None and c.details.pbh is not None
+    ref = REGISTRY[-1].run(m, pt, io)
+    assert ref.controllability.details.decision == "confirmed at 50 digits" and ref.controllability.details.distance is not None
+    assert ref.controllability.rank == 2
+    # one option at a time: the distance alone, extended precision alone
+    only_f64 = REGISTRY[-1].run(m, pt, io, options=RankOptions(float64_only=True)).controllability
+    assert only_f64.details.decision == "undecided" and only_f64.details.distance is not None
+    no_dist = REGISTRY[-1].run(m, pt, io, options=RankOptions(distance=False)).controllability
+    assert no_dist.details.decision == "confirmed at 50 digits" and no_dist.details.distance is None
+    assert RankOptions() == DEFAULT and not DEFAULT.float64_only and DEFAULT.distance
+
+
+def test_a_sweep_records_what_the_sweep_options_decide():
+    """The pointwise sweep of that point (the path the batched one is tested against) records the same verdicts and
+    margins as the techniques run with ``SWEEP``: the sweep sets nothing else."""
+    from armrank.core.sweep.evaluate import evaluate_chunk
+    from armrank.core.sweep.grid import SweepOptions, parse_over
+    from armrank.core.sweep.margins import margins_of
+    from armrank.core.sweep.recipe import Recipe, model_for
+
+    r = Recipe("pendubot")
+    opts = SweepOptions(actuated="1", sensed="q1,q2", hold="any", at="q=0,0")
+    axes = [parse_over(o, model_for(r)) for o in ("q1=1.5707963267948966", "q2=0")]
+    [(_, point)] = evaluate_chunk(r, axes, opts, [0], batched=False)
+    m, pt, io = _pendubot_point("q=1.5707963267948966,0")
+    for t in REGISTRY:
+        res = t.run(m, pt, io, options=SWEEP)
+        (A, B, D), (c, o) = res.system(), res.tests()
+        tp = point.techniques[t.id]
+        assert tp.controllability == margins_of(c, A, B, False) and tp.observability == margins_of(o, A, D, True), t.id
+    ref = point.techniques["reference"].controllability
+    assert (ref.full, ref.rank, ref.pbh) == (False, 2, 0.0) and math.isclose(ref.staircase, 1.0)

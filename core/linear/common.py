@@ -6,6 +6,7 @@ import numpy as np
 
 from armrank.core.errors import ComputationError
 from armrank.core.linear.info import TechniqueInfo
+from armrank.core.linear.options import DEFAULT, RankOptions
 from armrank.core.linear.rank import rank_tests
 from armrank.core.linear.result import TechniqueResult
 from armrank.core.model.io import IO
@@ -57,10 +58,11 @@ def check_inertia(ev: EvaluatedDynamics, label: str) -> list[str]:
 
 def assemble(
     info: TechniqueInfo, A21: np.ndarray, A22: np.ndarray, Bq: np.ndarray, D0: np.ndarray, io: IO,
-    model: ArmDynamics | None = None, point: OperatingPoint | None = None,
+    model: ArmDynamics | None = None, point: OperatingPoint | None = None, *, options: RankOptions = DEFAULT,
 ) -> TechniqueResult:
     """``A0, B0`` from the blocks and the rank tests; with ``model`` and ``point`` the rank tests can
-    re-decide in extended precision (:mod:`~armrank.core.linear.precise`) where float64 is unsure."""
+    re-decide in extended precision (:mod:`~armrank.core.linear.precise`) where float64 is unsure, unless
+    ``options.float64_only``."""
     n = A21.shape[0]
     if not (np.all(np.isfinite(A21)) and np.all(np.isfinite(A22)) and np.all(np.isfinite(Bq)) and np.all(np.isfinite(D0))):
         raise ComputationError(f"{info.title}: A0/B0/D0 are not finite at this point (overflow); no result is given")
@@ -68,18 +70,19 @@ def assemble(
     A0 = np.block([[np.zeros((n, n)), np.eye(n)], [clean(A21), clean(A22)]])
     B0 = np.vstack([np.zeros((n, Bq.shape[1])), clean(Bq)])
     cleaned = max(rounded_away(A21), rounded_away(A22), rounded_away(Bq))  # a rank test must know what it did not see
-    refine, kind = _refiner(info.id, model, point, io)
+    refine, kind = _refiner(info.id, model, point, io, options)
     with np.errstate(over="ignore", invalid="ignore"):
-        ctr, obs = rank_tests(A0, B0, D0, refine, kind, cleaned=cleaned)
+        ctr, obs = rank_tests(A0, B0, D0, refine, kind, cleaned=cleaned, options=options)
     if not (np.all(np.isfinite(ctr.matrix)) and np.all(np.isfinite(obs.matrix))):
         raise ComputationError(f"{info.title}: the controllability/observability matrix overflows (entries of A0 up to "
                                f"{np.abs(A0).max():.3g}); no rank is given")
     return TechniqueResult(info.id, info.title, info.equations, True, "", A0, B0, D0, ctr, obs)
 
 
-def _refiner(tid: str, model, point, io: IO) -> tuple:
-    """``(refine, point kind)`` for :func:`rank_tests`: the technique's ``(A0, B0, D0)`` in mpmath."""
-    if model is None or point is None or not model.symbolic:  # numeric chains: floats only (no sympy, no mpmath imported)
+def _refiner(tid: str, model, point, io: IO, options: RankOptions) -> tuple:
+    """``(refine, point kind)`` for :func:`rank_tests`: the technique's ``(A0, B0, D0)`` in mpmath (none when
+    ``options.float64_only``: sweeps, the input-precision probe)."""
+    if options.float64_only or model is None or point is None or not model.symbolic:  # floats only (no sympy, no mpmath imported)
         return None, "float64 value of q"
     from armrank.core.linear import precise
 

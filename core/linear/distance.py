@@ -52,9 +52,7 @@ Both bounds are computed, and the bracket is certified to the relative accuracy 
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -75,24 +73,6 @@ NEAR = 1e-3  # a full-rank verdict whose scale-free distance is below this gets 
 METHOD_GU = "Gu's test, real eigenvalues of an eigenproblem of order 2N^2 (lower); local minimisation (upper)"
 METHOD_BB = "Lipschitz branch and bound over the field of values (lower); local minimisation (upper)"
 METHOD = METHOD_GU
-_SKIPPED = contextvars.ContextVar("armrank_distance_skipped", default=False)
-
-
-@contextlib.contextmanager
-def skipped() -> Iterator[None]:
-    """Within this block rank tests do not compute the distance (sweeps, which record only margins)."""
-    token = _SKIPPED.set(True)
-    try:
-        yield
-    finally:
-        _SKIPPED.reset(token)
-
-
-def wanted() -> bool:
-    """Whether rank tests compute the distance here (not within :func:`skipped`)."""
-    return not _SKIPPED.get()
-
-
 @dataclass(frozen=True)
 class Distance:
     """``tau`` bracketed: ``lower <= tau <= upper`` (``lower`` is ``None`` when no bound was computed);

@@ -19,19 +19,21 @@ The derivatives cost ``2`` technique evaluations per inexact input, so they are 
 the decisive number is below :data:`PROBE` times ``||[A0 B0]||``: above it no input within 16 digits
 reaches it unless ``A0`` moves by more than ``PROBE / (eps k) ~ 4e9 / k`` times its own size per
 relative change of one of the ``k`` inputs.
+
+The probe runs the technique itself at the moved inputs with :data:`~armrank.core.linear.options.PROBE` (float64
+only, no distance): only those runs' ``A0, B0, D0`` are read.  A technique never probes (the analysis does,
+:func:`~armrank.core.analysis.analyze.at_input_precision`), so a probe's run cannot probe again.
 """
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
-from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
-from armrank.core.linear.float64 import float64_only
+from armrank.core.linear.options import PROBE as PROBE_OPTIONS
 from armrank.core.linear.rank import decisive
+from armrank.core.linear.registry import TechniqueFn
 from armrank.core.linear.result import TechniqueResult
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -40,16 +42,6 @@ from armrank.core.operating.point import OperatingPoint, operating_point
 EPS = float(np.finfo(float).eps)
 PROBE = 1e-6  # decisive number / ||[A0 B0]|| below which the inputs' perturbation is propagated
 STEP = 1e-6  # relative step of the central differences
-_PROBING = contextvars.ContextVar("armrank_input_probe", default=False)
-
-
-@contextlib.contextmanager
-def _probing() -> Iterator[None]:
-    token = _PROBING.set(True)
-    try:
-        yield
-    finally:
-        _PROBING.reset(token)
 
 
 @dataclass(frozen=True)
@@ -97,7 +89,7 @@ def _pair_norm(A: np.ndarray, B: np.ndarray) -> float:
 def needs_probe(r: TechniqueResult) -> bool:
     """Whether the inputs' precision may matter to a verdict of ``r``: a full one close to losing rank, or one
     that float64 could not settle (extended precision then decided the pair as evaluated, or nothing did)."""
-    if _PROBING.get() or not r.applicable:
+    if not r.applicable:
         return False
     A, B, D = r.system()
     for t, (P, Q) in zip(r.tests(), ((A, B), (A.T, D.T)), strict=True):
@@ -109,10 +101,9 @@ def needs_probe(r: TechniqueResult) -> bool:
     return False
 
 
-def perturbation(run: Callable[[ArmDynamics, OperatingPoint, IO], TechniqueResult], model: ArmDynamics,
-                 point: OperatingPoint, io: IO, r: TechniqueResult) -> Perturbation:
+def perturbation(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> Perturbation:
     """``delta`` for both tests of ``r``: the technique ``run`` at each inexact input moved by ``+-STEP``
-    (relative), in float64, without distances and without probing again."""
+    (relative), with ``options=PROBE`` (float64 only, without distances)."""
     A, B, D = r.system()
     N, m, p = A.shape[0], B.shape[1], D.shape[0]
     round_c = (N + m) * EPS * _pair_norm(A, B)
@@ -133,16 +124,14 @@ def perturbation(run: Callable[[ArmDynamics, OperatingPoint, IO], TechniqueResul
     return Perturbation(dc + round_c, do + round_o, round_c, round_o, tuple(names), tuple(failed))
 
 
-def _system(run, model: ArmDynamics, point: OperatingPoint, io: IO, x: Inexact, value: float):
-    from armrank.core.linear.distance import skipped
-
-    with _probing(), float64_only(), skipped():
-        if x.name.startswith("q") and x.name[1:].isdigit():
-            q = np.array(point.q, dtype=float)
-            q[int(x.name[1:]) - 1] = value
-            m, at = model, operating_point(model, q, io, "probe")
-        else:
-            m = model.with_params({x.name: value})
-            at = operating_point(m, point.q, io, "probe")
-        res = run(m, at, io)
-    return res.system()
+def _system(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, x: Inexact,
+            value: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(A0, B0, D0)`` of ``run`` with input ``x`` at ``value``, float64 only and without distances."""
+    if x.name.startswith("q") and x.name[1:].isdigit():
+        q = np.array(point.q, dtype=float)
+        q[int(x.name[1:]) - 1] = value
+        m, at = model, operating_point(model, q, io, "probe")
+    else:
+        m = model.with_params({x.name: value})
+        at = operating_point(m, point.q, io, "probe")
+    return run(m, at, io, options=PROBE_OPTIONS).system()

@@ -20,6 +20,7 @@ import numpy as np
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
 from armrank.core.linear.details import TechniqueExtras
 from armrank.core.linear.info import LINEAR
+from armrank.core.linear.options import DEFAULT, RankOptions
 from armrank.core.linear.result import Step, TechniqueResult, rank_step
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -28,8 +29,8 @@ from armrank.core.operating.point import OperatingPoint
 from armrank.core.text import vector
 
 
-def linear(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
-    """The quasi-linear model (14) evaluated at the point (15), its rank tests (16)-(17)."""
+def linear(model: ArmDynamics, point: OperatingPoint, io: IO, *, options: RankOptions = DEFAULT) -> TechniqueResult:
+    """The quasi-linear model (14) evaluated at the point (15), its rank tests (16)-(17) under ``options``."""
     if not model.all_rotational:
         prism = [str(i + 1) for i, t in enumerate(model.joint_types) if t == "P"]
         return TechniqueResult(
@@ -44,7 +45,7 @@ def linear(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult
     A21 = -Winv @ G0
     A22 = -Winv @ (ev.Vlin + ev.F)
     Bq = Winv @ io.input_map(model)
-    res = assemble(LINEAR, A21, A22, Bq, output_matrix(model, point, io), io, model, point)
+    res = assemble(LINEAR, A21, A22, Bq, output_matrix(model, point, io), io, model, point, options=options)
     res.warnings += warn
     if np.abs(ev.X).max() > 1e-12:
         res.warnings.append(

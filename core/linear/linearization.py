@@ -15,6 +15,7 @@ import numpy as np
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
 from armrank.core.linear.details import TechniqueExtras
 from armrank.core.linear.info import LINEARIZATION
+from armrank.core.linear.options import DEFAULT, RankOptions
 from armrank.core.linear.result import Step, TechniqueResult, rank_step
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics, EvaluatedDynamics
@@ -33,8 +34,8 @@ def _rowwise(ev: EvaluatedDynamics, u: np.ndarray, S: np.ndarray) -> tuple[np.nd
     return A21, A22, Bq
 
 
-def linearization(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
-    """The row-wise Jacobian (5), (29)-(30) at the point, its rank tests (6)-(7)."""
+def linearization(model: ArmDynamics, point: OperatingPoint, io: IO, *, options: RankOptions = DEFAULT) -> TechniqueResult:
+    """The row-wise Jacobian (5), (29)-(30) at the point, its rank tests (6)-(7) under ``options``."""
     ev = model.eval(point.q)
     warn = check_inertia(ev, point.label)
     if np.any(np.diag(ev.W) == 0):
@@ -42,7 +43,7 @@ def linearization(model: ArmDynamics, point: OperatingPoint, io: IO) -> Techniqu
                                "a diagonal inertia term W_ii(q0) is zero: row i cannot be solved for z2i'")
     S = io.input_map(model)
     A21, A22, Bq = _rowwise(ev, point.u, S)
-    res = assemble(LINEARIZATION, A21, A22, Bq, output_matrix(model, point, io), io, model, point)
+    res = assemble(LINEARIZATION, A21, A22, Bq, output_matrix(model, point, io), io, model, point, options=options)
     res.warnings += warn
     # the paper evaluates at u = 0 (eq. 5); say whether that would change A0
     A21_u0, _, _ = _rowwise(ev, np.zeros(model.n), S)

@@ -16,6 +16,7 @@ import numpy as np
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
 from armrank.core.linear.details import OriginProbe, TechniqueExtras
 from armrank.core.linear.info import MODIFIED_LINEAR
+from armrank.core.linear.options import DEFAULT, RankOptions
 from armrank.core.linear.result import Step, TechniqueResult, rank_step
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -75,8 +76,8 @@ def modified_linear_blocks(st: StackedDynamics, U: np.ndarray, S: np.ndarray) ->
     return A21, -Winv @ (st.Vlin + st.F), Winv @ S
 
 
-def modified_linear(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
-    """The quasi-linear model (25) at the point, ``H(z1)`` treated as eq. (26) says, its rank tests (27)-(28)."""
+def modified_linear(model: ArmDynamics, point: OperatingPoint, io: IO, *, options: RankOptions = DEFAULT) -> TechniqueResult:
+    """The quasi-linear model (25) at the point, ``H(z1)`` treated as eq. (26) says, its rank tests (27)-(28) under ``options``."""
     ev = model.eval(point.q)
     warn = check_inertia(ev, point.label)
     Winv = np.linalg.inv(ev.W)
@@ -89,7 +90,7 @@ def modified_linear(model: ArmDynamics, point: OperatingPoint, io: IO) -> Techni
     A22 = -Winv @ (ev.Vlin + ev.F)
     Bq = Winv @ io.input_map(model)
     res = assemble(MODIFIED_LINEAR, A21, A22, Bq,
-                   output_matrix(model, point, io), io, model, point)
+                   output_matrix(model, point, io), io, model, point, options=options)
     res.warnings += warn
     if at_origin:
         p = probe_origin(model)

@@ -18,12 +18,11 @@ import mpmath
 import numpy as np
 import sympy as sp
 
-from armrank.core.linear.float64 import extended_allowed, float64_only
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
 from armrank.core.operating.point import OperatingPoint
 
-__all__ = ["MpEval", "evaluate", "float64_only", "pair", "point_kind", "supports"]
+__all__ = ["MpEval", "evaluate", "pair", "point_kind", "supports"]
 
 _CACHE_KEY = "_mpmath_kernels"
 
@@ -44,8 +43,9 @@ class MpEval:
 
 
 def supports(model: ArmDynamics) -> bool:
-    """Whether the model has symbolic expressions to evaluate in extended precision (and it is wanted here)."""
-    return extended_allowed() and model.symbolic
+    """Whether the model has symbolic expressions to evaluate in extended precision (whether it is wanted is the
+    caller's :class:`~armrank.core.linear.options.RankOptions`)."""
+    return model.symbolic
 
 
 def point_kind(point: OperatingPoint) -> str:

@@ -45,8 +45,9 @@ from armrank.core.linear.details import (
     RankDetails,
     StaircaseTest,
 )
-from armrank.core.linear.distance import NEAR, distance, nearest_text, wanted
+from armrank.core.linear.distance import NEAR, distance, nearest_text
 from armrank.core.linear.modes import distinct_modes, moved_states
+from armrank.core.linear.options import DEFAULT, RankOptions
 from armrank.core.linear.result import RankTest
 
 SMALL_GAP = 1e3  # a rank decided with a margin ratio below this is flagged
@@ -278,7 +279,7 @@ def decide(st: Staircase, why: list[str], N: int, refine: Callable | None, point
 
 
 def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: Callable | None = None,
-                point: str = "float64 value of q", cleaned: float = 0.0) -> RankTest:
+                point: str = "float64 value of q", cleaned: float = 0.0, *, options: RankOptions = DEFAULT) -> RankTest:
     """Controllability of ``(A, B)`` (or observability, called on the dual), decided by the staircase,
     in extended precision when float64 is unsure (:func:`unsure`, :func:`decide`).
 
@@ -287,7 +288,7 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
     gives that pair in mpmath at ``d`` digits; ``rank``, ``full`` and ``method`` come from the
     staircase; ``details`` (:class:`~armrank.core.linear.details.RankDetails`) holds each test's own numbers and
     the ``decision``.  ``cleaned`` is the largest entry of ``A``/``B`` rounded to zero before the test
-    (:func:`~armrank.core.linear.common.rounded_away`).
+    (:func:`~armrank.core.linear.common.rounded_away`).  ``options.distance`` false: no distance bracket (sweeps).
     """
     N = A.shape[0]
     kal = svd_rank(M, N, kind)
@@ -295,7 +296,7 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
     pb = pbh(A, B)
     subspace = "controllable" if kind == "controllability" else "observable"
     dec = decide(st, unsure(st, pb, kal, N, cleaned), N, refine, point, (A, B))
-    tau = distance(A, B) if wanted() else None
+    tau = distance(A, B) if options.distance else None
     moved = None
     if dec.dim < N:
         scale = float(np.linalg.norm(A, 2))
@@ -466,11 +467,13 @@ def _fmt_mode(z: list[float]) -> str:
 
 
 def rank_tests(A: np.ndarray, B: np.ndarray, D: np.ndarray, refine: Callable | None = None,
-               point: str = "float64 value of q", cleaned: float = 0.0) -> tuple[RankTest, RankTest]:
+               point: str = "float64 value of q", cleaned: float = 0.0, *,
+               options: RankOptions = DEFAULT) -> tuple[RankTest, RankTest]:
     """Controllability of ``(A0, B0)`` and observability of ``(A0, D0)`` against ``2n``.
 
     ``refine(d) -> (A0, B0, D0)`` in mpmath at ``d`` digits, when the model has one, is called only
-    if float64 is unsure, at most once per precision.  ``cleaned``: the largest entry of A0/B0 rounded to zero."""
+    if float64 is unsure, at most once per precision.  ``cleaned``: the largest entry of A0/B0 rounded to zero;
+    ``options``: what the tests compute (:class:`~armrank.core.linear.options.RankOptions`)."""
     cached: dict[int, tuple] = {}
 
     def at(d: int) -> tuple:
@@ -481,8 +484,8 @@ def rank_tests(A: np.ndarray, B: np.ndarray, D: np.ndarray, refine: Callable | N
 
     ctr_refine = (lambda d: at(d)[:2]) if refine else None
     obs_refine = (lambda d: (at(d)[0].T, at(d)[2].T)) if refine else None
-    ctr = robust_test(A, B, "controllability", controllability_matrix(A, B), ctr_refine, point, cleaned)
-    obs = robust_test(A.T, D.T, "observability", observability_matrix(A, D), obs_refine, point, cleaned)
+    ctr = robust_test(A, B, "controllability", controllability_matrix(A, B), ctr_refine, point, cleaned, options=options)
+    obs = robust_test(A.T, D.T, "observability", observability_matrix(A, D), obs_refine, point, cleaned, options=options)
     return ctr, obs
 
 

@@ -13,6 +13,7 @@ import numpy as np
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
 from armrank.core.linear.details import TechniqueExtras
 from armrank.core.linear.info import REFERENCE
+from armrank.core.linear.options import DEFAULT, RankOptions
 from armrank.core.linear.result import Step, TechniqueResult
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -21,8 +22,8 @@ from armrank.core.operating.point import OperatingPoint
 from armrank.core.text import vector
 
 
-def reference(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
-    """The exact Jacobian of eq. (19) at ``(q0, 0, u0)``, its rank tests (6)-(7)."""
+def reference(model: ArmDynamics, point: OperatingPoint, io: IO, *, options: RankOptions = DEFAULT) -> TechniqueResult:
+    """The exact Jacobian of eq. (19) at ``(q0, 0, u0)``, its rank tests (6)-(7) under ``options``."""
     ev = model.eval(point.q)
     warn = check_inertia(ev, point.label)
     Winv = np.linalg.inv(ev.W)
@@ -32,7 +33,7 @@ def reference(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueRes
     A21 = Winv @ (dr_dq - np.einsum("ijk,j->ik", ev.dW, a0)) if np.any(a0) else Winv @ dr_dq
     A22 = -Winv @ (ev.Vlin + ev.F)
     Bq = Winv @ io.input_map(model)
-    res = assemble(REFERENCE, A21, A22, Bq, output_matrix(model, point, io), io, model, point)
+    res = assemble(REFERENCE, A21, A22, Bq, output_matrix(model, point, io), io, model, point, options=options)
     res.warnings += warn
     res.extras = TechniqueExtras(acceleration_at_point=a0)
     res.steps = [

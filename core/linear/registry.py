@@ -2,7 +2,8 @@
 
 Every list of techniques (the analysis, sweeps, reports, the command line and the TUI) reads
 :data:`REGISTRY`; each entry pairs a :class:`~armrank.core.linear.info.TechniqueInfo` with its
-function ``technique(model, point, io) -> TechniqueResult``.
+function ``technique(model, point, io, *, options=DEFAULT) -> TechniqueResult`` (``options``: what the rank
+tests compute, :class:`~armrank.core.linear.options.RankOptions`; sweeps and the input-precision probe pass theirs).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from armrank.core.linear.info import IN_ORDER, LINEAR, LINEARIZATION, MODIFIED_L
 from armrank.core.linear.linear import linear
 from armrank.core.linear.linearization import linearization
 from armrank.core.linear.modified_linear import modified_linear
+from armrank.core.linear.options import DEFAULT, RankOptions
 from armrank.core.linear.reference import reference
 from armrank.core.linear.result import TechniqueResult
 from armrank.core.model.io import IO
@@ -22,7 +24,7 @@ from armrank.core.operating.point import OperatingPoint
 
 
 class TechniqueFn(Protocol):
-    def __call__(self, model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult: ...
+    def __call__(self, model: ArmDynamics, point: OperatingPoint, io: IO, *, options: RankOptions = DEFAULT) -> TechniqueResult: ...
 
 
 @dataclass(frozen=True)

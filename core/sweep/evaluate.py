@@ -17,6 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from armrank.core.linear.options import SWEEP
 from armrank.core.linear.registry import TechniqueFn
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -44,11 +45,9 @@ def evaluate_chunk(recipe: Recipe | None, axes: list[Axis], opts: SweepOptions, 
     ``False`` runs each technique's full analysis point by point (the reference the batched path is tested
     against).  A sweep is a map of float64 verdicts and margins: no rank test goes to extended precision here,
     nor computes the distance to uncontrollability within the rank test (the opt-in metric ``distance``
-    computes it once per recorded test, :func:`~armrank.core.sweep.margins.distance_bracket`)."""
-    from armrank.core.linear import distance
-    from armrank.core.linear.float64 import float64_only
-
-    with float64_only(), distance.skipped(), paused_gc():
+    computes it once per recorded test, :func:`~armrank.core.sweep.margins.distance_bracket`): every technique
+    runs with ``options=SWEEP`` (:mod:`~armrank.core.linear.options`)."""
+    with paused_gc():
         return _evaluate_chunk(recipe, axes, opts, indices, model, batched)
 
 
@@ -204,7 +203,7 @@ def _technique_point(fn: TechniqueFn, m: ArmDynamics, pt: OperatingPoint, io: IO
     from armrank.core.errors import ComputationError
 
     try:
-        r = fn(m, pt, io)
+        r = fn(m, pt, io, options=SWEEP)  # a map of float64 verdicts and margins: no mpmath, no distance in the test
     except ComputationError as e:
         return TechniquePoint(False, str(e))
     if not r.applicable:
