@@ -1,6 +1,7 @@
 """The techniques of Rubio et al. (2022), section II, plus the exact reference linearization.
 
-Every technique has the signature ``technique(model, point, io) -> TechniqueResult`` and never
+Every technique has the signature ``technique(model, point, io, *, options=DEFAULT) -> TechniqueResult``
+(``options``: what its rank tests compute, :class:`~armrank.core.linear.options.RankOptions`) and never
 raises for a model it does not apply to: it returns ``applicable=False`` with the reason.  Their
 order, names and equations are in :mod:`armrank.core.linear.info` (importable without numpy, for
 the command line's options) and, with their functions, in :mod:`armrank.core.linear.registry`.
