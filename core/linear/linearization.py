@@ -13,7 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from armrank.core.linear.common import assemble, check_inertia, output_matrix
+from armrank.core.linear.details import TechniqueExtras
 from armrank.core.linear.info import LINEARIZATION
+from armrank.core.linear.options import DEFAULT, RankOptions
 from armrank.core.linear.result import Step, TechniqueResult, rank_step
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics, EvaluatedDynamics
@@ -32,7 +34,8 @@ def _rowwise(ev: EvaluatedDynamics, u: np.ndarray, S: np.ndarray) -> tuple[np.nd
     return A21, A22, Bq
 
 
-def linearization(model: ArmDynamics, point: OperatingPoint, io: IO) -> TechniqueResult:
+def linearization(model: ArmDynamics, point: OperatingPoint, io: IO, *, options: RankOptions = DEFAULT) -> TechniqueResult:
+    """The row-wise Jacobian (5), (29)-(30) at the point, its rank tests (6)-(7) under ``options``."""
     ev = model.eval(point.q)
     warn = check_inertia(ev, point.label)
     if np.any(np.diag(ev.W) == 0):
@@ -40,12 +43,12 @@ def linearization(model: ArmDynamics, point: OperatingPoint, io: IO) -> Techniqu
                                "a diagonal inertia term W_ii(q0) is zero: row i cannot be solved for z2i'")
     S = io.input_map(model)
     A21, A22, Bq = _rowwise(ev, point.u, S)
-    res = assemble(LINEARIZATION, A21, A22, Bq, output_matrix(model, point, io), io, model, point)
+    res = assemble(LINEARIZATION, A21, A22, Bq, output_matrix(model, point, io), io, model, point, options=options)
     res.warnings += warn
     # the paper evaluates at u = 0 (eq. 5); say whether that would change A0
     A21_u0, _, _ = _rowwise(ev, np.zeros(model.n), S)
     diff = float(np.abs(A21_u0 - A21).max())
-    res.extras["max_abs_diff_A0_at_u_zero"] = diff
+    res.extras = TechniqueExtras(max_abs_diff_A0_at_u_zero=diff)
     if diff > 1e-12 * max(1.0, float(np.abs(A21).max())):
         res.warnings.append(
             f"evaluated at u = 0 as eq. (5) prints, A0 would differ from A0 at u0 by up to {diff:.4g}"
