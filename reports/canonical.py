@@ -17,6 +17,11 @@ import numpy as np
 
 if TYPE_CHECKING:
     from armrank.core.linear.details import RankDetails
+    from armrank.core.nonlinear.accessibility import AccessibilityResult, RankCondition
+    from armrank.core.nonlinear.exact_linearization import ClosedLoopCheck, ClosedLoopSkipped, LELResult, SingularConfigurations
+    from armrank.core.nonlinear.outcome import NotComputed
+    from armrank.core.sweep.grid import SweepPoint, SweepResult
+    from armrank.core.sweep.margins import TechniquePoint, TestMargins
 
 SCHEMA = "armrank.analysis/1"
 DIGITS = 12
@@ -203,10 +208,117 @@ def analysis_dict(a) -> dict:
             }
             for r in a.audit
         ],
-        "accessibility": None if a.accessibility is None else a.accessibility.to_json(),
-        "exact_linearization": None if a.exact_linearization is None else a.exact_linearization.to_json(),
+        "accessibility": None if a.accessibility is None else nonlinear_dict(a.accessibility),
+        "exact_linearization": None if a.exact_linearization is None else nonlinear_dict(a.exact_linearization),
     }
     return determined(out)
+
+
+# --- the nonlinear tests (core/nonlinear): the rank conditions and theorem LEL ---------------------------------
+def _condition_dict(c: RankCondition) -> dict:
+    return {"method": c.method, "rank": c.rank, "required": c.required, "full": c.full, "full_at_depth": c.full_at_depth,
+            "computed_to": c.computed_to, "not_computed": c.not_computed, "stopped": c.stopped, "verdict": c.verdict,
+            "rank_per_depth": [{"depth": d.depth, "rank": d.rank, "vectors": d.vectors, "gap": d.gap, "how": d.how}
+                               for d in c.rank_per_depth]}
+
+
+def _singular_dict(s: SingularConfigurations) -> dict:
+    out = {"condition": s.condition, "equations": s.equations, "solutions": s.solutions, "listed": s.listed, "reason": s.reason}
+    if s.solutions_note is not None:
+        out["solutions_note"] = s.solutions_note
+    return out
+
+
+def _closed_loop_dict(c: ClosedLoopCheck | ClosedLoopSkipped) -> dict:
+    from armrank.core.nonlinear.exact_linearization import ClosedLoopSkipped
+
+    if isinstance(c, ClosedLoopSkipped):
+        return {"ran": False, "reason": c.reason}
+    return {"ran": True, "integrator": c.integrator, "input": c.input, "a": c.a, "w": c.w, "t_final": c.t_final,
+            "stopped_near_singularity": c.stopped_near_singularity, "initial_q": c.initial_q, "initial_dq": c.initial_dq,
+            "samples": c.samples, "max_abs_error_y": c.max_abs_error_y, "max_abs_error_dy": c.max_abs_error_dy,
+            "max_abs_residual_y_ddot_minus_u": c.max_abs_residual_y_ddot_minus_u,
+            "min_jacobian_singular_value": c.min_jacobian_singular_value, "ok": c.ok}
+
+
+def nonlinear_dict(r: AccessibilityResult | LELResult | NotComputed) -> dict:
+    """The JSON of a nonlinear test: the accessibility / observability rank conditions, theorem LEL, or why it did
+    not run (``{"computed": false, "reason"}``)."""
+    from armrank.core.nonlinear.accessibility import AccessibilityResult
+    from armrank.core.nonlinear.outcome import NotComputed
+
+    if isinstance(r, NotComputed):
+        return {"computed": False, "reason": r.reason}
+    if isinstance(r, AccessibilityResult):
+        return {"computed": True, "state_dim": r.state_dim, "depth": r.depth, "drift": r.drift, "inputs": r.inputs,
+                "outputs": r.outputs, "controllability": _condition_dict(r.controllability),
+                "observability": _condition_dict(r.observability),
+                "jet_check": None if r.jet_check is None else {"max_abs_diff_depth_1_2": r.jet_check}}
+    return {"computed": True, "output": r.output, "output_expr": r.output_expr, "output_dim": r.output_dim, "n": r.n,
+            "jacobian": r.jacobian, "jacobian_singular_values": r.jacobian_singular_values,
+            "jacobian_tolerance": r.jacobian_tolerance, "jacobian_rank": r.jacobian_rank, "rank_condition": r.rank_condition,
+            "theorem_applies": r.theorem_applies, "lel": r.lel, "reason": r.reason,
+            "feedback": {"tau": r.feedback_tau, "xi": r.feedback_xi}, "method": r.method,
+            "singular_configurations": _singular_dict(r.singular_configurations),
+            "closed_loop_check": None if r.closed_loop_check is None else _closed_loop_dict(r.closed_loop_check)}
+
+
+# --- sweeps (core/sweep): the grid file armrank.sweep/1 ---------------------------------------------------------
+def margins_dict(m: TestMargins, prefix: str) -> dict:
+    """One rank test at a grid point as the flat keys of the sweep JSON: ``ctrb_full``, ``ctrb_rank`` ... (``prefix``
+    ctrb | obsv); the staircase margin and the distance only where they were computed."""
+    out: dict = {f"{prefix}_full": m.full, f"{prefix}_rank": m.rank, f"{prefix}_method": m.method,
+                 f"{prefix}_sigma_min": m.sigma_min, f"{prefix}_pbh": m.pbh}
+    for key, v in (("staircase", m.staircase), ("tau", m.tau), ("tau_lower", m.tau_lower)):
+        if v is not None:
+            out[f"{prefix}_{key}"] = v
+    return out
+
+
+def technique_point_dict(t: TechniquePoint) -> dict:
+    if not t.applicable:
+        return {"applicable": False, "reason": t.reason}
+    out: dict = {"applicable": True}
+    if t.controllability is not None:
+        out.update(margins_dict(t.controllability, "ctrb"))
+    if t.observability is not None:
+        out.update(margins_dict(t.observability, "obsv"))
+    return out
+
+
+def sweep_point_dict(p: SweepPoint) -> dict:
+    out: dict = {"index": p.index, "q": p.q, "u": p.u, "equilibrium": p.equilibrium, "solved_passive": p.solved_passive}
+    if p.lel_sigma_min is not None:
+        out["lel_sigma_min"] = p.lel_sigma_min
+    out["techniques"] = None if p.techniques is None else {k: technique_point_dict(t) for k, t in p.techniques.items()}
+    return out
+
+
+def sweep_dict(res: SweepResult) -> dict:
+    """The grid file (``armrank.sweep/1``, read back by :mod:`armrank.core.sweep.gridfile`): the target as the command
+    line builds it (none for an arm that lives only in the editor, or with parameter values set on the model), the
+    axes, motors, outputs and point, and every point in grid order (``null``: not computed)."""
+    from armrank.core.sweep.grid import SCHEMA
+
+    r = res.request
+    return {
+        "schema": SCHEMA,
+        "target": None if r is None or r.target is None or r.params else {
+            "target": r.target, "n": r.n, "sets": dict(r.sets), "base": r.base, "tip": r.tip},
+        "arm": {"name": res.model_name, "n": res.n},
+        "axes": [{"name": a.name, "kind": a.kind, "values": a.values} for a in res.axes],
+        "shape": list(res.shape),
+        "actuated": [j + 1 for j in res.actuated],
+        "sensed": res.sensed,
+        "at": str(res.at),
+        "hold": res.options.hold,
+        "techniques": list(res.options.techniques),
+        "metrics": list(res.options.metrics),
+        "points": [None if p is None else sweep_point_dict(p) for p in res.points],
+        "done": res.done,
+        "complete": res.done == len(res.points),
+        "notes": res.notes,
+    }
 
 
 def dumps(obj: Any) -> str:

@@ -318,11 +318,11 @@ class ExtraView:
 def _extras(a) -> list[ExtraView]:
     """The nonlinear tests (``accessibility``, ``exact_linearization``) as report sections, from their results'
     own records (``to_json``, to the digits the canonical JSON writes)."""
-    from armrank.reports.canonical import determined
+    from armrank.reports.canonical import determined, nonlinear_dict
 
     out = []
-    acc = None if a.accessibility is None else determined(a.accessibility.to_json(), ("accessibility",))
-    lel = None if a.exact_linearization is None else determined(a.exact_linearization.to_json(), ("exact_linearization",))
+    acc = None if a.accessibility is None else determined(nonlinear_dict(a.accessibility), ("accessibility",))
+    lel = None if a.exact_linearization is None else determined(nonlinear_dict(a.exact_linearization), ("exact_linearization",))
     if acc is not None:
         out.append(_accessibility_view(acc))
     if lel is not None:

@@ -16,7 +16,7 @@ import numpy as np
 from armrank.core.linear.info import BY_ID
 from armrank.core.sweep.evaluate import paused_gc
 from armrank.core.sweep.margins import metric_name
-from armrank.reports.canonical import plain
+from armrank.reports.canonical import plain, sweep_dict, technique_point_dict
 from armrank.reports.files import Cancellation, write_atomic
 
 FLOOR = 1e-16  # margins below this are drawn at the floor of the colour scale
@@ -26,7 +26,7 @@ DECADES = 6  # colour range of a map: the largest value and DECADES decades belo
 def sweep_json(result) -> str:
     """Canonical JSON: sorted keys, 12 significant digits, compact (the grids are large)."""
     with paused_gc():
-        return json.dumps(plain(result.as_dict()), sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
+        return json.dumps(plain(sweep_dict(result)), sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
 
 
 def write_sweep(result, path: str, cancel: Cancellation | None = None) -> str:
@@ -63,7 +63,7 @@ def flat_rows(result) -> list[dict]:
         if p.lel_sigma_min is not None:
             row["lel_sigma_min"] = p.lel_sigma_min
         for tid, t in (p.techniques or {}).items():
-            for k, v in t.to_json().items():
+            for k, v in technique_point_dict(t).items():
                 if k not in ("applicable", "reason"):
                     row[f"{tid}.{k}"] = v
         rows.append(row)
@@ -237,7 +237,7 @@ def sweep_view(result, technique: str = "reference", margin: str = "pbh") -> dic
     """What the sweep template shows: the grid, verdict counts, smallest margins, figures (PNG inline)."""
     import base64
 
-    d = result.as_dict()
+    d = sweep_dict(result)
     axes = [{"name": a.name, "kind": "joint coordinate" if a.kind == "q" else "parameter", "lo": f"{a.values.min():.6g}",
              "hi": f"{a.values.max():.6g}", "count": len(a.values)} for a in result.axes]
     eq = result.grid("equilibrium")

@@ -6,6 +6,7 @@ from conftest import hao_model
 from armrank.core.model.io import IO
 from armrank.core.nonlinear import exact_linearization as el
 from armrank.core.operating.point import operating_point
+from armrank.reports.canonical import nonlinear_dict
 
 
 def lel_at(n, q, actuated=None, check=True):
@@ -71,4 +72,4 @@ def test_model_without_kinematics():
     m = build_preset("two-link")
     io = IO.default(2)
     r = el.exact_linearization(m, operating_point(m, np.zeros(2), io), io)
-    assert r.to_json() == {"computed": False, "reason": "the verbatim model 'two-link' has no end-effector kinematics h(q)"}
+    assert nonlinear_dict(r) == {"computed": False, "reason": "the verbatim model 'two-link' has no end-effector kinematics h(q)"}

@@ -192,11 +192,11 @@ def grid_dict():
     from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import SweepOptions
     from armrank.core.sweep.run import run_sweep
-    from armrank.reports.canonical import dumps
+    from armrank.reports.canonical import dumps, sweep_dict
 
     res = run_sweep(Request("pendubot"), ["q1=0:1:3", "q2=0,0.5"], SweepOptions(techniques=("reference", "linear"),
                     metrics=("controllability", "observability", "lel", "distance")))
-    return json.loads(dumps(res.as_dict()))
+    return json.loads(dumps(sweep_dict(res)))
 
 
 def test_the_untampered_grid_reads_back(grid_dict):

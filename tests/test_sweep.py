@@ -18,6 +18,7 @@ from armrank.core.operating.point import operating_point
 from armrank.core.sweep.grid import SweepOptions, parse_over
 from armrank.core.sweep.margins import pbh_margin
 from armrank.core.sweep.run import run_sweep
+from armrank.reports.canonical import sweep_dict, technique_point_dict
 
 L = 0.3
 
@@ -156,7 +157,7 @@ def test_interrupt_keeps_what_is_done(p2):
 
     res = run_sweep(Request(p2), ["q2=0:1:20"], SweepOptions(techniques=("reference",)), chunk=5, progress=progress)
     assert res.interrupted and res.done == 10 and res.points[10] is None
-    d = res.as_dict()
+    d = sweep_dict(res)
     assert d["complete"] is False and d["done"] == 10
 
 
@@ -411,7 +412,7 @@ def test_distance_metric_records_the_bracket_of_each_test():
     from armrank.core.linear.distance import distance
 
     plain = run_sweep(Request("pendubot"), ["q1=-0.5:0.5:3"], SweepOptions(techniques=("reference", "linear")))
-    assert "ctrb_tau" not in plain.points[0].techniques["reference"].to_json()
+    assert "ctrb_tau" not in technique_point_dict(plain.points[0].techniques["reference"])
     res = run_sweep(Request("pendubot"), ["q1=-0.5:0.5:3"],
                     SweepOptions(techniques=("reference", "linear"), metrics=("controllability", "observability", "distance")))
     for p in res.points:
@@ -428,7 +429,7 @@ def test_distance_metric_records_the_bracket_of_each_test():
     assert res.grid("obsv_tau", "reference")[2] == pytest.approx(distance(A.T, D.T).upper, rel=1e-6)
     from armrank.core.sweep.gridfile import result_from_dict
 
-    back = result_from_dict(json.loads(json.dumps(res.as_dict(), default=lambda x: x.tolist())))
+    back = result_from_dict(json.loads(json.dumps(sweep_dict(res), default=lambda x: x.tolist())))
     assert back.points[1].techniques["reference"].controllability.tau == res.points[1].techniques["reference"].controllability.tau
 
 

@@ -294,9 +294,6 @@ class DepthRank:
     gap: float | None  # sigma_r / sigma_(r+1) of the stacked vectors
     how: str
 
-    def to_json(self) -> dict:
-        return {"depth": self.depth, "rank": self.rank, "vectors": self.vectors, "gap": self.gap, "how": self.how}
-
 
 @dataclass(frozen=True)
 class RankCondition:
@@ -313,12 +310,6 @@ class RankCondition:
     stopped: str | None  # why deeper depths were not needed
     verdict: str
 
-    def to_json(self) -> dict:
-        return {"method": self.method, "rank_per_depth": [d.to_json() for d in self.rank_per_depth], "rank": self.rank,
-                "required": self.required, "full": self.full, "full_at_depth": self.full_at_depth,
-                "computed_to": self.computed_to, "not_computed": self.not_computed, "stopped": self.stopped,
-                "verdict": self.verdict}
-
 
 @dataclass(frozen=True)
 class AccessibilityResult:
@@ -334,12 +325,6 @@ class AccessibilityResult:
     observability: RankCondition
     jet_check: float | None
     computed: Literal[True] = True
-
-    def to_json(self) -> dict:
-        return {"computed": True, "state_dim": self.state_dim, "depth": self.depth, "drift": self.drift,
-                "inputs": self.inputs, "outputs": self.outputs, "controllability": self.controllability.to_json(),
-                "observability": self.observability.to_json(),
-                "jet_check": None if self.jet_check is None else {"max_abs_diff_depth_1_2": self.jet_check}}
 
 
 # ------------------------------------------------------------------------- rank tracking

@@ -62,13 +62,6 @@ class SingularConfigurations:
     reason: str | None = None  # why the minors were not listed
     solutions_note: str | None = None
 
-    def to_json(self) -> dict:
-        out = {"condition": self.condition, "equations": self.equations, "solutions": self.solutions,
-               "listed": self.listed, "reason": self.reason}
-        if self.solutions_note is not None:
-            out["solutions_note"] = self.solutions_note
-        return out
-
 
 @dataclass(frozen=True)
 class ClosedLoopCheck:
@@ -90,14 +83,6 @@ class ClosedLoopCheck:
     ok: bool
     ran: Literal[True] = True
 
-    def to_json(self) -> dict:
-        return {"ran": True, "integrator": self.integrator, "input": self.input, "a": self.a, "w": self.w,
-                "t_final": self.t_final, "stopped_near_singularity": self.stopped_near_singularity,
-                "initial_q": self.initial_q, "initial_dq": self.initial_dq, "samples": self.samples,
-                "max_abs_error_y": self.max_abs_error_y, "max_abs_error_dy": self.max_abs_error_dy,
-                "max_abs_residual_y_ddot_minus_u": self.max_abs_residual_y_ddot_minus_u,
-                "min_jacobian_singular_value": self.min_jacobian_singular_value, "ok": self.ok}
-
 
 @dataclass(frozen=True)
 class ClosedLoopSkipped:
@@ -105,9 +90,6 @@ class ClosedLoopSkipped:
 
     reason: str
     ran: Literal[False] = False
-
-    def to_json(self) -> dict:
-        return {"ran": False, "reason": self.reason}
 
 
 @dataclass(frozen=True)
@@ -133,15 +115,6 @@ class LELResult:
     singular_configurations: SingularConfigurations
     closed_loop_check: ClosedLoopCheck | ClosedLoopSkipped | None
     computed: Literal[True] = True
-
-    def to_json(self) -> dict:
-        return {"computed": True, "output": self.output, "output_expr": self.output_expr, "output_dim": self.output_dim,
-                "n": self.n, "jacobian": self.jacobian, "jacobian_singular_values": self.jacobian_singular_values,
-                "jacobian_tolerance": self.jacobian_tolerance, "jacobian_rank": self.jacobian_rank,
-                "rank_condition": self.rank_condition, "theorem_applies": self.theorem_applies, "lel": self.lel,
-                "reason": self.reason, "feedback": {"tau": self.feedback_tau, "xi": self.feedback_xi},
-                "method": self.method, "singular_configurations": self.singular_configurations.to_json(),
-                "closed_loop_check": None if self.closed_loop_check is None else self.closed_loop_check.to_json()}
 
 
 def _kinematics(model: ArmDynamics) -> tuple[Kernel, Kernel, Kernel]:

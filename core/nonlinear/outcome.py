@@ -13,5 +13,3 @@ class NotComputed:
     reason: str
     computed: Literal[False] = False
 
-    def to_json(self) -> dict:
-        return {"computed": False, "reason": self.reason}

@@ -38,10 +38,6 @@ class Axis:
     values: np.ndarray
     index: int | None = None  # joint index for kind "q"
 
-    def as_dict(self) -> dict:
-        return {"name": self.name, "kind": self.kind, "values": self.values}
-
-
 
 def parse_over(text: str, model: ArmDynamics) -> Axis:
     """``NAME=start:stop:count`` (inclusive, evenly spaced) or ``NAME=v1,v2,...``; NAME is ``qK`` or
@@ -100,13 +96,6 @@ class SweepPoint:
     lel_sigma_min: float | None = None  # smallest singular value of the end-effector Jacobian
     techniques: dict[str, TechniquePoint] | None = None
 
-    def to_json(self) -> dict:
-        out: dict = {"index": self.index, "q": self.q, "u": self.u, "equilibrium": self.equilibrium,
-                     "solved_passive": self.solved_passive}
-        if self.lel_sigma_min is not None:
-            out["lel_sigma_min"] = self.lel_sigma_min
-        out["techniques"] = None if self.techniques is None else {k: t.to_json() for k, t in self.techniques.items()}
-        return out
 
     @classmethod
     def from_json(cls, d: dict) -> SweepPoint:
@@ -173,27 +162,6 @@ class SweepResult:
             if v is not None:
                 out[i] = v
         return out.reshape(self.shape)
-
-    def as_dict(self) -> dict:
-        return {
-            "schema": SCHEMA,
-            "target": None if self.request is None or self.request.target is None or self.request.params else {
-                "target": self.request.target, "n": self.request.n, "sets": dict(self.request.sets),
-                "base": self.request.base, "tip": self.request.tip},
-            "arm": {"name": self.model_name, "n": self.n},
-            "axes": [a.as_dict() for a in self.axes],
-            "shape": list(self.shape),
-            "actuated": [j + 1 for j in self.actuated],
-            "sensed": self.sensed,
-            "at": str(self.at),
-            "hold": self.options.hold,
-            "techniques": list(self.options.techniques),
-            "metrics": list(self.options.metrics),
-            "points": [None if p is None else p.to_json() for p in self.points],
-            "done": self.done,
-            "complete": self.done == len(self.points),
-            "notes": self.notes,
-        }
 
 
 def chunks_of(total: int, workers: int, chunk: int | None = None) -> list[list[int]]:

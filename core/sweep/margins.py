@@ -42,14 +42,6 @@ class TestMargins:
     tau: float | None = None  # the distance to losing the rank, upper bound (metric "distance")
     tau_lower: float | None = None  # its certified lower bound
 
-    def to_json(self, prefix: str) -> dict:
-        """The flat keys of the sweep JSON: ``ctrb_full``, ``ctrb_rank`` ... (``prefix`` ctrb | obsv)."""
-        out: dict = {f"{prefix}_full": self.full, f"{prefix}_rank": self.rank, f"{prefix}_method": self.method,
-                     f"{prefix}_sigma_min": self.sigma_min, f"{prefix}_pbh": self.pbh}
-        for key in ("staircase", "tau", "tau_lower"):
-            if getattr(self, key) is not None:
-                out[f"{prefix}_{key}"] = getattr(self, key)
-        return out
 
     @classmethod
     def from_json(cls, d: dict, prefix: str) -> TestMargins | None:
@@ -90,15 +82,6 @@ class TechniquePoint:
     controllability: TestMargins | None = None
     observability: TestMargins | None = None
 
-    def to_json(self) -> dict:
-        if not self.applicable:
-            return {"applicable": False, "reason": self.reason}
-        out: dict = {"applicable": True}
-        if self.controllability is not None:
-            out.update(self.controllability.to_json("ctrb"))
-        if self.observability is not None:
-            out.update(self.observability.to_json("obsv"))
-        return out
 
     @classmethod
     def from_json(cls, d: dict) -> TechniquePoint:
@@ -112,7 +95,6 @@ class TechniquePoint:
         test = getattr(self, TEST_PREFIXES[prefix]) if prefix in TEST_PREFIXES else None
         v = None if test is None else getattr(test, name, None)
         return None if v is None else float(v)
-
 
 
 def pbh_margin(A: np.ndarray, M: np.ndarray, observe: bool) -> float:
