@@ -1,4 +1,9 @@
-"""The ``armrank`` command line.  Heavy libraries are imported inside the commands."""
+"""The ``armrank`` command line.  Heavy libraries are imported inside the commands.
+
+(Over 500 lines: the eight commands share their click options and error handling here; each command is a thin
+door that builds a :class:`~armrank.core.analysis.request.Request` and hands it on, so splitting them would only
+scatter the shared decorators.)
+"""
 
 from __future__ import annotations
 

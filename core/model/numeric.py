@@ -1,5 +1,8 @@
 """A numeric serial-chain model: the dynamics of eq. (1) computed by rigid-body algorithms.
 
+(Over 500 lines: the composite-rigid-body and Newton-Euler passes, their derivatives and the end effector share
+the chain's frames and spatial inertias; one class keeps the recursions side by side.)
+
 :class:`NumericChainModel` describes an n-joint serial chain by, for each joint, its origin
 transform in the parent link (``xyz``, ``rpy`` as in URDF), its axis and type (R/P), the inertial
 of its child link (mass, centre of mass, 3x3 inertia about the centre of mass, in the link frame),

@@ -1,5 +1,8 @@
 """Local exact linearization and decoupling of the end effector (Kreutz 1987, theorem LEL).
 
+(Over 500 lines: the theorem's test, its singular configurations and the closed-loop check that verifies the
+feedback (21)-(22) are one result, LELResult.)
+
 For ``M(q) q'' + V(q, q') = tau`` with output ``y = h(q) in R^m`` (armrank: ``W z2' + V z2 + F z2 + X
 = u``, ``y = model.ee``) and ``J = dh/dq``, theorem LEL says: the arm can be exactly linearized
 and decoupled, ``y'' = u``, near ``q'`` iff ``m <= n`` and ``rank J(q') = m``; the feedback is
