@@ -3,18 +3,24 @@
 Screens: the preset list (first), the results of one arm, the arm editor; modal help, path
 prompt, operating point and inputs/outputs.  Keyboard first: every action has a key in the
 footer and an entry in the command palette (ctrl+p); ctrl+q quits from anywhere with status 0.
+The screens post :mod:`armrank.tui.messages` (open, analyse, export) and the App acts on them.
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Iterable
+from typing import Any
 
 from textual.app import App, SystemCommand
 from textual.binding import Binding
+from textual.message_pump import MessagePump
 from textual.screen import Screen
 
 from armrank.core.analysis.pipeline import Request
+from armrank.tui import messages
+from armrank.tui.editor_arm import EditorArm
+from armrank.tui.messages import Writer
 
 
 class ArmrankApp(App[int]):
@@ -28,13 +34,13 @@ class ArmrankApp(App[int]):
     ]
 
     def __init__(self, *, first: str | None = None, export_dir: str | None = None, show_timings: bool = True,
-                 target: str | None = None, base: str | None = None, tip: str | None = None, **kw):
+                 target: str | None = None, base: str | None = None, tip: str | None = None, **kw: Any) -> None:
         super().__init__(**kw)
         self.show_timings = show_timings  # off in snapshot tests: timings vary
         self.first = first  # open this preset at start (tests, `armrank` scripts)
         self.target = (target, base, tip) if target else None  # open this file at start (`armrank tui robot.urdf`)
         self.export_dir = export_dir or os.getcwd()
-        self.last_latency_ms = 0.0
+        self.last_latency_ms = 0.0  # the last analysis's, as its results screen reported it (AnalysisFinished)
         self.last_export: str | None = None
         self.last_export_stages: list[str] = []  # what the last export dialog showed, in order
 
@@ -50,18 +56,15 @@ class ArmrankApp(App[int]):
     # ---- navigation ----------------------------------------------------------------------------
     def open_preset(self, name: str, n: int | None = None) -> None:
         from armrank.core.arms.presets import all_presets
-        from armrank.tui.screens.results import ResultsScreen
 
         p = {p.name: p for p in all_presets()}.get(name)
         if p is None:
             self.notify(f"no preset named {name!r}", severity="error")
             return
-        self.push_screen(ResultsScreen(Request(name, n=n if n is not None else p.default_n)))
+        self.open_results(Request(name, n=n if n is not None else p.default_n))
 
     def open_target(self, path: str, base: str | None = None, tip: str | None = None) -> None:
         """Open a URDF file (chain ``base -> tip``) or a TOML spec file; errors are notifications."""
-        from armrank.tui.screens.results import ResultsScreen
-
         path = os.path.expanduser(path.strip())
         if not os.path.isfile(path):
             self.notify(f"arm file {path!r} not found (allowed: a .urdf or .toml file)", severity="error")
@@ -69,7 +72,12 @@ class ArmrankApp(App[int]):
         if not path.lower().endswith((".urdf", ".toml")):
             self.notify(f"arm file {os.path.basename(path)!r} is neither a URDF nor a TOML spec (allowed: .urdf, .toml)", severity="error")
             return
-        self.push_screen(ResultsScreen(Request(path, base=base, tip=tip)))
+        self.open_results(Request(path, base=base, tip=tip))
+
+    def open_results(self, request: Request, params_to: MessagePump | None = None) -> None:
+        from armrank.tui.screens.results import ResultsScreen
+
+        self.push_screen(ResultsScreen(request, params_to=params_to, show_timings=self.show_timings))
 
     def action_open_file(self) -> None:
         from armrank.tui.screens.modals import PathPrompt
@@ -80,10 +88,30 @@ class ArmrankApp(App[int]):
 
         self.push_screen(PathPrompt("Open a robot file", os.path.join(self.export_dir, ""), "a URDF (.urdf) or an armrank spec (.toml)"), done)
 
-    def open_editor(self, spec: dict | None = None) -> None:
+    def open_editor(self, spec: EditorArm | None = None) -> None:
         from armrank.tui.screens.editor import EditorScreen
 
         self.push_screen(EditorScreen(spec))
+
+    # ---- what the screens ask for (armrank.tui.messages) and tell ------------------------------
+    def on_open_preset(self, message: messages.OpenPreset) -> None:
+        self.open_preset(message.name, message.n)
+
+    def on_open_editor(self, message: messages.OpenEditor) -> None:
+        self.open_editor(message.spec)
+
+    def on_open_results(self, message: messages.OpenResults) -> None:
+        self.open_results(message.request, message.params_to)
+
+    def on_export_report(self, message: messages.ExportReport) -> None:
+        self.export(message.analyses, message.default_name)
+
+    def on_export_file(self, message: messages.ExportFile) -> None:
+        self.export_to(os.path.join(self.export_dir, message.file_name), message.title, message.hint, message.write)
+
+    def on_results_screen_analysis_finished(self, message: Any) -> None:
+        """Every finished analysis (a superseded run's is stopped on its screen): its latency."""
+        self.last_latency_ms = message.latency_ms
 
     async def action_quit(self) -> None:
         """Quit with status 0, asking first when the editor holds an arm with unsaved changes (the
@@ -112,7 +140,7 @@ class ArmrankApp(App[int]):
             self.push_screen(HelpScreen())
 
     # ---- export --------------------------------------------------------------------------------
-    def export(self, analyses: list, default_name: str = "armrank") -> None:
+    def export(self, analyses: list[Any], default_name: str = "armrank") -> None:
         """Ask for a path, then write the report through the report engine (the export dialog's worker)."""
         from armrank.tui.session import export, report_formats
 
@@ -121,7 +149,7 @@ class ArmrankApp(App[int]):
                        "Export the analysis to", "the format comes from the suffix: " + " ".join(fmts),
                        lambda path, progress, cancel: export(analyses, path, progress=progress, cancel=cancel))
 
-    def export_to(self, default: str, title: str, hint: str, write) -> None:
+    def export_to(self, default: str, title: str, hint: str, write: Writer) -> None:
         """A path prompt, then :class:`~armrank.tui.screens.modals.ExportScreen` running ``write(path, progress,
         cancel)`` (which returns the path written); ``last_export`` is that path."""
         from armrank.tui.screens.modals import ExportScreen, PathPrompt

@@ -34,17 +34,17 @@ async def test_build_rrp_and_bad_values_inline():
     async with app.run_test(size=(80, 24)) as pilot:
         scr = await _editor(pilot)
         await pilot.press("a", "a", "t")
-        assert [link["joint"] for link in scr.spec["links"]] == ["R", "R", "P"]
-        assert scr.spec["sensed"] == ["q1", "q2", "q3"]
+        assert [link.joint for link in scr.arm.links] == ["R", "R", "P"]
+        assert scr.arm.sensed == ("q1", "q2", "q3")
         # a mass of zero is refused, with the allowed range, and the spec keeps the last good value
         inp = await _type(pilot, "#in-link-mass", "0")
         assert inp.has_class("-bad")
         err = str(scr.query_one("#err-link").render())
         assert err == "links.3.mass: 0 is not positive (allowed: > 0 kg)"  # the CLI's validator, 1-based links
-        assert scr.spec["links"][2]["mass"] == 1.0
+        assert scr.arm.links[2].mass == 1.0
         # a centre of mass outside the link names the link's length
         await _type(pilot, "#in-link-mass", "2.5")
-        assert scr.spec["links"][2]["mass"] == 2.5 and not inp.has_class("-bad")
+        assert scr.arm.links[2].mass == 2.5 and not inp.has_class("-bad")
         await _type(pilot, "#in-link-com", "0.7")
         assert ("links.3.com: centre of mass at 0.7 m is beyond the link (length 0.5 m) (allowed: 0 <= com <= 0.5 m"
                 in str(scr.query_one("#err-link").render()))
@@ -54,7 +54,7 @@ async def test_build_rrp_and_bad_values_inline():
         assert app.screen is scr
         assert "fix the field(s) marked in red first: link 3 com" in str(scr.query_one("#editor-status").render())
         await _type(pilot, "#in-link-com", "0.2")
-        assert scr.errors == {} and scr.spec["links"][2]["com"] == 0.2
+        assert scr.errors == {} and scr.arm.links[2].com == 0.2
         # shrinking the length below the centre of mass flags the centre of mass
         await _type(pilot, "#in-link-length", "0.1")
         assert scr.errors["link-com"].startswith("links.3.com: centre of mass at 0.2 m is beyond the link (length 0.1 m)")
@@ -67,11 +67,11 @@ async def test_build_rrp_and_bad_values_inline():
         # reorder and motors
         scr.query_one("#links-table").focus()
         await pilot.press("m", "left_square_bracket")
-        assert [(l["joint"], l["actuated"]) for l in scr.spec["links"]] == [("R", True), ("P", False), ("R", True)]
+        assert [(l.joint, l.actuated) for l in scr.arm.links] == [("R", True), ("P", False), ("R", True)]
         assert scr.cursor == 1
         await pilot.press("right_square_bracket", "x")
-        assert [l["joint"] for l in scr.spec["links"]] == ["R", "R"]
-        assert scr.spec["sensed"] == ["q1", "q2"]
+        assert [l.joint for l in scr.arm.links] == ["R", "R"]
+        assert scr.arm.sensed == ("q1", "q2")
 
 
 @sync
@@ -94,14 +94,14 @@ async def test_save_and_load_toml(tmp_path):
         # load into a fresh editor
         await pilot.press("escape")
         scr2 = await _editor(pilot)
-        assert len(scr2.spec["links"]) == 1
+        assert len(scr2.arm.links) == 1
         scr2.query_one("#links-table").focus()
         await pilot.press("ctrl+o")
         await pilot.pause()
         app.screen.query_one("#path-input").value = str(path)
         await pilot.press("enter")
         await pilot.pause()
-        assert [l["joint"] for l in scr2.spec["links"]] == ["R", "R", "P"]
+        assert [l.joint for l in scr2.arm.links] == ["R", "R", "P"]
         # a file that is not TOML is a notification, not a traceback
         bad = tmp_path / "bad.toml"
         bad.write_text("links = [")
@@ -124,23 +124,26 @@ async def test_inertia_and_com_follow_mass_and_length_until_typed():
     app = make_app()
     async with app.run_test(size=(120, 40)) as pilot:
         scr = await _editor(pilot)
-        link = scr.spec["links"][0]
+        link = scr.arm.links[0]
         # the oracle: the spec loader's own defaults for a link without com and inertia
-        bare = {k: v for k, v in scr.spec.items()}
-        bare["links"] = [{k: v for k, v in link.items() if k not in ("com", "inertia")}]
+        bare = scr.arm.to_dict()
+        bare["links"] = [{k: v for k, v in bare["links"][0].items() if k not in ("com", "inertia")}]
         ref = spec_from_dict(bare).links[0]
-        assert link["inertia"] == pytest.approx(ref.inertia, rel=1e-15) and link["com"] == pytest.approx(ref.com, rel=1e-15)
+        assert link.inertia == pytest.approx(ref.inertia, rel=1e-15) and link.com == pytest.approx(ref.com, rel=1e-15)
         await _type(pilot, "#in-link-mass", "3")
         await _type(pilot, "#in-link-length", "0.8")
-        assert link["inertia"] == pytest.approx(3 * 0.8**2 / 12) and link["com"] == pytest.approx(0.4)
+        link = scr.arm.links[0]  # every edit is a new arm
+        assert link.inertia == pytest.approx(3 * 0.8**2 / 12) and link.com == pytest.approx(0.4)
         assert scr.query_one("#in-link-inertia").value == "0.16"
         await _type(pilot, "#in-link-inertia", "0.5")
         await _type(pilot, "#in-link-mass", "2")
-        assert link["inertia"] == 0.5  # typed: it stays
-        assert link["com"] == pytest.approx(0.4)
+        link = scr.arm.links[0]
+        assert link.inertia == 0.5  # typed: it stays
+        assert link.com == pytest.approx(0.4)
         await _type(pilot, "#in-link-length", "1")
-        assert link["com"] == pytest.approx(0.5) and link["inertia"] == 0.5
-        assert check_planar(scr.spec).links[0].inertia == 0.5
+        link = scr.arm.links[0]
+        assert link.com == pytest.approx(0.5) and link.inertia == 0.5
+        assert check_planar(scr.arm).links[0].inertia == 0.5
 
 
 @sync
@@ -162,7 +165,7 @@ async def test_escape_with_unsaved_changes_asks_first():
         assert isinstance(app.screen, ConfirmScreen)
         await pilot.press("escape")  # no: stay, the arm kept
         await pilot.pause()
-        assert isinstance(app.screen, EditorScreen) and len(app.screen.spec["links"]) == 2
+        assert isinstance(app.screen, EditorScreen) and len(app.screen.arm.links) == 2
         await pilot.press("escape")
         await pilot.pause()
         await pilot.press("y")  # yes: leave
@@ -185,7 +188,7 @@ async def test_parameters_tab_edits_go_back_to_the_editor():
         ed = await _editor(pilot)
         await pilot.press("a")  # two default links
         await pilot.pause()
-        inertia2 = ed.spec["links"][1]["inertia"]
+        inertia2 = ed.arm.links[1].inertia
         await pilot.press("f5")
         res = await wait_analysis(pilot)
         assert "goes back to the editor's arm" in str(res.query_one("#params-intro").render())
@@ -202,9 +205,9 @@ async def test_parameters_tab_edits_go_back_to_the_editor():
         await pilot.press("escape")
         await pilot.pause()
         assert app.screen is ed
-        link2 = ed.spec["links"][1]
-        assert link2["mass"] == 2.5 and ed.spec["gravity"] == 3.7
-        assert link2["inertia"] == inertia2  # the model analysed kept I2: so does the editor (it stops following m2)
+        link2 = ed.arm.links[1]
+        assert link2.mass == 2.5 and ed.arm.gravity == 3.7
+        assert link2.inertia == inertia2  # the model analysed kept I2: so does the editor (it stops following m2)
         assert ed.query_one("#in-gravity").value == "3.7"
         assert str(ed.query_one("#links-table").get_cell_at((1, 2))) == "2.5"
         ed.query_one("#links-table").move_cursor(row=1)
@@ -263,7 +266,7 @@ async def test_quit_with_unsaved_changes_asks_first(tmp_path):
         assert "not saved" in str(app.screen.query_one(".hint").render())
         await pilot.press("escape")  # Stay
         await pilot.pause()
-        assert app.is_running and isinstance(app.screen, HelpScreen) and len(ed.spec["links"]) == 2
+        assert app.is_running and isinstance(app.screen, HelpScreen) and len(ed.arm.links) == 2
         await pilot.press("escape", "ctrl+s")  # save: nothing left unsaved
         await pilot.pause()
         app.screen.query_one("#path-input").value = str(tmp_path / "arm.toml")

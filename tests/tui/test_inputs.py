@@ -31,7 +31,7 @@ def test_editor_loads_only_what_it_can_edit(tmp_path):
     (tmp_path / "blob.toml").write_bytes(b"\xff\xfe\x00binary")
     (tmp_path / "adir").mkdir()
     spec = load_editable(str(tmp_path / "ok.toml"))
-    assert [lk["joint"] for lk in spec["links"]] == ["R", "R", "P"]
+    assert [lk.joint for lk in spec.links] == ["R", "R", "P"]
     for name, msg in (("dh.toml", "dh.toml: kind: 'dh' arms cannot be edited here"), ("blob.toml", "blob.toml: cannot read the file"),
                       ("adir", "is a directory"), ("missing.toml", "path: ")):
         with pytest.raises(InputError) as e:

@@ -1,71 +1,46 @@
-"""The arm editor: links in a table (add, remove, reorder, R/P, motor), the selected link's
+"""The arm editor: links in a table (add, remove, reorder, R/P, motor), the selected link's parameters
+with inline validation, what is measured, the plane and mode, TOML load/save.
 
-(Over 500 lines: the screen's widgets move to widgets/ by feature with the TUI's Messages and reactive
-state, the next slice of the issue "One contract" and of the TUI issue.)
-parameters with inline validation, what is measured, the plane and mode, TOML load/save.
-
-The editor holds a plain dict in the spec schema of :mod:`armrank.core.arms.spec` and names its fields
-by that module's paths (``name``, ``gravity``, ``links.K.mass`` with K 1-based); every typed value is
-checked as it is typed by the spec's one validator and a bad one is refused with the allowed range shown.
+The editor's arm is a frozen :class:`~armrank.tui.editor_arm.EditorArm` held in the reactive ``arm`` (every
+edit makes a new one); its fields are named by the spec paths of :mod:`armrank.core.arms.spec` (``name``,
+``gravity``, ``links.K.mass`` with K 1-based) and every typed value is checked as it is typed by the spec's
+one validator, a bad one refused with the allowed range shown.
 """
 
 from __future__ import annotations
 
 import copy
+from typing import TYPE_CHECKING, Any
 
 from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.reactive import var
 from textual.screen import Screen
 from textual.widgets import Button, DataTable, Footer, Header, Input, Label, Select, SelectionList, Static
 
-from armrank.core.arms.spec import (
-    ANGLES,
-    KINDS,
-    PLANES,
-    ZEROS,
-    ArmSpec,
-    check_field,
-    field_path,
-    load_spec,
-    spec_from_dict,
-    spec_to_dict,
-)
+from armrank.core.arms.spec import ANGLES, KINDS, PLANES, ZEROS, ArmSpec, check_field, field_path, load_spec, spec_from_dict, spec_to_dict
 from armrank.core.errors import InputError
+from armrank.tui.editor_arm import DERIVED, LINK_FIELDS, EditorArm, LinkRow, derived
+from armrank.tui.messages import OpenResults
 from armrank.tui.widgets.armpane import WIDE, SpecArmPane
 from armrank.tui.widgets.number_input import NumberInput
 
+if TYPE_CHECKING:
+    from armrank.tui.screens.results import ResultsScreen
+
 CHOICES = {"kind": KINDS, "plane": PLANES, "angles": ANGLES, "zero": ZEROS}  # the spec's own choices
-LINK_FIELDS = ("mass", "length", "com", "inertia", "friction")
 ALLOWED = {"mass": "> 0", "length": "> 0", "com": "0 .. length", "inertia": ">= 0", "friction": ">= 0"}
-DERIVED = ("com", "inertia")  # follow mass and length until the user types them
 
 
-def derived(mass: float, length: float) -> dict[str, float]:
-    """What a spec file gives a link without ``com`` or ``inertia``: the uniform rod, com = l/2 and
-    inertia about the centre of mass = m l^2 / 12."""
-    return {"com": length / 2, "inertia": mass * length**2 / 12}
+def default_spec(n: int = 1) -> dict[str, Any]:
+    """A planar arm of ``n`` default links, every joint position sensed, as a spec dict."""
+    return EditorArm.new(n).to_dict()
 
 
-DEFAULT_LINK = {"joint": "R", "mass": 1.0, "length": 0.5, **derived(1.0, 0.5), "friction": 0.0, "actuated": True}
-
-
-def default_spec(n: int = 1) -> dict:
-    """A planar arm of ``n`` default links, every joint position sensed: the editor's starting point."""
-    return {"name": "my-arm", "kind": "planar", "plane": "vertical", "gravity": 9.81, "angles": "relative",
-            "zero": "horizontal", "sensed": [f"q{i + 1}" for i in range(n)],
-            "links": [dict(DEFAULT_LINK) for _ in range(n)]}
-
-
-def outputs(spec: dict) -> list[str]:
-    """What can be sensed on the arm: joint positions, joint velocities, the end effector."""
-    n = len(spec.get("links", []))
-    return [f"q{i + 1}" for i in range(n)] + [f"dq{i + 1}" for i in range(n)] + ["ee"]
-
-
-def typed(text) -> object:
+def typed(text: object) -> object:
     """What the user typed, as the spec value it stands for: a number when it reads as one."""
     if not isinstance(text, str):
         return text
@@ -76,9 +51,9 @@ def typed(text) -> object:
         return t
 
 
-def shown(v) -> str:
+def shown(v: object) -> str:
     """How a number is shown in the editor's fields and table."""
-    return f"{float(v):g}"
+    return f"{float(v):g}"  # type: ignore[arg-type]  # the arm's numbers (checked by the spec validator)
 
 
 def link_path(i: int, key: str) -> str:
@@ -86,17 +61,18 @@ def link_path(i: int, key: str) -> str:
     return f"links.{i + 1}.{key}"
 
 
-def check_planar(spec: dict) -> ArmSpec:
+def check_planar(spec: dict[str, Any] | EditorArm) -> ArmSpec:
     """The validated spec of a planar arm; a DH arm is refused with the way to run it (the editor's link
     fields, length and com, are those of planar chains)."""
-    if spec.get("kind") != "planar":
-        raise InputError("kind", f"{spec.get('kind')!r} arms cannot be built here: the editor's link fields (length, com) "
+    d = copy.deepcopy(spec.to_dict() if isinstance(spec, EditorArm) else spec)
+    if d.get("kind") != "planar":
+        raise InputError("kind", f"{d.get('kind')!r} arms cannot be built here: the editor's link fields (length, com) "
                          "are those of planar chains; write a DH arm as a TOML file and run `armrank analyze FILE`", "planar")
-    return spec_from_dict(copy.deepcopy(spec))
+    return spec_from_dict(d)
 
 
-def load_editable(path: str) -> dict:
-    """A spec file as the editor's dict: validated as written (errors name its fields), then a planar arm."""
+def load_editable(path: str) -> EditorArm:
+    """A spec file as the editor's arm: validated as written (errors name its fields), then a planar arm."""
     import os
 
     if os.path.isdir(path):
@@ -107,13 +83,9 @@ def load_editable(path: str) -> dict:
     if d.get("kind", "planar") != "planar":
         raise InputError(f"{os.path.basename(path)}: kind", f"{d.get('kind')!r} arms cannot be edited here: the editor "
                          "builds planar chains; analyse the file with `armrank analyze FILE`", "planar")
-    spec = default_spec(0)
-    spec.update(d)
-    spec["links"] = [{**DEFAULT_LINK, **link} for link in d.get("links", [])]
-    if d.get("sensed") is None:
-        spec["sensed"] = [f"q{i + 1}" for i in range(len(spec["links"]))]
-    check_planar(spec)
-    return spec
+    arm = EditorArm.from_dict(d)
+    check_planar(arm)
+    return arm
 
 
 SHORT_UNIT = {"mass": "kg", "length": "m", "com": "m", "inertia": "kg m²", "friction": "N m s"}
@@ -151,29 +123,33 @@ class EditorScreen(Screen):
         Binding("question_mark,f1", "app.help", "Help", show=False),
     ]
 
-    def __init__(self, spec: dict | None = None, **kw):
+    arm: var[EditorArm] = var(EditorArm.new(1), init=False)  # the arm being edited; watch_arm shows its summary and drawing
+
+    def __init__(self, spec: EditorArm | dict[str, Any] | None = None, **kw: Any) -> None:
         super().__init__(**kw)
-        self.spec = copy.deepcopy(spec) if spec else default_spec(1)
+        start = spec if isinstance(spec, EditorArm) else EditorArm.from_dict(spec) if spec else EditorArm.new(1)
+        self.set_reactive(EditorScreen.arm, start)
         self.cursor = 0
         self._filling = False
         self.errors: dict[str, str] = {}  # input id -> the inline message of its bad value
         # per link, the derived fields the user has typed (those stop following mass and length);
         # a given spec's values are its own
-        self.typed: list[set[str]] = [set(DERIVED) if spec else set() for _ in self.spec["links"]]
-        self.saved = copy.deepcopy(self.spec)  # the arm as last opened, loaded or saved
+        self.typed: list[set[str]] = [set(DERIVED) if spec else set() for _ in start.links]
+        self.saved = start  # the arm as last opened, loaded or saved
+        self.analysed: EditorArm | None = None  # the arm of the results screen opened from here
 
     # ---- layout ---------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
-        s = self.spec
+        a = self.arm
         yield Header(icon="◆")
         with VerticalScroll(id="editor-body", can_focus=False):  # the fields are the stops; a focused one scrolls into view
             with Horizontal(id="arm-row"):
-                yield self._field("name", "name", str(s["name"]), "")
-                for key in ("kind", "plane", "angles", "zero"):
+                yield self._field("name", "name", str(a.name))
+                for key in CHOICES:
                     with Vertical(classes="field"):
                         yield Label(key)
-                        yield Select([(c, c) for c in CHOICES[key]], value=s[key], allow_blank=False, id=f"sel-{key}", compact=True)
-                yield self._field("gravity", fit_label("gravity", "≥0", "m/s²", self._room(6)), shown(s["gravity"]), "")
+                        yield Select([(c, c) for c in CHOICES[key]], value=getattr(a, key), allow_blank=False, id=f"sel-{key}", compact=True)
+                yield self._field("gravity", fit_label("gravity", "≥0", "m/s²", self._room(6)), shown(a.gravity))
             yield Label("", id="err-arm", classes="error", markup=False)
             with Horizontal(id="editor-side"):
                 yield LinksTable(id="links-table", cursor_type="row", zebra_stripes=True)
@@ -182,7 +158,7 @@ class EditorScreen(Screen):
             yield Label("", id="link-title")
             with Horizontal(id="link-form"):
                 for f in LINK_FIELDS:
-                    yield self._field(f"link-{f}", "", "", f)
+                    yield self._field(f"link-{f}", "", "")
             yield Label("", id="err-link", classes="error", markup=False)
             with Horizontal(id="editor-buttons", classes="buttons"):
                 for bid, text in (("add", "Add"), ("remove", "Remove"), ("up", "Up"), ("down", "Down"), ("joint", "R/P"),
@@ -192,7 +168,7 @@ class EditorScreen(Screen):
             yield SpecArmPane(id="spec-arm-below", classes="below")
         yield Footer()
 
-    def _field(self, fid: str, label: str, value: str, link_field: str) -> Vertical:
+    def _field(self, fid: str, label: str, value: str) -> Vertical:
         box = Input if fid == "name" else NumberInput  # a number field leaves ? to the help key
         return Vertical(Label(label, id=f"lab-{fid}", markup=False), box(value, id=f"in-{fid}", compact=True), classes="field")
 
@@ -204,29 +180,31 @@ class EditorScreen(Screen):
         self._show_errors()
         t.add_columns("#", "joint", "mass", "length", "com", "inertia", "friction", "motor")
         self.refresh_all()
+        self._summary()
         t.focus()
 
     # ---- showing --------------------------------------------------------------------------------
+    def watch_arm(self) -> None:
+        self._summary()
+
     def refresh_all(self) -> None:
-        links = self.spec["links"]
+        """The table, the sensed list and the link form from the arm (after a change of rows)."""
+        links = self.arm.links
         self.cursor = max(0, min(self.cursor, len(links) - 1))
         t = self.query_one("#links-table", LinksTable)
         t.clear()
         for i, link in enumerate(links):
-            t.add_row(str(i + 1), link["joint"], *(shown(link[f]) for f in LINK_FIELDS),
-                      Text("on", style="bold green") if link["actuated"] else Text("off", style="dim"), key=str(i))
+            t.add_row(str(i + 1), link.joint, *(shown(link.value(f)) for f in LINK_FIELDS),
+                      Text("on", style="bold green") if link.actuated else Text("off", style="dim"), key=str(i))
         if links:
             t.move_cursor(row=self.cursor)
         sl = self.query_one("#sensed-list", SelectionList)
         sl.clear_options()
-        outs = outputs(self.spec)
-        self.spec["sensed"] = [o for o in self.spec.get("sensed", []) if o in outs]
-        sl.add_options([(o, o, o in self.spec["sensed"]) for o in outs])
+        sl.add_options([(o, o, o in self.arm.sensed) for o in self.arm.outputs])
         self.fill_link_form()
-        self._summary()
 
     def fill_link_form(self) -> None:
-        links = self.spec["links"]
+        links = self.arm.links
         self._filling = True
         try:
             if not links:
@@ -234,12 +212,12 @@ class EditorScreen(Screen):
                 return
             i = self.cursor
             link = links[i]
-            kind = "rotational" if link["joint"] == "R" else "prismatic"
+            kind = "rotational" if link.joint == "R" else "prismatic"
             self.query_one("#link-title", Label).update(
-                Text.assemble(("link " + str(i + 1), "bold"), f"  {kind}, motor {'on' if link['actuated'] else 'off'}"))
+                Text.assemble(("link " + str(i + 1), "bold"), f"  {kind}, motor {'on' if link.actuated else 'off'}"))
             for f in LINK_FIELDS:
                 inp = self.query_one(f"#in-link-{f}", Input)
-                inp.value = shown(link[f])
+                inp.value = shown(link.value(f))
                 inp.remove_class("-bad")
                 self.errors.pop(f"link-{f}", None)
                 self._label(f)
@@ -248,11 +226,12 @@ class EditorScreen(Screen):
             self._filling = False
 
     def _label(self, f: str) -> None:
-        allowed = ALLOWED[f] if f != "com" else f"0..{float(self.spec['links'][self.cursor]['length']):g}"
+        link = self.arm.links[self.cursor]
+        allowed = ALLOWED[f] if f != "com" else f"0..{link.length:g}"
         allowed = allowed.replace(">= ", "≥").replace("> ", ">")
         unit = SHORT_UNIT[f]
         if f == "friction":
-            unit = "N m s" if self.spec["links"][self.cursor]["joint"] == "R" else "N s/m"
+            unit = "N m s" if link.joint == "R" else "N s/m"
         self.query_one(f"#lab-link-{f}", Label).update(fit_label(FIELD_LABEL[f], allowed, unit, self._room(len(LINK_FIELDS))))
 
     def _room(self, per_row: int) -> int:
@@ -264,7 +243,7 @@ class EditorScreen(Screen):
 
     def on_resize(self) -> None:
         self._arm_labels()
-        if self.spec["links"]:
+        if self.arm.links:
             for f in LINK_FIELDS:
                 self._label(f)
         self._draw()
@@ -278,10 +257,10 @@ class EditorScreen(Screen):
             lab.display = bool(msgs)
 
     def _summary(self) -> None:
-        links = self.spec["links"]
-        act = ", ".join(str(i + 1) for i, l in enumerate(links) if l["actuated"]) or "none"
-        self._status(f"{len(links)} link(s) {'-'.join(l['joint'] for l in links) or '—'}; motors on {act}; "
-                     f"sensed {', '.join(self.spec['sensed']) or 'none'}.  f5 analyses, ctrl+s saves.")
+        links = self.arm.links
+        act = ", ".join(str(i + 1) for i in self.arm.actuated) or "none"
+        self._status(f"{len(links)} link(s) {'-'.join(l.joint for l in links) or '—'}; motors on {act}; "
+                     f"sensed {', '.join(self.arm.sensed) or 'none'}.  f5 analyses, ctrl+s saves.")
         self._draw()
 
     def _draw(self) -> None:
@@ -289,7 +268,7 @@ class EditorScreen(Screen):
         wide = self.app.size.width >= WIDE
         for pane in self.query(SpecArmPane):
             pane.display = (pane.id == "spec-arm") == wide
-        self.query_one("#spec-arm" if wide else "#spec-arm-below", SpecArmPane).show_spec(self.spec)
+        self.query_one("#spec-arm" if wide else "#spec-arm-below", SpecArmPane).show_spec(self.arm.to_dict())
 
     def _status(self, text: str, error: bool = False) -> None:
         self.query_one("#editor-status", Static).update(Text(text, style="bold red" if error else ""))
@@ -297,7 +276,7 @@ class EditorScreen(Screen):
     # ---- editing --------------------------------------------------------------------------------
     @on(DataTable.RowHighlighted, "#links-table")
     def _row(self, event: DataTable.RowHighlighted) -> None:
-        if event.cursor_row != self.cursor and 0 <= event.cursor_row < len(self.spec["links"]):
+        if event.cursor_row != self.cursor and 0 <= event.cursor_row < len(self.arm.links):
             self.cursor = event.cursor_row
             self.fill_link_form()
 
@@ -307,14 +286,14 @@ class EditorScreen(Screen):
             return
         fid = event.input.id.removeprefix("in-")
         if fid.startswith("link-"):
-            if not self.spec["links"]:
+            if not self.arm.links:
                 return
             path = link_path(self.cursor, fid.removeprefix("link-"))
         else:
             path = fid
         v = self._value(path, event.value)
         try:
-            check_field(self.spec, path, v)
+            check_field(self.arm.to_dict(), path, v)
         except InputError as e:
             self.errors[fid] = str(e)
             event.input.add_class("-bad")
@@ -325,47 +304,44 @@ class EditorScreen(Screen):
         self._show_errors()
         self._set(path, v)
 
-    def _value(self, path: str, text: str):
+    def _value(self, path: str, text: str) -> object:
         """The value ``text`` stands for: the one held when ``text`` is how it is shown (a shown value is
         rounded to a few digits; showing it must not round the arm), else what was typed."""
-        link, key = field_path(path)
-        held = self.spec.get(key) if link is None else self.spec["links"][link - 1].get(key)
+        held = self.arm.get(path)
         if isinstance(held, (int, float)) and not isinstance(held, bool) and text == shown(held):
             return held
         return typed(text)
 
-    def _set(self, path: str, v) -> None:
-        if path.startswith("links."):
-            f = path.split(".")[2]
-            link = self.spec["links"][self.cursor]
-            if f in DERIVED and v != link[f]:  # typed (a refill or a follow brings back the value held)
-                self.typed[self.cursor].add(f)
-            link[f] = v
-            self._show_cell(f, v)
-            if f in ("mass", "length"):
-                self._follow()
-            if f == "length":  # the centre of mass must stay within the link
-                self._label("com")
-                if "com" in self.typed[self.cursor]:
-                    com = self.query_one("#in-link-com", Input)
-                    self._changed(Input.Changed(com, com.value))
-        else:
-            self.spec[path] = v
-        self._summary()
+    def _set(self, path: str, v: object) -> None:
+        link, f = field_path(path)
+        if link is None:
+            self.arm = self.arm.set(path, v)
+            return
+        i = self.cursor
+        if f in DERIVED and v != self.arm.links[i].value(f):  # typed (a refill or a follow brings back the value held)
+            self.typed[i].add(f)
+        arm = self.arm.with_link(i, **{f: v})
+        self._show_cell(f, v)
+        if f in ("mass", "length"):
+            arm = self._follow(arm)
+        self.arm = arm
+        if f == "length":  # the centre of mass must stay within the link
+            self._label("com")
+            if "com" in self.typed[i]:
+                com = self.query_one("#in-link-com", Input)
+                self._changed(Input.Changed(com, com.value))
 
-    def _show_cell(self, f: str, v) -> None:
+    def _show_cell(self, f: str, v: object) -> None:
         t = self.query_one("#links-table", LinksTable)
         t.update_cell(str(self.cursor), t.ordered_columns[2 + LINK_FIELDS.index(f)].key, shown(v))
 
-    def _follow(self) -> None:
+    def _follow(self, arm: EditorArm) -> EditorArm:
         """The derived fields the user has not typed follow the link's mass and length."""
-        link = self.spec["links"][self.cursor]
-        if not all(isinstance(link[k], (int, float)) for k in ("mass", "length")):
-            return
-        for f, v in derived(float(link["mass"]), float(link["length"])).items():
+        link = arm.links[self.cursor]
+        for f, v in derived(link.mass, link.length).items():
             if f in self.typed[self.cursor]:
                 continue
-            link[f] = v
+            arm = arm.with_link(self.cursor, **{f: v})
             self._show_cell(f, v)
             inp = self.query_one(f"#in-link-{f}", Input)
             self._filling = True
@@ -376,11 +352,12 @@ class EditorScreen(Screen):
             finally:
                 self._filling = False
         self._show_errors()
+        return arm
 
     @property
     def unsaved(self) -> bool:
         """The arm differs from the one last opened, loaded or saved."""
-        return self.spec != self.saved
+        return self.arm != self.saved
 
     def action_back(self) -> None:
         """Back to where the editor was opened from, asking first when the arm has unsaved changes."""
@@ -400,62 +377,61 @@ class EditorScreen(Screen):
     def _select(self, event: Select.Changed) -> None:
         key = (event.select.id or "").removeprefix("sel-")
         if key in CHOICES and event.value in CHOICES[key]:
-            self.spec[key] = event.value
-            self._summary()
+            self.arm = self.arm.set(key, event.value)
 
     @on(SelectionList.SelectedChanged, "#sensed-list")
     def _sensed(self, event: SelectionList.SelectedChanged) -> None:
         chosen = set(event.selection_list.selected)
-        self.spec["sensed"] = [o for o in outputs(self.spec) if o in chosen]
-        self._summary()
+        self.arm = self.arm.set("sensed", tuple(o for o in self.arm.outputs if o in chosen))
+
+    def _rows(self, links: list[LinkRow], cursor: int, sensed: tuple[str, ...] | None = None) -> None:
+        """New rows (added, removed, moved): the arm (one change), the cursor, the table."""
+        arm = self.arm if sensed is None else self.arm.set("sensed", sensed)
+        self.cursor = cursor
+        self.arm = arm.with_links(links)
+        self.refresh_all()
 
     def action_add_link(self) -> None:
         from armrank.core.arms.presets import MAX_N
 
-        links = self.spec["links"]
+        links = list(self.arm.links)
         if len(links) >= MAX_N:
             self.app.notify(f"an arm has at most {MAX_N} links", title="not added", severity="warning")
             return
-        new = dict(links[self.cursor]) if links else dict(DEFAULT_LINK)
-        self.typed.insert(self.cursor + 1 if links else 0, set(self.typed[self.cursor]) if links else set())
-        links.insert(self.cursor + 1 if links else 0, new)
-        self.cursor = self.cursor + 1 if len(links) > 1 else 0
+        new = links[self.cursor] if links else LinkRow()
+        at = self.cursor + 1 if links else 0
+        self.typed.insert(at, set(self.typed[self.cursor]) if links else set())
+        links.insert(at, new)
         n = len(links)
-        if f"q{n}" not in self.spec["sensed"]:
-            self.spec["sensed"].append(f"q{n}")
-        self.refresh_all()
+        sensed = self.arm.sensed if f"q{n}" in self.arm.sensed else (*self.arm.sensed, f"q{n}")
+        self._rows(links, self.cursor + 1 if n > 1 else 0, sensed)
 
     def action_remove_link(self) -> None:
-        links = self.spec["links"]
+        links = list(self.arm.links)
         if not links:
             return
         links.pop(self.cursor)
         self.typed.pop(self.cursor)
-        n = len(links)
-        self.spec["sensed"] = [o for o in self.spec["sensed"] if o in outputs(self.spec)]
-        self.cursor = min(self.cursor, n - 1)
-        self.refresh_all()
+        self._rows(links, min(self.cursor, len(links) - 1))
 
     def action_move(self, d: int) -> None:
-        links, i = self.spec["links"], self.cursor
+        links, i = list(self.arm.links), self.cursor
         j = i + d
         if not links or not 0 <= j < len(links):
             return
         links[i], links[j] = links[j], links[i]
         self.typed[i], self.typed[j] = self.typed[j], self.typed[i]
-        self.cursor = j
-        self.refresh_all()
+        self._rows(links, j)
 
     def action_toggle_joint(self) -> None:
-        if self.spec["links"]:
-            link = self.spec["links"][self.cursor]
-            link["joint"] = "P" if link["joint"] == "R" else "R"
+        if self.arm.links:
+            link = self.arm.links[self.cursor]
+            self.arm = self.arm.with_link(self.cursor, joint="P" if link.joint == "R" else "R")
             self.refresh_all()
 
     def action_toggle_motor(self) -> None:
-        if self.spec["links"]:
-            link = self.spec["links"][self.cursor]
-            link["actuated"] = not link["actuated"]
+        if self.arm.links:
+            self.arm = self.arm.with_link(self.cursor, actuated=not self.arm.links[self.cursor].actuated)
             self.refresh_all()
 
     @on(Button.Pressed)
@@ -479,37 +455,38 @@ class EditorScreen(Screen):
 
     def action_analyse(self) -> None:
         from armrank.core.analysis.pipeline import Request
-        from armrank.tui.screens.results import ResultsScreen
 
         bad = self.bad_fields()
         if bad:
             self._status(f"fix the field(s) marked in red first: {', '.join(bad)}", error=True)
             return
         try:
-            spec = check_planar(self.spec)
+            spec = check_planar(self.arm)
         except InputError as e:
             self._status(str(e), error=True)
             self.app.notify(str(e), title="the arm is not valid", severity="error")
             return
-        analysed = copy.deepcopy(self.spec)
-        self.app.push_screen(ResultsScreen(Request(spec=spec, actuated=spec.actuated, sensed=list(self.spec["sensed"])),
-                                           on_params=lambda params: self.take_params(analysed, params)))
+        self.analysed = self.arm
+        self.post_message(OpenResults(Request(spec=spec, actuated=spec.actuated, sensed=list(self.arm.sensed)), params_to=self))
 
-    def take_params(self, analysed: dict, params: dict[str, float]) -> None:
-        """The Parameters tab's edits of the arm ``analysed`` (the results screen opened from here), carried
+    def on_results_screen_params_edited(self, message: ResultsScreen.ParamsEdited) -> None:
+        """The Parameters tab's edits of the arm analysed (on the results screen opened from here), carried
         back: the editor shows the values the analysis used.  The derived fields of an edited link keep the
         values analysed (they stop following mass and length), and the arm counts as unsaved."""
         from armrank.tui.session import spec_with_params
 
+        message.stop()
+        if self.analysed is None:
+            return
         try:
-            spec, links = spec_with_params(analysed, params)
+            spec, links = spec_with_params(self.analysed.to_dict(), message.params)
         except InputError as e:
             self.app.notify(str(e), title="not carried to the editor", severity="error")
             return
         for k in links:
             self.typed[k - 1] |= set(DERIVED)
-        self.spec = spec
-        self.query_one("#in-gravity", Input).value = shown(spec["gravity"])
+        self.arm = EditorArm.from_dict(spec)
+        self.query_one("#in-gravity", Input).value = shown(self.arm.gravity)
         self.refresh_all()
 
     def action_save(self) -> None:
@@ -522,8 +499,8 @@ class EditorScreen(Screen):
             from armrank.reports.files import write_atomic
 
             try:
-                out = write_atomic(path, spec_to_toml(check_planar(self.spec)))
-                self.saved = copy.deepcopy(self.spec)
+                out = write_atomic(path, spec_to_toml(check_planar(self.arm)))
+                self.saved = self.arm
             except InputError as e:
                 self.app.notify(str(e), title="not saved", severity="error")
                 return
@@ -532,7 +509,7 @@ class EditorScreen(Screen):
                 return
             self.app.notify(f"saved {out}", title="saved")
 
-        self.app.push_screen(PathPrompt("Save the arm as TOML", f"{self.spec['name']}.toml"), done)
+        self.app.push_screen(PathPrompt("Save the arm as TOML", f"{self.arm.name}.toml"), done)
 
     def action_load(self) -> None:
         from armrank.tui.screens.modals import PathPrompt
@@ -541,22 +518,22 @@ class EditorScreen(Screen):
             if not path:
                 return
             try:
-                spec = load_editable(path)
+                arm = load_editable(path)
             except InputError as e:
                 self.app.notify(str(e), title="not loaded", severity="error")
                 return
-            self.load(spec)
+            self.load(arm)
             self.app.notify(f"loaded {path}", title="loaded")
 
-        self.app.push_screen(PathPrompt("Load an arm from TOML", f"{self.spec['name']}.toml"), done)
+        self.app.push_screen(PathPrompt("Load an arm from TOML", f"{self.arm.name}.toml"), done)
 
-    def load(self, spec: dict) -> None:
-        self.spec = copy.deepcopy(spec)
-        self.saved = copy.deepcopy(spec)
-        self.typed = [set(DERIVED) for _ in self.spec["links"]]  # a file's values are its own
+    def load(self, arm: EditorArm) -> None:
+        self.saved = arm
+        self.typed = [set(DERIVED) for _ in arm.links]  # a file's values are its own
         self.cursor = 0
-        self.query_one("#in-name", Input).value = str(self.spec["name"])
-        self.query_one("#in-gravity", Input).value = shown(self.spec["gravity"])
+        self.arm = arm
+        self.query_one("#in-name", Input).value = str(arm.name)
+        self.query_one("#in-gravity", Input).value = shown(arm.gravity)
         for key in CHOICES:
-            self.query_one(f"#sel-{key}", Select).value = self.spec[key]
+            self.query_one(f"#sel-{key}", Select).value = getattr(arm, key)
         self.refresh_all()

@@ -10,6 +10,7 @@ from textual.screen import Screen
 from textual.widgets import Footer, Header, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
+from armrank.tui.messages import OpenEditor, OpenPreset
 from armrank.tui.widgets.armpreview import ArmPreview
 
 
@@ -57,7 +58,7 @@ class PresetScreen(Screen):
         if name == "__editor__":
             self.action_new_arm()
         elif name:
-            self.app.open_preset(name)
+            self.post_message(OpenPreset(name))
 
     def action_new_arm(self) -> None:
-        self.app.open_editor()
+        self.post_message(OpenEditor())

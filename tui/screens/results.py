@@ -1,28 +1,35 @@
 """The results screen: the techniques side by side, rank tests, audit, the symbolic model, parameters.
 
-Derivation and analysis run in a thread worker.  A thread cannot be killed, so *cancel* discards
-the result of the run in flight (the screen says so) and leaves the screen usable at once.
+Derivation and analysis run in a thread worker, which posts :class:`ResultsScreen.AnalysisFinished` or
+:class:`ResultsScreen.AnalysisFailed`; the analysis shown, the digits, the latency and the busy flag are the
+screen's reactive state.  A thread cannot be killed, so *cancel* discards the result of the run in flight
+(the screen says so) and leaves the screen usable at once.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import replace
+from typing import Any
 
 from rich.text import Text
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, ScrollableContainer, Vertical, VerticalScroll
+from textual.message import Message
+from textual.message_pump import MessagePump
+from textual.reactive import var
 from textual.screen import Screen
 from textual.widgets import DataTable, Footer, Header, Input, Label, ProgressBar, Static, TabbedContent, TabPane
 from textual.worker import get_current_worker
 
+from armrank.core.analysis.analyze import Analysis
 from armrank.core.analysis.pipeline import Arm, Cancelled, Request, Run, label, run, with_params
 from armrank.core.model.params import by_link
 from armrank.reports.terminal import DEFAULT_DIGITS, MAX_DIGITS, MIN_DIGITS, fmt, vector_text
 from armrank.tui.fields import describe
+from armrank.tui.messages import ExportReport
 from armrank.tui.session import check_param
 from armrank.tui.widgets.armpane import WIDE, ArmPane
 from armrank.tui.widgets.number_input import NumberInput
@@ -38,6 +45,27 @@ class ParamInput(NumberInput):
 
 
 class ResultsScreen(Screen):
+    class AnalysisFinished(Message):
+        """A run's analysis is in (posted by the worker thread); ``generation`` says which run it was."""
+
+        def __init__(self, generation: int, run: Run, latency_ms: float) -> None:
+            super().__init__()
+            self.generation, self.run, self.latency_ms = generation, run, latency_ms
+
+    class AnalysisFailed(Message):
+        """A run ended in an error (an ``InputError``, a ``ComputationError`` or any other)."""
+
+        def __init__(self, generation: int, error: Exception) -> None:
+            super().__init__()
+            self.generation, self.error = generation, error
+
+    class ParamsEdited(Message):
+        """An accepted Parameters-tab edit: every parameter edited so far, by name."""
+
+        def __init__(self, params: dict[str, float]) -> None:
+            super().__init__()
+            self.params = params
+
     BINDINGS = [
         Binding("escape", "back", "Back"),
         Binding("o", "oppoint", "Point"),
@@ -52,18 +80,24 @@ class ResultsScreen(Screen):
         Binding("question_mark,f1", "app.help", "Help"),
     ] + [Binding(str(k + 1), f"tab('{t}')", t, show=False, priority=True) for k, t in enumerate(TABS)]
 
-    def __init__(self, request: Request, arm: Arm | None = None, on_params: Callable[[dict[str, float]], None] | None = None, **kw):
+    analysis: var[Analysis | None] = var(None, init=False, always_update=True)  # the analysis shown (watch_analysis shows it)
+    digits = var(DEFAULT_DIGITS, init=False)  # significant digits of the matrices and vectors shown
+    latency_ms = var(0.0, init=False)  # how long the last run took, start to result
+    running = var(False, init=False)  # a run is in flight: the progress row shows
+
+    def __init__(self, request: Request, arm: Arm | None = None, params_to: MessagePump | None = None, show_timings: bool = True,
+                 **kw: Any) -> None:
         super().__init__(**kw)
         self.request = request
-        # hears every accepted Parameters-tab edit (all of them, by name): the editor that opened this screen
+        self.show_timings = show_timings  # the latency in the context line (off in snapshot tests: timings vary)
+        # hears every accepted Parameters-tab edit (a ParamsEdited message): the editor that opened this screen
         # carries them back to its arm; a preset or a file has none, and its edits stay on this screen
-        self.on_params = on_params
+        self.params_to = params_to
         self.arm = arm  # the built model (derived once), reused for every re-analysis
-        self.analysis = None
-        self.digits = DEFAULT_DIGITS
         self.generation = 0
-        self.running = False
         self.last: Run | None = None
+        self.param_names: list[str] = []
+        self._t_start = 0.0
 
     # ---- layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -107,8 +141,6 @@ class ResultsScreen(Screen):
         """(Re-)analyse the request in a worker; a run already in flight is superseded."""
         self.generation += 1
         self.running = True
-        row = self.query_one("#progress-row")
-        row.display = True
         self.query_one("#progress", ProgressBar).update(progress=0)
         self._status("starting…")
         self._t_start = time.perf_counter()
@@ -127,35 +159,46 @@ class ResultsScreen(Screen):
         except Cancelled:
             return
         except Exception as e:  # noqa: BLE001 - every error becomes a message on the screen
-            self.app.call_from_thread(self._failed, gen, e)
+            self.post_message(self.AnalysisFailed(gen, e))
             return
         if not worker.is_cancelled:
-            self.app.call_from_thread(self._finished, gen, out)
+            self.post_message(self.AnalysisFinished(gen, out, (time.perf_counter() - self._t_start) * 1000))
 
     def _progress(self, gen: int, step: int, text: str) -> None:
         if gen == self.generation and self.running:
             self.query_one("#progress", ProgressBar).update(progress=step)
             self._status("finishing" if text == "done" else text + "…  (escape cancels)")
 
-    async def _finished(self, gen: int, out: Run) -> None:
-        if gen != self.generation:
-            return  # a cancelled or superseded run: its result is discarded
+    def on_results_screen_analysis_finished(self, message: ResultsScreen.AnalysisFinished) -> None:
+        if message.generation != self.generation:
+            message.stop()  # a cancelled or superseded run: its result is discarded, and nobody else hears of it
+            return
+        self.arm = message.run.arm
+        self.last = message.run
+        self.latency_ms = message.latency_ms
+        self.analysis = message.run.analysis  # shown by watch_analysis, which then clears the busy flag
+
+    async def watch_analysis(self) -> None:
+        await self.show()
         self.running = False
-        self.arm = out.arm
-        self.last = out
-        self.analysis = out.analysis
-        ms = (time.perf_counter() - self._t_start) * 1000
-        self.query_one("#progress-row").display = False
-        self.app.last_latency_ms = ms
+
+    async def watch_digits(self) -> None:
         await self.show()
 
-    def _failed(self, gen: int, e: Exception) -> None:
-        if gen != self.generation:
+    def validate_digits(self, digits: int) -> int:
+        return max(MIN_DIGITS, min(MAX_DIGITS, digits))
+
+    def watch_running(self, running: bool) -> None:
+        self.query_one("#progress-row").display = running
+
+    def on_results_screen_analysis_failed(self, message: ResultsScreen.AnalysisFailed) -> None:
+        if message.generation != self.generation:
+            message.stop()
             return
         from armrank.core.errors import ComputationError, InputError
 
+        e = message.error
         self.running = False
-        self.query_one("#progress-row").display = False
         msg = describe(e) if isinstance(e, InputError) else f"computation failed: {e}" if isinstance(e, ComputationError) \
             else f"{type(e).__name__}: {e}"
         self.app.notify(msg, title="analysis failed", severity="error", timeout=8)
@@ -169,7 +212,6 @@ class ResultsScreen(Screen):
             self.generation += 1  # the worker's result will not be shown
             self.running = False
             self.workers.cancel_group(self, "analysis")
-            self.query_one("#progress-row").display = False
             self.app.notify("analysis cancelled; the computation in flight finishes in the background and its result is discarded",
                             title="cancelled", timeout=4)
             if self.analysis is None:
@@ -193,8 +235,8 @@ class ResultsScreen(Screen):
         ctx.append(f"at {p.label}: u0 = {vector_text(p.u, self.digits)}  ")
         ctx.append("free equilibrium (u0 = 0)" if p.free_equilibrium else "held by u0" if p.equilibrium
                    else "NOT an equilibrium", style="" if p.equilibrium else "bold yellow")
-        if self.last is not None and self.app.show_timings:
-            ctx.append(f"   ({self.app.last_latency_ms:.0f} ms)", style="dim")
+        if self.last is not None and self.show_timings:
+            ctx.append(f"   ({self.latency_ms:.0f} ms)", style="dim")
         self.query_one("#context", Static).update(ctx)
         self.sub_title = f"{m.name} at {p.label}"
         fill_summary(self.query_one("#summary-table", DataTable), a)
@@ -330,13 +372,13 @@ class ResultsScreen(Screen):
         """One row per parameter, link by link (m1, l1, lc1, I1, b1, m2, ..., g last): the order of a spec."""
         form = self.query_one("#params-form", Vertical)
         m = a.model
-        where = ("and goes back to the editor's arm" if self.on_params is not None else
+        where = ("and goes back to the editor's arm" if self.params_to is not None else
                  "and holds on this screen (its sweep, its export), not in the preset or file")
         self.query_one("#params-intro", Static).update(
             f"A value typed, then enter, is analysed (nothing derived again) {where}.  Tab or up/down moves.")
         values = {s.name: v for s, v in m.params.items()}
         names = by_link(values)
-        if form.children and getattr(self, "param_names", None) != names:
+        if form.children and self.param_names != names:
             await form.remove_children()
         if form.children:
             for k, name in enumerate(names):
@@ -382,8 +424,8 @@ class ResultsScreen(Screen):
             self.app.notify(describe(e), severity="error", title="not applied")
             return
         self.request = replace(self.request, params={**self.request.params, name: v})
-        if self.on_params is not None:
-            self.on_params(dict(self.request.params))
+        if self.params_to is not None:
+            self.params_to.post_message(self.ParamsEdited(dict(self.request.params)))
         self.start()
 
     def _strict(self) -> bool:
@@ -408,10 +450,9 @@ class ResultsScreen(Screen):
         self.set_focus(tabs.query_one(Tabs))
         tabs.active = tab
 
-    async def action_digits(self, d: int) -> None:
-        self.digits = max(MIN_DIGITS, min(MAX_DIGITS, self.digits + d))
+    def action_digits(self, d: int) -> None:
+        self.digits += d  # clamped by validate_digits; watch_digits shows the analysis again
         self.app.notify(f"{self.digits} significant digits", timeout=1.5)
-        await self.show()
 
     def _need_model(self) -> bool:
         if self.analysis is None:
@@ -484,7 +525,7 @@ class ResultsScreen(Screen):
     def action_export(self) -> None:
         if not self._need_model():
             return
-        self.app.export([self.analysis], default_name=self.analysis.model.name)
+        self.post_message(ExportReport([self.analysis], self.analysis.model.name))
 
     def action_sweep(self) -> None:
         """A coordinate or parameter over a range, a margin plotted against it (the sweep view)."""

@@ -22,6 +22,7 @@ from armrank.core.linear.info import REFERENCE_ID
 from armrank.core.model.params import by_link
 from armrank.core.sweep.margins import metric_name
 from armrank.tui.fields import describe
+from armrank.tui.messages import ExportFile
 from armrank.tui.widgets.heatmap import heatmap
 from armrank.tui.widgets.lineplot import block_plot
 from armrank.tui.widgets.number_input import NumberInput
@@ -233,8 +234,6 @@ class SweepScreen(Screen):
     @on(Button.Pressed, "#sweep-export")
     def action_export(self) -> None:
         """The grid (.json, the bytes of ``armrank sweep -o``) or the report (.html, .pdf) through the export dialog."""
-        import os
-
         from armrank.tui.session import SWEEP_FORMATS, export_sweep
 
         if self.result is None or self.running:
@@ -242,9 +241,9 @@ class SweepScreen(Screen):
                                                          else "the sweep is running: export it when it is done (escape stops it)")
             return
         res, margin = self.result, "staircase" if str(self.query_one("#sweep-metric", Select).value).endswith("staircase") else "pbh"
-        self.app.export_to(os.path.join(self.app.export_dir, f"{self.model.name}-sweep.json"), "Export the sweep to",
-                           ".json: the grid (as armrank sweep -o); .html, .pdf: its report (as --report). Formats: " + " ".join(SWEEP_FORMATS),
-                           lambda path, progress, cancel: export_sweep(res, path, margin, progress=progress, cancel=cancel))
+        hint = ".json: the grid (as armrank sweep -o); .html, .pdf: its report (as --report). Formats: " + " ".join(SWEEP_FORMATS)
+        self.post_message(ExportFile(f"{self.model.name}-sweep.json", "Export the sweep to", hint,
+                                     lambda path, progress, cancel: export_sweep(res, path, margin, progress=progress, cancel=cancel)))
 
     def action_back(self) -> None:
         if self.running:
