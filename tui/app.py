@@ -8,10 +8,13 @@ The screens post :mod:`armrank.tui.messages` (open, analyse, export) and the App
 
 from __future__ import annotations
 
+import io
 import os
+import sys
 from collections.abc import Iterable
 from typing import Any
 
+from rich.console import Console
 from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.message_pump import MessagePump
@@ -21,6 +24,9 @@ from armrank.core.analysis.pipeline import Request
 from armrank.tui import messages
 from armrank.tui.editor_arm import EditorArm
 from armrank.tui.messages import Writer
+
+INTERNAL_ERROR = 3  # the exit status of an internal error, as the command line's
+UNHANDLED = 1  # Textual's return code after an exception no handler caught (the App itself exits with 0 or 3)
 
 
 class ArmrankApp(App[int]):
@@ -188,24 +194,31 @@ class ArmrankApp(App[int]):
             yield SystemCommand("More digits", "show one more significant digit", lambda: self.call_later(screen.action_digits, 1))
             yield SystemCommand("Fewer digits", "show one fewer significant digit", lambda: self.call_later(screen.action_digits, -1))
 
-    # ---- no traceback on the screen ------------------------------------------------------------
-    def _fatal_error(self) -> None:
-        if os.environ.get("ARMRANK_DEBUG"):
-            return super()._fatal_error()
-        from rich.text import Text
 
-        err = self._exception
-        self.bell()
-        self._exit_renderables.append(Text(f"armrank: internal error: {type(err).__name__}: {err} "
-                                           "(run with ARMRANK_DEBUG=1 for the traceback)"))
-        self._close_messages_no_wait()
+def internal_error(text: str) -> str:
+    """The one line an internal error prints, from Textual's report of the exception (its last lines say
+    ``TYPE: message``, after the traceback's frames)."""
+    lines = [ln.strip() for ln in text.strip().splitlines()]
+    last_frame = max((k for k, ln in enumerate(lines) if ln.startswith(("╰", "+-", "└"))), default=-1)
+    what = " ".join(ln for ln in lines[last_frame + 1:] if ln) or "unknown error"
+    return f"armrank: internal error: {what} (run with ARMRANK_DEBUG=1 for the traceback)"
 
 
 def run_app(target: str | None = None, base: str | None = None, tip: str | None = None) -> int:
-    """Run the terminal UI (opening ``target`` when given); the exit status (0 on ctrl+q)."""
+    """Run the terminal UI (opening ``target`` when given); the exit status (0 on ctrl+q).
+
+    An exception no screen caught ends the app (Textual's return code 1): without ``ARMRANK_DEBUG`` its
+    traceback, which Textual prints on the App's ``error_console``, is kept off the terminal and one line
+    names the error; with it, the traceback shows.  Either way the status is 3."""
     app = ArmrankApp(target=target, base=base, tip=tip)
+    debug = bool(os.environ.get("ARMRANK_DEBUG"))
+    report = io.StringIO()
+    if not debug:
+        app.error_console = Console(file=report, width=200, color_system=None, markup=False, highlight=False)
     app.run()
     code = app.return_code
-    if code == 1 and app._exception is not None:
-        return 3
+    if code == UNHANDLED:
+        if not debug:
+            print(internal_error(report.getvalue()), file=sys.stderr)
+        return INTERNAL_ERROR
     return int(code or 0)
