@@ -15,6 +15,6 @@ class NumberInput(Input):
             return False
         return super().check_consume_key(key, character)
 
-    async def _on_key(self, event: events.Key) -> None:
+    def on_key(self, event: events.Key) -> None:
         if event.character == "?":
-            event.prevent_default()  # Input's own handler would type it; the screen's binding opens help
+            event.prevent_default()  # Input's own (base class) key handler would type it; the screen's binding opens help
