@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
-from typing import Any
+from typing import Any, ClassVar
 
 from rich.text import Text
 from textual import on, work
 from textual.app import ComposeResult
-from textual.binding import Binding
+from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, ScrollableContainer, Vertical, VerticalScroll
 from textual.message import Message
 from textual.message_pump import MessagePump
@@ -66,7 +66,7 @@ class ResultsScreen(Screen):
             super().__init__()
             self.params = params
 
-    BINDINGS = [
+    BINDINGS: ClassVar[list[BindingType]] = [
         Binding("escape", "back", "Back"),
         Binding("o", "oppoint", "Point"),
         Binding("i", "io", "I/O"),
@@ -78,7 +78,8 @@ class ResultsScreen(Screen):
         Binding("minus", "digits(-1)", "-digits", show=False),
         Binding("r", "rerun", "Re-run", show=False),
         Binding("question_mark,f1", "app.help", "Help"),
-    ] + [Binding(str(k + 1), f"tab('{t}')", t, show=False, priority=True) for k, t in enumerate(TABS)]
+        *(Binding(str(k + 1), f"tab('{t}')", t, show=False, priority=True) for k, t in enumerate(TABS)),
+    ]
 
     analysis: var[Analysis | None] = var(None, init=False, always_update=True)  # the analysis shown (watch_analysis shows it)
     digits = var(DEFAULT_DIGITS, init=False)  # significant digits of the matrices and vectors shown
@@ -400,7 +401,7 @@ class ResultsScreen(Screen):
     def _param_changed(self, event: Input.Changed) -> None:
         from armrank.core.errors import InputError
 
-        k = int(event.input.id.removeprefix("param-"))
+        k = int((event.input.id or "").removeprefix("param-"))
         name = self.param_names[k]
         err = self.query_one(f"#param-err-{k}", Label)
         try:
@@ -417,7 +418,7 @@ class ResultsScreen(Screen):
     def _param_submitted(self, event: Input.Submitted) -> None:
         from armrank.core.errors import InputError
 
-        name = self.param_names[int(event.input.id.removeprefix("param-"))]
+        name = self.param_names[int((event.input.id or "").removeprefix("param-"))]
         try:
             v = check_param(name, event.value, self._param_values(), strict=self._strict())
         except InputError as e:
@@ -454,18 +455,19 @@ class ResultsScreen(Screen):
         self.digits += d  # clamped by validate_digits; watch_digits shows the analysis again
         self.app.notify(f"{self.digits} significant digits", timeout=1.5)
 
-    def _need_model(self) -> bool:
-        if self.analysis is None:
+    def _shown(self) -> tuple[Analysis, Arm] | None:
+        """The analysis on the screen and the arm it was built from; None (and a warning) before there is one."""
+        if self.analysis is None or self.arm is None:
             self.app.notify("no analysis yet", severity="warning")
-            return False
-        return True
+            return None
+        return self.analysis, self.arm
 
     def action_oppoint(self) -> None:
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
         from armrank.tui.screens.modals import OperatingPointScreen
 
-        a = self.analysis
+        a, _ = shown
 
         def done(at: str | None) -> None:
             if at:
@@ -475,13 +477,13 @@ class ResultsScreen(Screen):
         self.app.push_screen(OperatingPointScreen(a.model, list(a.io.actuated), list(a.io.sensed), self.request.at), done)
 
     def action_io(self) -> None:
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
         from armrank.tui.screens.modals import IOScreen
 
-        a = self.analysis
+        a, _ = shown
 
-        def done(res) -> None:
+        def done(res: tuple[list[int], list[str]] | None) -> None:
             if res is not None:
                 actuated, sensed = res
                 self.request = replace(self.request, actuated=tuple(actuated), sensed=tuple(sensed))
@@ -523,27 +525,27 @@ class ResultsScreen(Screen):
         self.app.push_screen(PathPrompt(f"Number of links of {p.name} (1..{MAX_N})", str(self.request.n or p.default_n)), done)
 
     def action_export(self) -> None:
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
-        self.post_message(ExportReport([self.analysis], self.analysis.model.name))
+        self.post_message(ExportReport([shown[0]], shown[0].model.name))
 
     def action_sweep(self) -> None:
         """A coordinate or parameter over a range, a margin plotted against it (the sweep view)."""
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
         from armrank.tui.screens.sweep import SweepScreen
-
-        a = self.analysis
         from armrank.tui.session import sweep_recipe
 
-        model = with_params(self.arm.model, self.request.params)
+        a, arm = shown
+        model = with_params(arm.model, self.request.params)
         self.app.push_screen(SweepScreen(model, list(a.io.actuated), list(a.io.sensed), self.request.at or "origin",
                                          recipe=sweep_recipe(self.request, model)))
 
     def action_placement(self) -> None:
         """Every motor set and sensor set at this point, the minimal ones first (the "Which motors?" view)."""
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
         from armrank.tui.screens.placement import PlacementScreen
 
-        self.app.push_screen(PlacementScreen(self.request, self.arm, self.request.at or "origin", list(self.analysis.io.actuated)))
+        a, arm = shown
+        self.app.push_screen(PlacementScreen(self.request, arm, self.request.at or "origin", list(a.io.actuated)))

@@ -133,13 +133,13 @@ def draw_panel(r: Raster, p: Panel, marks: Marks, col0: int, row0: int, cols: in
                 r.put(c + dc, w + dw, text, TEXT_STYLE)
                 break
     if p.gravity is not None:
-        g = f"g{_arrow(p.gravity)}"
+        gravity = f"g{_arrow(p.gravity)}"
     elif p.gravity_into:
-        g = "g⊗" if p.gravity_into > 0 else "g⊙"
+        gravity = "g⊗" if p.gravity_into > 0 else "g⊙"
     else:
-        g = ""
-    if g:
-        r.put(col0 + cols - 3, row0, g, SOLID)
+        gravity = ""
+    if gravity:
+        r.put(col0 + cols - 3, row0, gravity, SOLID)
 
 
 def render_arm(model, q: Sequence[float], marks: Marks, cols: int, rows: int, ghosts: Sequence[Sequence[float]] = ()) -> list[Strip]:

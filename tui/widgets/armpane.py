@@ -92,7 +92,7 @@ class SpecArmPane(Vertical):
         try:
             spec = spec_from_dict(spec_dict)
             model = spec_model(spec)
-            got: tuple = (model, [i for i, lk in enumerate(spec.links) if lk.actuated], list(spec.sensed), "")
+            got: tuple = (model, [i for i, lk in enumerate(spec.links) if lk.actuated], list(spec.sensed or []), "")
         except InputError as e:
             got = (None, [], [], f"not drawn until fixed: {e}")
         except Exception as e:  # noqa: BLE001 - the pane says why it cannot draw

@@ -47,7 +47,7 @@ def block_plot(x: np.ndarray, y: np.ndarray, width: int = 60, height: int = 8, l
     top = math.ceil(math.log10(float(pos.max())) + 1e-12)
     bottom = top - DECADES
     levels = height * 8
-    heights = []
+    heights: list[int | None] = []
     for v in ys:
         if not np.isfinite(v):
             heights.append(None)
