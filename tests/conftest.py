@@ -49,3 +49,11 @@ def hao_model(n: int, **params: float):
     if n not in _HAO:
         _HAO[n] = hao(n)
     return _HAO[n].with_params(params) if params else _HAO[n]
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test that compares an SVG snapshot (the ``snap_compare`` fixture) is marked ``snapshot``: snapshots are
+    of one Textual release (the test extra's), so ``make test-textual-range`` deselects them."""
+    for item in items:
+        if "snap_compare" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.snapshot)

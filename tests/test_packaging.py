@@ -42,7 +42,7 @@ def test_import_contracts(tmp_path):
     r = subprocess.run([lint, "--no-cache"], capture_output=True, text=True, cwd=REPO, env={**os.environ, "PYTHONPATH": str(tree)})
     assert r.returncode == 0, r.stdout + r.stderr
     kept = re.search(r"Contracts: (\d+) kept, 0 broken", r.stdout)
-    assert kept and int(kept.group(1)) >= 5, r.stdout  # headless core, CLI without Textual, two layer stacks, no cycles
+    assert kept and int(kept.group(1)) >= 6, r.stdout  # headless core, CLI without Textual, two layer stacks, TUI widgets without screens, no cycles
 
 
 def test_help_and_presets_do_not_import_heavy_libraries():

@@ -86,3 +86,25 @@ def test_equilibria_say_they_count_from_0_as_the_command_line_does():
 
         q = [parse_number(x, "q").value for x in label.split("q=[")[1].rstrip("]").split(",")]  # pi, 0: found in closed form
         assert np.allclose(q, p.q, atol=5e-3)
+
+
+def test_the_editors_typed_arm_reads_and_writes_the_spec_schema(tmp_path):
+    """A file's arm through the editor's typed EditorArm and back is the same spec, keys the editor has no
+    field for (description, a link's label and offset) included; an edit is a new arm, the old one unchanged."""
+    from armrank.core.arms.spec import load_spec, spec_to_dict, spec_to_toml
+    from armrank.tui.editor_arm import EditorArm
+
+    path = tmp_path / "arm.toml"
+    d = spec_to_dict(load_spec(os.path.join(REPO, "core", "examples", "planar_rrp.toml")))
+    d["description"] = "kept as written"
+    d["links"][1].update(label="elbow", offset=0.25)
+    path.write_text(spec_to_toml(check_planar(d)))
+    arm = load_editable(str(path))
+    assert isinstance(arm, EditorArm) and EditorArm.from_dict(arm.to_dict()) == arm
+    assert check_planar(arm) == load_spec(str(path))
+    assert spec_to_toml(check_planar(arm)) == path.read_text()
+    heavier = arm.set("links.2.mass", 9.0)
+    assert heavier.links[1].mass == 9.0 and arm.links[1].mass != 9.0 and heavier != arm
+    assert heavier.get("links.2.mass") == 9.0 and heavier.links[1].extra == arm.links[1].extra
+    fewer = arm.with_links(arm.links[:1])
+    assert fewer.sensed == tuple(o for o in arm.sensed if o in ("q1", "dq1", "ee"))

@@ -10,9 +10,14 @@ pytest.importorskip("textual")
 from tuihelp import make_app, sync, wait_analysis
 
 
+def _text(label) -> str:
+    """What a label shows (``render()``: public in every Textual release the tui extra allows)."""
+    return str(label.render())
+
+
 def _fits(label) -> bool:
     """A label's text fits in the columns it was given (nothing cut)."""
-    text = str(label.content) if hasattr(label, "content") else str(label.renderable)
+    text = _text(label)
     return max(len(line) for line in text.splitlines() or [""]) <= label.content_region.width
 
 
@@ -40,8 +45,8 @@ async def test_editor_labels_fit_at_80x24():
         labels = [w for w in scr.query(Label) if (w.id or "").startswith("lab-")]
         assert len(labels) >= 7
         for w in labels:
-            assert _fits(w), (w.id, str(w.content), w.content_region.width)
-        assert "inertia" in str(scr.query_one("#lab-link-inertia", Label).content)
+            assert _fits(w), (w.id, _text(w), w.content_region.width)
+        assert "inertia" in _text(scr.query_one("#lab-link-inertia", Label))
 
 
 @sync

@@ -1,7 +1,8 @@
 """SVG snapshots of the results screen of both paper arms and of the editor (pytest-textual-snapshot).
 
-Textual is pinned exactly in pyproject.toml, and NO_COLOR / TEXTUAL_THEME are cleared (tests/conftest.py):
-both change the rendering.  Update with ``pytest tests/tui --snapshot-update`` after checking the SVGs.
+Textual is pinned exactly in pyproject.toml's test extra (the tui extra allows a range; `make test-textual-range`
+runs the other TUI tests on its ends, without these: tests/conftest.py marks them ``snapshot``), and NO_COLOR /
+TEXTUAL_THEME are cleared (tests/conftest.py): both change the rendering.  Update with ``pytest tests/tui --snapshot-update`` after checking the SVGs.
 """
 
 import pytest

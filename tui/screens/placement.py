@@ -1,7 +1,8 @@
 """The "Which motors?" view: every motor set and sensor set of the arm on the results screen, the minimal ones first.
 
 It runs :func:`armrank.core.analysis.placement.placement_of` (what ``armrank placement`` runs) on the
-results screen's request and built model, in a thread worker with a progress bar (one step per set);
+results screen's request and built model, in a thread worker with a progress bar (one step per set) that
+posts :class:`PlacementScreen.SearchFinished` or :class:`PlacementScreen.SearchFailed`;
 *escape* stops it between two sets and goes back.  ``a`` switches between the results screen's operating
 point and every isolated equilibrium, ``c`` cycles the sensor candidates (positions, velocities, the end
 effector, all).
@@ -14,12 +15,13 @@ from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, VerticalScroll
+from textual.message import Message
 from textual.screen import Screen
 from textual.widgets import DataTable, Footer, Header, Label, ProgressBar, Static
 from textual.worker import get_current_worker
 
 from armrank.core.analysis.pipeline import Arm, Cancelled, Request
-from armrank.core.analysis.placement import SENSOR_POOLS
+from armrank.core.analysis.placement import SENSOR_POOLS, Placement
 from armrank.reports.placement import placement_view, search_cells
 from armrank.tui.fields import describe
 
@@ -40,6 +42,18 @@ def point_cell(p: str) -> str:
 
 
 class PlacementScreen(Screen):
+    class SearchFinished(Message):
+        """The search of run ``generation`` is done (posted by the worker thread)."""
+
+        def __init__(self, generation: int, placement: Placement) -> None:
+            super().__init__()
+            self.generation, self.placement = generation, placement
+
+    class SearchFailed(Message):
+        def __init__(self, generation: int, error: Exception) -> None:
+            super().__init__()
+            self.generation, self.error = generation, error
+
     BINDINGS = [
         Binding("escape", "back", "Back"),
         Binding("a", "toggle_points", "At: point/equilibria"),
@@ -52,7 +66,7 @@ class PlacementScreen(Screen):
         self.request, self.arm, self.point, self.actuated = request, arm, at, list(actuated)
         self.at = at  # the point(s) of the search: the results screen's point, or "equilibria"
         self.sensors = "q"
-        self.result = None
+        self.result: Placement | None = None
         self.running = False
         self.generation = 0
 
@@ -112,30 +126,31 @@ class PlacementScreen(Screen):
         except Cancelled:
             return
         except Exception as e:  # noqa: BLE001 - every error becomes a message on the screen
-            self.app.call_from_thread(self._failed, gen, e)
+            self.post_message(self.SearchFailed(gen, e))
             return
-        self.app.call_from_thread(self._finished, gen, p)
+        self.post_message(self.SearchFinished(gen, p))
 
     def _progress(self, gen: int, done: int, total: int, text: str) -> None:
         if gen == self.generation and self.running:
             self.query_one("#placement-progress", ProgressBar).update(total=total, progress=done)
             self.query_one("#placement-status", Label).update(f"{done}/{total} sets: {text}  (escape stops)")
 
-    def _failed(self, gen: int, e: Exception) -> None:
+    def on_placement_screen_search_failed(self, message: PlacementScreen.SearchFailed) -> None:
         from armrank.core.errors import InputError
 
-        if gen != self.generation:
+        e = message.error
+        if message.generation != self.generation:
             return
         self.running = False
         self.query_one("#placement-progress-row").display = False
         msg = describe(e) if isinstance(e, InputError) else f"{type(e).__name__}: {e}"
         self.query_one("#placement-answer", Static).update(Text("placement failed: " + msg, style="bold red"))
 
-    def _finished(self, gen: int, p) -> None:
-        if gen != self.generation:
-            return
+    def on_placement_screen_search_finished(self, message: PlacementScreen.SearchFinished) -> None:
+        if message.generation != self.generation:
+            return  # stopped: its result is discarded
         self.running = False
-        self.result = p
+        self.result = message.placement
         self.query_one("#placement-progress-row").display = False
         self.show()
 

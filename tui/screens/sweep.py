@@ -1,7 +1,8 @@
 """The sweep view: one joint coordinate or parameter over a range, a margin plotted against it.
 
 The sweep is :func:`armrank.core.sweep.run.run_sweep` on the arm of the results screen (same model,
-parameters, inputs, outputs and operating point), run in a thread worker with a progress bar;
+parameters, inputs, outputs and operating point), run in a thread worker with a progress bar that posts :class:`SweepScreen.SweepFinished` or
+:class:`SweepScreen.SweepFailed`;
 *escape* stops it and keeps the points already done (the core's interrupt path).  An under-actuated
 arm is evaluated only on its equilibria, as on the command line.
 """
@@ -14,12 +15,14 @@ from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.message import Message
 from textual.screen import Screen
 from textual.widgets import Button, Footer, Header, Input, Label, ProgressBar, Select, Static
 from textual.worker import get_current_worker
 
 from armrank.core.linear.info import REFERENCE_ID
 from armrank.core.model.params import by_link
+from armrank.core.sweep.grid import SweepResult
 from armrank.core.sweep.margins import metric_name
 from armrank.tui.fields import describe
 from armrank.tui.messages import ExportFile
@@ -33,6 +36,18 @@ TECHNIQUE = REFERENCE_ID
 
 
 class SweepScreen(Screen):
+    class SweepFinished(Message):
+        """The sweep of run ``generation`` is done, or stopped with the points done (posted by the worker thread)."""
+
+        def __init__(self, generation: int, result: SweepResult, metric: str) -> None:
+            super().__init__()
+            self.generation, self.result, self.metric = generation, result, metric
+
+    class SweepFailed(Message):
+        def __init__(self, generation: int, error: Exception) -> None:
+            super().__init__()
+            self.generation, self.error = generation, error
+
     DEFAULT_CSS = """
     SweepScreen #sweep-over2 { width: 16; }
     SweepScreen #sweep-over2-label { width: auto; padding: 0 1; color: $text-muted; }
@@ -50,7 +65,7 @@ class SweepScreen(Screen):
         self.recipe = recipe  # how the command line builds this arm (recorded in the exported grid), None for an editor arm
         self.overs: list[str] = []  # the axes of the last run, as --over texts
         self.command: str | None = None  # the armrank sweep command of the grid shown
-        self.result = None
+        self.result: SweepResult | None = None
         self.running = False
         self.stop = False  # escape while running: the worker stops at its next chunk, keeping what is done
         self.generation = 0
@@ -155,9 +170,9 @@ class SweepScreen(Screen):
         try:
             res = run_sweep(self.recipe, over, opts, model=self.model, progress=progress, chunk=chunk)
         except Exception as e:  # noqa: BLE001 - every error becomes a message on the screen
-            self.app.call_from_thread(self._failed, gen, e)
+            self.post_message(self.SweepFailed(gen, e))
             return
-        self.app.call_from_thread(self._finished, gen, res, key)
+        self.post_message(self.SweepFinished(gen, res, key))
 
     def options(self):
         from armrank.core.sweep.grid import SweepOptions
@@ -169,20 +184,20 @@ class SweepScreen(Screen):
         if gen == self.generation and self.running:
             self.query_one("#sweep-progress", ProgressBar).update(total=total, progress=done)
 
-    def _failed(self, gen: int, e: Exception) -> None:
-        if gen != self.generation:
+    def on_sweep_screen_sweep_failed(self, message: SweepScreen.SweepFailed) -> None:
+        if message.generation != self.generation:
             return
         self.running = False
         self.query_one("#sweep-progress-row").display = False
-        self.query_one("#sweep-error", Label).update(f"sweep failed: {e}")
+        self.query_one("#sweep-error", Label).update(f"sweep failed: {message.error}")
 
-    def _finished(self, gen: int, res, key: str) -> None:
-        if gen != self.generation:
+    def on_sweep_screen_sweep_finished(self, message: SweepScreen.SweepFinished) -> None:
+        if message.generation != self.generation:
             return
         self.running = False
-        self.result = res
+        self.result = message.result
         self.query_one("#sweep-progress-row").display = False
-        self.show(key)
+        self.show(message.metric)
 
     # ---- showing ------------------------------------------------------------------------------
     def show(self, key: str | None = None) -> None:
