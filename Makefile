@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 PYTEST := PYTHONSAFEPATH=1 TEXTUAL_THEME= NO_COLOR= $(BIN)/python -m pytest
 
-.PHONY: venv test test-slow test-all browser report tui bench lint golden clean
+.PHONY: venv test test-slow test-all test-textual-range browser report tui bench lint golden clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -22,6 +22,26 @@ test-slow: $(STAMP) browser
 	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin,urdf-examples,browser]'  # Pinocchio (oracle) and a packaged Panda URDF
 	command -v tmux >/dev/null || { command -v apt-get >/dev/null && apt-get install -y -q tmux >/dev/null; } || echo "no tmux: the tests in a real terminal skip"
 	$(PYTEST) -q -m 'slow or oracle' || [ $$? -eq 5 ]  # 5: nothing collected
+	$(MAKE) test-textual-range
+
+# the tui extra allows a range of Textual releases; the test extra pins the one the SVG snapshots are of.  The TUI
+# tests but the snapshots (and the slow ones, and tmux) run on the lowest release the range allows and on the
+# highest: each is `pip install --target build/textual-lowest|highest` of that Textual with the dependencies pip
+# resolves for it, put before the dev venv's site-packages (PYTHONPATH; the subprocess tests inherit it), so the
+# code under test imports exactly that Textual.  Both run at once; their logs stay in build/textual-*.log.
+TEXTUAL_REQ = $(shell $(BIN)/python -c "import tomllib; print(next(r for r in tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['tui'] if r.startswith('textual')))")
+test-textual-range: $(STAMP)
+	@req='$(TEXTUAL_REQ)'; low=$$(echo "$$req" | sed -n 's/^textual *>= *\([0-9][0-9.]*\).*/\1/p'); \
+	[ -n "$$low" ] || { echo "the tui extra's $$req names no lowest release (textual>=X,...)"; exit 1; }; \
+	one() { d=build/textual-$$1; rm -rf $$d; mkdir -p build; \
+	  $(BIN)/python -m pip install -q --target $$d "$$2" >$$d.log 2>&1 \
+	  && PYTHONPATH=$(CURDIR)/$$d $(PYTEST) -q -p no:cacheprovider -p no:textual-snapshot -m 'not snapshot and not slow' \
+	       --ignore=tests/tui/test_tmux.py tests/tui >>$$d.log 2>&1; rc=$$?; \
+	  v=$$(PYTHONPATH=$(CURDIR)/$$d $(BIN)/python -c 'import importlib.metadata as m; print(m.version("textual"))' 2>/dev/null); \
+	  echo "textual $${v:-?} ($$1, $$2): $$(tail -n 1 $$d.log)"; return $$rc; }; \
+	one lowest "textual==$$low" & a=$$!; one highest "$$req" & b=$$!; \
+	wait $$a; ra=$$?; wait $$b; rb=$$?; \
+	[ $$ra -eq 0 ] && [ $$rb -eq 0 ] || { echo "failed: see build/textual-lowest.log, build/textual-highest.log"; exit 1; }
 
 # the browser test (tests/test_browser.py): Debian's Chromium and Playwright, which drives it; Playwright's own
 # browser builds are never downloaded (the test launches /usr/bin/chromium). Without apt-get as root, the test skips.
