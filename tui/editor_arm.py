@@ -8,11 +8,13 @@ a whole and "unsaved" is an equality.  Keys the editor has no field for (a file'
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
-from armrank.core.arms.spec import field_path
+from armrank.core.arms.spec import ArmSpec, field_path, load_spec, spec_from_dict, spec_to_dict
+from armrank.core.errors import InputError
 
 LINK_FIELDS = ("mass", "length", "com", "inertia", "friction")
 DERIVED = ("com", "inertia")  # follow mass and length until the user types them
@@ -126,3 +128,35 @@ class EditorArm:
         """The arm with these rows; outputs that no longer exist are no longer sensed."""
         arm = dataclasses.replace(self, links=tuple(links))
         return dataclasses.replace(arm, sensed=tuple(o for o in self.sensed if o in arm.outputs))
+
+
+def default_spec(n: int = 1) -> dict[str, Any]:
+    """A planar arm of ``n`` default links, every joint position sensed, as a spec dict."""
+    return EditorArm.new(n).to_dict()
+
+
+def check_planar(spec: dict[str, Any] | EditorArm) -> ArmSpec:
+    """The validated spec of a planar arm; a DH arm is refused with the way to run it (the editor's link
+    fields, length and com, are those of planar chains)."""
+    d = copy.deepcopy(spec.to_dict() if isinstance(spec, EditorArm) else spec)
+    if d.get("kind") != "planar":
+        raise InputError("kind", f"{d.get('kind')!r} arms cannot be built here: the editor's link fields (length, com) "
+                         "are those of planar chains; write a DH arm as a TOML file and run `armrank analyze FILE`", "planar")
+    return spec_from_dict(d)
+
+
+def load_editable(path: str) -> EditorArm:
+    """A spec file as the editor's arm: validated as written (errors name its fields), then a planar arm."""
+    import os
+
+    if os.path.isdir(path):
+        raise InputError("path", f"{path!r} is a directory")
+    if not os.path.exists(path):
+        raise InputError("path", f"{path!r} not found")
+    d = spec_to_dict(load_spec(path))
+    if d.get("kind", "planar") != "planar":
+        raise InputError(f"{os.path.basename(path)}: kind", f"{d.get('kind')!r} arms cannot be edited here: the editor "
+                         "builds planar chains; analyse the file with `armrank analyze FILE`", "planar")
+    arm = EditorArm.from_dict(d)
+    check_planar(arm)
+    return arm

@@ -54,7 +54,7 @@ async def _check(pilot, name: str, seen: dict[str, list[str]]) -> None:
 @pytest.mark.slow  # 4-10 s: make test stays well under 10 minutes on CI; make test-slow (CI) runs it
 @sync
 async def test_tab_order_follows_the_screen_and_m2_is_six_tabs_into_the_parameters():
-    from armrank.tui.screens.results import ParamInput
+    from armrank.tui.widgets.number_input import ParamInput
 
     seen: dict[str, list[str]] = {}
     app = make_app()

@@ -8,7 +8,8 @@ from conftest import REPO
 
 from armrank.core.arms.spec import check_field
 from armrank.core.errors import InputError
-from armrank.tui.screens.editor import check_planar, default_spec, load_editable, typed
+from armrank.tui.editor_arm import check_planar, default_spec, load_editable
+from armrank.tui.screens.editor import typed
 from armrank.tui.session import check_param
 
 

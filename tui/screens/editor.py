@@ -9,7 +9,6 @@ one validator, a bad one refused with the allowed range shown.
 
 from __future__ import annotations
 
-import copy
 from typing import TYPE_CHECKING, Any
 
 from rich.text import Text
@@ -21,11 +20,12 @@ from textual.reactive import var
 from textual.screen import Screen
 from textual.widgets import Button, DataTable, Footer, Header, Input, Label, Select, SelectionList, Static
 
-from armrank.core.arms.spec import ANGLES, KINDS, PLANES, ZEROS, ArmSpec, check_field, field_path, load_spec, spec_from_dict, spec_to_dict
+from armrank.core.arms.spec import ANGLES, KINDS, PLANES, ZEROS, check_field, field_path
 from armrank.core.errors import InputError
-from armrank.tui.editor_arm import DERIVED, LINK_FIELDS, EditorArm, LinkRow, derived
+from armrank.tui.editor_arm import DERIVED, LINK_FIELDS, EditorArm, LinkRow, check_planar, derived, load_editable
 from armrank.tui.messages import OpenResults
 from armrank.tui.widgets.armpane import WIDE, SpecArmPane
+from armrank.tui.widgets.links_table import LinksTable
 from armrank.tui.widgets.number_input import NumberInput
 
 if TYPE_CHECKING:
@@ -33,11 +33,6 @@ if TYPE_CHECKING:
 
 CHOICES = {"kind": KINDS, "plane": PLANES, "angles": ANGLES, "zero": ZEROS}  # the spec's own choices
 ALLOWED = {"mass": "> 0", "length": "> 0", "com": "0 .. length", "inertia": ">= 0", "friction": ">= 0"}
-
-
-def default_spec(n: int = 1) -> dict[str, Any]:
-    """A planar arm of ``n`` default links, every joint position sensed, as a spec dict."""
-    return EditorArm.new(n).to_dict()
 
 
 def typed(text: object) -> object:
@@ -61,33 +56,6 @@ def link_path(i: int, key: str) -> str:
     return f"links.{i + 1}.{key}"
 
 
-def check_planar(spec: dict[str, Any] | EditorArm) -> ArmSpec:
-    """The validated spec of a planar arm; a DH arm is refused with the way to run it (the editor's link
-    fields, length and com, are those of planar chains)."""
-    d = copy.deepcopy(spec.to_dict() if isinstance(spec, EditorArm) else spec)
-    if d.get("kind") != "planar":
-        raise InputError("kind", f"{d.get('kind')!r} arms cannot be built here: the editor's link fields (length, com) "
-                         "are those of planar chains; write a DH arm as a TOML file and run `armrank analyze FILE`", "planar")
-    return spec_from_dict(d)
-
-
-def load_editable(path: str) -> EditorArm:
-    """A spec file as the editor's arm: validated as written (errors name its fields), then a planar arm."""
-    import os
-
-    if os.path.isdir(path):
-        raise InputError("path", f"{path!r} is a directory")
-    if not os.path.exists(path):
-        raise InputError("path", f"{path!r} not found")
-    d = spec_to_dict(load_spec(path))
-    if d.get("kind", "planar") != "planar":
-        raise InputError(f"{os.path.basename(path)}: kind", f"{d.get('kind')!r} arms cannot be edited here: the editor "
-                         "builds planar chains; analyse the file with `armrank analyze FILE`", "planar")
-    arm = EditorArm.from_dict(d)
-    check_planar(arm)
-    return arm
-
-
 SHORT_UNIT = {"mass": "kg", "length": "m", "com": "m", "inertia": "kg m²", "friction": "N m s"}
 FIELD_LABEL = {"mass": "mass", "length": "length", "com": "com", "inertia": "inertia", "friction": "friction"}
 
@@ -99,19 +67,6 @@ def fit_label(name: str, allowed: str, unit: str, room: int) -> str:
         if len(text) <= room:
             return text
     return name
-
-
-class LinksTable(DataTable):
-    """The links, one row each; the keys act on the highlighted link."""
-
-    BINDINGS = [
-        Binding("a", "screen.add_link", "Add link"),
-        Binding("x,delete", "screen.remove_link", "Remove", show=False),  # the buttons show these
-        Binding("t", "screen.toggle_joint", "R/P", show=False),
-        Binding("m", "screen.toggle_motor", "Motor", show=False),
-        Binding("ctrl+up,left_square_bracket", "screen.move(-1)", "Move up", show=False),
-        Binding("ctrl+down,right_square_bracket", "screen.move(1)", "Move down", show=False),
-    ]
 
 
 class EditorScreen(Screen):

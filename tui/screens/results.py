@@ -32,16 +32,11 @@ from armrank.tui.fields import describe
 from armrank.tui.messages import ExportReport
 from armrank.tui.session import check_param
 from armrank.tui.widgets.armpane import WIDE, ArmPane
-from armrank.tui.widgets.number_input import NumberInput
+from armrank.tui.widgets.model_text import model_text
+from armrank.tui.widgets.number_input import ParamInput
 from armrank.tui.widgets.verdicts import TechniqueColumn, all_warnings, cards_per_row, fill_summary, order, rank_text, short, why_text
 
 TABS = ("summary", "techniques", "ranks", "audit", "model", "params")
-
-
-class ParamInput(NumberInput):
-    """A parameter's value in the Parameters tab; up and down move between the values as Tab does."""
-
-    BINDINGS = [Binding("down", "app.focus_next", show=False), Binding("up", "app.focus_previous", show=False)]
 
 
 class ResultsScreen(Screen):
@@ -266,7 +261,7 @@ class ResultsScreen(Screen):
             rt.append_text(rank_text(a, tid, self.digits))
         self.query_one("#ranks-text", Static).update(rt)
         self._show_audit(a)
-        self._show_model(a)
+        self.query_one("#model-text", Static).update(model_text(a, self.digits))
         await self._show_params(a)
 
     def _show_columns(self, a) -> None:
@@ -321,53 +316,6 @@ class ResultsScreen(Screen):
             table.add_row(r.equation, short(r.technique), r.matrix,
                           "—" if r.max_abs_diff is None else fmt(r.max_abs_diff, 3),
                           Text("yes", style="green") if r.matches else Text("NO", style="bold red"), r.note)
-
-    def _show_model(self, a) -> None:
-        m = a.model
-        if not m.symbolic:
-            self.query_one("#model-text", Static).update(self._numeric_model_text(a))
-            return
-        import sympy as sp
-
-        t = Text()
-        t.append(f"{m.name}: {m.source}\n", style="bold")
-        t.append("W(z1) z2' + V(z1, z2) z2 + X(z1) = u   (eq. 1)   joints: " +
-                 ", ".join(f"z1_{i + 1} = {lab}" for i, lab in enumerate(m.joint_labels or [f"q{i + 1}" for i in range(m.n)])) + "\n\n")
-        for name, M in (("W", m.W), ("V", m.V), ("X", m.X)):
-            t.append(f"{name} =\n", style="bold")
-            try:
-                t.append(sp.pretty(M, use_unicode=True, wrap_line=False) + "\n\n")
-            except Exception:  # noqa: BLE001 - pretty printing is cosmetic; fall back to str
-                t.append(str(M) + "\n\n")
-        if m.friction is not None:
-            t.append("F =\n", style="bold")
-            t.append(sp.pretty(m.friction, use_unicode=True, wrap_line=False) + "\n\n")
-        if m.notes:
-            t.append("notes\n", style="bold")
-            for n in m.notes:
-                t.append("• " + n + "\n")
-        self.query_one("#model-text", Static).update(t)
-
-    def _numeric_model_text(self, a) -> Text:
-        """A numeric chain (URDF) has no symbolic W, V, X: its joints, and W, X at the operating point."""
-        from armrank.reports.terminal import matrix_text
-
-        m, ev = a.model, a.model.eval(a.point.q)
-        t = Text()
-        t.append(f"{m.name}: {m.source}\n", style="bold")
-        t.append("numeric model (no symbolic terms): W and X at the operating point, where z2 = 0\n\n")
-        for i, lab in enumerate(m.joint_labels or []):
-            t.append(f"  z1_{i + 1} = {lab}\n")
-        t.append("\nW(q0) =\n", style="bold")
-        t.append_text(matrix_text(ev.W, self.digits))
-        t.append("\n\nX(q0) =\n", style="bold")
-        t.append_text(matrix_text(ev.X.reshape(-1, 1), self.digits))
-        t.append("\n\n")
-        if m.notes:
-            t.append("notes\n", style="bold")
-            for n in m.notes:
-                t.append("• " + n + "\n")
-        return t
 
     async def _show_params(self, a) -> None:
         """One row per parameter, link by link (m1, l1, lc1, I1, b1, m2, ..., g last): the order of a spec."""

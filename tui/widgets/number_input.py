@@ -3,7 +3,10 @@ contains one; Textual otherwise gives every printable key to the focused input f
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from textual import events
+from textual.binding import Binding, BindingType
 from textual.widgets import Input
 
 
@@ -18,3 +21,9 @@ class NumberInput(Input):
     def on_key(self, event: events.Key) -> None:
         if event.character == "?":
             event.prevent_default()  # Input's own (base class) key handler would type it; the screen's binding opens help
+
+
+class ParamInput(NumberInput):
+    """A parameter's value in the Parameters tab; up and down move between the values as Tab does."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [Binding("down", "app.focus_next", show=False), Binding("up", "app.focus_previous", show=False)]
