@@ -41,7 +41,7 @@ def test_import_contracts(tmp_path):
     r = subprocess.run([lint, "--no-cache"], capture_output=True, text=True, cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)})
     assert r.returncode == 0, r.stdout + r.stderr
     kept = re.search(r"Contracts: (\d+) kept, 0 broken", r.stdout)
-    assert kept and int(kept.group(1)) >= 6, r.stdout  # headless core, CLI and reports without Textual, two layer stacks, no cycles
+    assert kept and int(kept.group(1)) >= 7, r.stdout  # core, CLI, reports, widgets, two layer stacks, no cycles
 
 
 def test_no_module_imports_another_modules_private_names():

@@ -140,6 +140,11 @@ class Request:
         return replace(self, **changes)
 
 
+    def with_params(self, params: Mapping[str, float]) -> Request:
+        """This request with the model's parameter values ``params`` (the TUI's Parameters tab)."""
+        return replace(self, params=_params(params))
+
+
 def motors_text(motors: Motors | None) -> str | None:
     """The command line's form of a choice of motors (``1,3``, ``all``, ``none``), ``None`` for the arm's own."""
     if motors is None:

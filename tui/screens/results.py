@@ -1,44 +1,68 @@
 """The results screen: the techniques side by side, rank tests, audit, the symbolic model, parameters.
 
-Derivation and analysis run in a thread worker.  A thread cannot be killed, so *cancel* discards
-the result of the run in flight (the screen says so) and leaves the screen usable at once.
+Derivation and analysis run in a thread worker, which posts :class:`ResultsScreen.AnalysisFinished` or
+:class:`ResultsScreen.AnalysisFailed`; the analysis shown, the digits, the latency and the busy flag are the
+screen's reactive state.  A thread cannot be killed, so *cancel* discards the result of the run in flight
+(the screen says so) and leaves the screen usable at once.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import replace
+from typing import Any, ClassVar
 
 from rich.text import Text
 from textual import on, work
 from textual.app import ComposeResult
-from textual.binding import Binding
+from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, ScrollableContainer, Vertical, VerticalScroll
+from textual.message import Message
+from textual.message_pump import MessagePump
+from textual.reactive import var
 from textual.screen import Screen
 from textual.widgets import DataTable, Footer, Header, Input, Label, ProgressBar, Static, TabbedContent, TabPane
 from textual.worker import get_current_worker
 
+from armrank.core.analysis.analyze import Analysis
 from armrank.core.analysis.pipeline import Arm, Cancelled, Request, Run, label, run, with_params
 from armrank.core.model.params import by_link
+from armrank.core.operating.point import Origin
 from armrank.reports.terminal import DEFAULT_DIGITS, MAX_DIGITS, MIN_DIGITS, fmt, vector_text
 from armrank.tui.fields import describe
+from armrank.tui.messages import ExportReport
 from armrank.tui.session import check_param
 from armrank.tui.widgets.armpane import WIDE, ArmPane
-from armrank.tui.widgets.number_input import NumberInput
+from armrank.tui.widgets.model_text import model_text
+from armrank.tui.widgets.number_input import ParamInput
 from armrank.tui.widgets.verdicts import TechniqueColumn, all_warnings, cards_per_row, fill_summary, order, rank_text, short, why_text
 
 TABS = ("summary", "techniques", "ranks", "audit", "model", "params")
 
 
-class ParamInput(NumberInput):
-    """A parameter's value in the Parameters tab; up and down move between the values as Tab does."""
-
-    BINDINGS = [Binding("down", "app.focus_next", show=False), Binding("up", "app.focus_previous", show=False)]
-
-
 class ResultsScreen(Screen):
-    BINDINGS = [
+    class AnalysisFinished(Message):
+        """A run's analysis is in (posted by the worker thread); ``generation`` says which run it was."""
+
+        def __init__(self, generation: int, run: Run, latency_ms: float) -> None:
+            super().__init__()
+            self.generation, self.run, self.latency_ms = generation, run, latency_ms
+
+    class AnalysisFailed(Message):
+        """A run ended in an error (an ``InputError``, a ``ComputationError`` or any other)."""
+
+        def __init__(self, generation: int, error: Exception) -> None:
+            super().__init__()
+            self.generation, self.error = generation, error
+
+    class ParamsEdited(Message):
+        """An accepted Parameters-tab edit: every parameter edited so far, by name."""
+
+        def __init__(self, params: dict[str, float]) -> None:
+            super().__init__()
+            self.params = params
+
+    BINDINGS: ClassVar[list[BindingType]] = [
         Binding("escape", "back", "Back"),
         Binding("o", "oppoint", "Point"),
         Binding("i", "io", "I/O"),
@@ -50,20 +74,27 @@ class ResultsScreen(Screen):
         Binding("minus", "digits(-1)", "-digits", show=False),
         Binding("r", "rerun", "Re-run", show=False),
         Binding("question_mark,f1", "app.help", "Help"),
-    ] + [Binding(str(k + 1), f"tab('{t}')", t, show=False, priority=True) for k, t in enumerate(TABS)]
+        *(Binding(str(k + 1), f"tab('{t}')", t, show=False, priority=True) for k, t in enumerate(TABS)),
+    ]
 
-    def __init__(self, request: Request, arm: Arm | None = None, on_params: Callable[[dict[str, float]], None] | None = None, **kw):
+    analysis: var[Analysis | None] = var(None, init=False, always_update=True)  # the analysis shown (watch_analysis shows it)
+    digits = var(DEFAULT_DIGITS, init=False)  # significant digits of the matrices and vectors shown
+    latency_ms = var(0.0, init=False)  # how long the last run took, start to result
+    running = var(False, init=False)  # a run is in flight: the progress row shows
+
+    def __init__(self, request: Request, arm: Arm | None = None, params_to: MessagePump | None = None, show_timings: bool = True,
+                 **kw: Any) -> None:
         super().__init__(**kw)
         self.request = request
-        # hears every accepted Parameters-tab edit (all of them, by name): the editor that opened this screen
+        self.show_timings = show_timings  # the latency in the context line (off in snapshot tests: timings vary)
+        # hears every accepted Parameters-tab edit (a ParamsEdited message): the editor that opened this screen
         # carries them back to its arm; a preset or a file has none, and its edits stay on this screen
-        self.on_params = on_params
+        self.params_to = params_to
         self.arm = arm  # the built model (derived once), reused for every re-analysis
-        self.analysis = None
-        self.digits = DEFAULT_DIGITS
         self.generation = 0
-        self.running = False
         self.last: Run | None = None
+        self.param_names: list[str] = []
+        self._t_start = 0.0
 
     # ---- layout -------------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -107,8 +138,6 @@ class ResultsScreen(Screen):
         """(Re-)analyse the request in a worker; a run already in flight is superseded."""
         self.generation += 1
         self.running = True
-        row = self.query_one("#progress-row")
-        row.display = True
         self.query_one("#progress", ProgressBar).update(progress=0)
         self._status("starting…")
         self._t_start = time.perf_counter()
@@ -127,35 +156,46 @@ class ResultsScreen(Screen):
         except Cancelled:
             return
         except Exception as e:  # noqa: BLE001 - every error becomes a message on the screen
-            self.app.call_from_thread(self._failed, gen, e)
+            self.post_message(self.AnalysisFailed(gen, e))
             return
         if not worker.is_cancelled:
-            self.app.call_from_thread(self._finished, gen, out)
+            self.post_message(self.AnalysisFinished(gen, out, (time.perf_counter() - self._t_start) * 1000))
 
     def _progress(self, gen: int, step: int, text: str) -> None:
         if gen == self.generation and self.running:
             self.query_one("#progress", ProgressBar).update(progress=step)
             self._status("finishing" if text == "done" else text + "…  (escape cancels)")
 
-    async def _finished(self, gen: int, out: Run) -> None:
-        if gen != self.generation:
-            return  # a cancelled or superseded run: its result is discarded
+    def on_results_screen_analysis_finished(self, message: ResultsScreen.AnalysisFinished) -> None:
+        if message.generation != self.generation:
+            message.stop()  # a cancelled or superseded run: its result is discarded, and nobody else hears of it
+            return
+        self.arm = message.run.arm
+        self.last = message.run
+        self.latency_ms = message.latency_ms
+        self.analysis = message.run.analysis  # shown by watch_analysis, which then clears the busy flag
+
+    async def watch_analysis(self) -> None:
+        await self.show()
         self.running = False
-        self.arm = out.arm
-        self.last = out
-        self.analysis = out.analysis
-        ms = (time.perf_counter() - self._t_start) * 1000
-        self.query_one("#progress-row").display = False
-        self.app.last_latency_ms = ms
+
+    async def watch_digits(self) -> None:
         await self.show()
 
-    def _failed(self, gen: int, e: Exception) -> None:
-        if gen != self.generation:
+    def validate_digits(self, digits: int) -> int:
+        return max(MIN_DIGITS, min(MAX_DIGITS, digits))
+
+    def watch_running(self, running: bool) -> None:
+        self.query_one("#progress-row").display = running
+
+    def on_results_screen_analysis_failed(self, message: ResultsScreen.AnalysisFailed) -> None:
+        if message.generation != self.generation:
+            message.stop()
             return
         from armrank.core.errors import ComputationError, InputError
 
+        e = message.error
         self.running = False
-        self.query_one("#progress-row").display = False
         msg = describe(e) if isinstance(e, InputError) else f"computation failed: {e}" if isinstance(e, ComputationError) \
             else f"{type(e).__name__}: {e}"
         self.app.notify(msg, title="analysis failed", severity="error", timeout=8)
@@ -169,7 +209,6 @@ class ResultsScreen(Screen):
             self.generation += 1  # the worker's result will not be shown
             self.running = False
             self.workers.cancel_group(self, "analysis")
-            self.query_one("#progress-row").display = False
             self.app.notify("analysis cancelled; the computation in flight finishes in the background and its result is discarded",
                             title="cancelled", timeout=4)
             if self.analysis is None:
@@ -193,8 +232,8 @@ class ResultsScreen(Screen):
         ctx.append(f"at {p.label}: u0 = {vector_text(p.u, self.digits)}  ")
         ctx.append("free equilibrium (u0 = 0)" if p.free_equilibrium else "held by u0" if p.equilibrium
                    else "NOT an equilibrium", style="" if p.equilibrium else "bold yellow")
-        if self.last is not None and self.app.show_timings:
-            ctx.append(f"   ({self.app.last_latency_ms:.0f} ms)", style="dim")
+        if self.last is not None and self.show_timings:
+            ctx.append(f"   ({self.latency_ms:.0f} ms)", style="dim")
         self.query_one("#context", Static).update(ctx)
         self.sub_title = f"{m.name} at {p.label}"
         fill_summary(self.query_one("#summary-table", DataTable), a)
@@ -223,7 +262,7 @@ class ResultsScreen(Screen):
             rt.append_text(rank_text(a, tid, self.digits))
         self.query_one("#ranks-text", Static).update(rt)
         self._show_audit(a)
-        self._show_model(a)
+        self.query_one("#model-text", Static).update(model_text(a, self.digits))
         await self._show_params(a)
 
     def _show_columns(self, a) -> None:
@@ -279,64 +318,17 @@ class ResultsScreen(Screen):
                           "—" if r.max_abs_diff is None else fmt(r.max_abs_diff, 3),
                           Text("yes", style="green") if r.matches else Text("NO", style="bold red"), r.note)
 
-    def _show_model(self, a) -> None:
-        m = a.model
-        if not m.symbolic:
-            self.query_one("#model-text", Static).update(self._numeric_model_text(a))
-            return
-        import sympy as sp
-
-        t = Text()
-        t.append(f"{m.name}: {m.source}\n", style="bold")
-        t.append("W(z1) z2' + V(z1, z2) z2 + X(z1) = u   (eq. 1)   joints: " +
-                 ", ".join(f"z1_{i + 1} = {lab}" for i, lab in enumerate(m.joint_labels or [f"q{i + 1}" for i in range(m.n)])) + "\n\n")
-        for name, M in (("W", m.W), ("V", m.V), ("X", m.X)):
-            t.append(f"{name} =\n", style="bold")
-            try:
-                t.append(sp.pretty(M, use_unicode=True, wrap_line=False) + "\n\n")
-            except Exception:  # noqa: BLE001 - pretty printing is cosmetic; fall back to str
-                t.append(str(M) + "\n\n")
-        if m.friction is not None:
-            t.append("F =\n", style="bold")
-            t.append(sp.pretty(m.friction, use_unicode=True, wrap_line=False) + "\n\n")
-        if m.notes:
-            t.append("notes\n", style="bold")
-            for n in m.notes:
-                t.append("• " + n + "\n")
-        self.query_one("#model-text", Static).update(t)
-
-    def _numeric_model_text(self, a) -> Text:
-        """A numeric chain (URDF) has no symbolic W, V, X: its joints, and W, X at the operating point."""
-        from armrank.reports.terminal import matrix_text
-
-        m, ev = a.model, a.model.eval(a.point.q)
-        t = Text()
-        t.append(f"{m.name}: {m.source}\n", style="bold")
-        t.append("numeric model (no symbolic terms): W and X at the operating point, where z2 = 0\n\n")
-        for i, lab in enumerate(m.joint_labels or []):
-            t.append(f"  z1_{i + 1} = {lab}\n")
-        t.append("\nW(q0) =\n", style="bold")
-        t.append_text(matrix_text(ev.W, self.digits))
-        t.append("\n\nX(q0) =\n", style="bold")
-        t.append_text(matrix_text(ev.X.reshape(-1, 1), self.digits))
-        t.append("\n\n")
-        if m.notes:
-            t.append("notes\n", style="bold")
-            for n in m.notes:
-                t.append("• " + n + "\n")
-        return t
-
     async def _show_params(self, a) -> None:
         """One row per parameter, link by link (m1, l1, lc1, I1, b1, m2, ..., g last): the order of a spec."""
         form = self.query_one("#params-form", Vertical)
         m = a.model
-        where = ("and goes back to the editor's arm" if self.on_params is not None else
+        where = ("and goes back to the editor's arm" if self.params_to is not None else
                  "and holds on this screen (its sweep, its export), not in the preset or file")
         self.query_one("#params-intro", Static).update(
             f"A value typed, then enter, is analysed (nothing derived again) {where}.  Tab or up/down moves.")
         values = {s.name: v for s, v in m.params.items()}
         names = by_link(values)
-        if form.children and getattr(self, "param_names", None) != names:
+        if form.children and self.param_names != names:
             await form.remove_children()
         if form.children:
             for k, name in enumerate(names):
@@ -358,7 +350,7 @@ class ResultsScreen(Screen):
     def _param_changed(self, event: Input.Changed) -> None:
         from armrank.core.errors import InputError
 
-        k = int(event.input.id.removeprefix("param-"))
+        k = int((event.input.id or "").removeprefix("param-"))
         name = self.param_names[k]
         err = self.query_one(f"#param-err-{k}", Label)
         try:
@@ -375,15 +367,15 @@ class ResultsScreen(Screen):
     def _param_submitted(self, event: Input.Submitted) -> None:
         from armrank.core.errors import InputError
 
-        name = self.param_names[int(event.input.id.removeprefix("param-"))]
+        name = self.param_names[int((event.input.id or "").removeprefix("param-"))]
         try:
             v = check_param(name, event.value, self._param_values(), strict=self._strict())
         except InputError as e:
             self.app.notify(describe(e), severity="error", title="not applied")
             return
-        self.request = replace(self.request, params={**dict(self.request.params), name: v})
-        if self.on_params is not None:
-            self.on_params(dict(self.request.params))
+        self.request = self.request.with_params({**dict(self.request.params), name: v})
+        if self.params_to is not None:
+            self.params_to.post_message(self.ParamsEdited(dict(self.request.params)))
         self.start()
 
     def _strict(self) -> bool:
@@ -408,39 +400,39 @@ class ResultsScreen(Screen):
         self.set_focus(tabs.query_one(Tabs))
         tabs.active = tab
 
-    async def action_digits(self, d: int) -> None:
-        self.digits = max(MIN_DIGITS, min(MAX_DIGITS, self.digits + d))
+    def action_digits(self, d: int) -> None:
+        self.digits += d  # clamped by validate_digits; watch_digits shows the analysis again
         self.app.notify(f"{self.digits} significant digits", timeout=1.5)
-        await self.show()
 
-    def _need_model(self) -> bool:
-        if self.analysis is None:
+    def _shown(self) -> tuple[Analysis, Arm] | None:
+        """The analysis on the screen and the arm it was built from; None (and a warning) before there is one."""
+        if self.analysis is None or self.arm is None:
             self.app.notify("no analysis yet", severity="warning")
-            return False
-        return True
+            return None
+        return self.analysis, self.arm
 
     def action_oppoint(self) -> None:
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
         from armrank.tui.screens.modals import OperatingPointScreen
 
-        a = self.analysis
+        a, _ = shown
 
         def done(at: str | None) -> None:
             if at:
-                self.request = replace(self.request, at=at)
+                self.request = self.request.with_choice(at=at)
                 self.start()
 
         self.app.push_screen(OperatingPointScreen(a.model, list(a.io.actuated), list(a.io.sensed), str(self.request.at)), done)
 
     def action_io(self) -> None:
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
         from armrank.tui.screens.modals import IOScreen
 
-        a = self.analysis
+        a, _ = shown
 
-        def done(res) -> None:
+        def done(res: tuple[list[int], list[str]] | None) -> None:
             if res is not None:
                 actuated, sensed = res
                 self.request = replace(self.request, actuated=tuple(actuated), sensed=tuple(sensed))
@@ -475,34 +467,34 @@ class ResultsScreen(Screen):
             except InputError as e:  # an InputError is also a ValueError: checked on its own
                 self.app.notify(describe(e), severity="error")
                 return
-            self.request = replace(self.request, n=n, params={}, at="origin", actuated=None, sensed=None)
+            self.request = replace(self.request, n=n, params=(), at=Origin(), actuated=None, sensed=None)
             self.arm = None
             self.start()
 
         self.app.push_screen(PathPrompt(f"Number of links of {p.name} (1..{MAX_N})", str(self.request.n or p.default_n)), done)
 
     def action_export(self) -> None:
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
-        self.app.export([self.analysis], default_name=self.analysis.model.name)
+        self.post_message(ExportReport([shown[0]], shown[0].model.name))
 
     def action_sweep(self) -> None:
         """A coordinate or parameter over a range, a margin plotted against it (the sweep view)."""
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
         from armrank.tui.screens.sweep import SweepScreen
-
-        a = self.analysis
         from armrank.tui.session import sweep_request
 
-        model = with_params(self.arm.model, dict(self.request.params))
+        a, arm = shown
+        model = with_params(arm.model, dict(self.request.params))
         self.app.push_screen(SweepScreen(model, list(a.io.actuated), list(a.io.sensed), str(self.request.at),
                                          request=sweep_request(self.request, model)))
 
     def action_placement(self) -> None:
         """Every motor set and sensor set at this point, the minimal ones first (the "Which motors?" view)."""
-        if not self._need_model():
+        if (shown := self._shown()) is None:
             return
         from armrank.tui.screens.placement import PlacementScreen
 
-        self.app.push_screen(PlacementScreen(self.request, self.arm, str(self.request.at), list(self.analysis.io.actuated)))
+        a, arm = shown
+        self.app.push_screen(PlacementScreen(self.request, arm, str(self.request.at), list(a.io.actuated)))
