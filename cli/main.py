@@ -14,6 +14,7 @@ from armrank.cli import signals
 from armrank.cli.exitcodes import Exit
 from armrank.core.linear.info import IDS as TECHNIQUE_IDS
 from armrank.core.linear.info import REFERENCE_ID
+from armrank.reports.render import FORMATS as REPORT_FORMATS
 
 
 def _fail(code: Exit, msg: str) -> NoReturn:
@@ -203,7 +204,7 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
 @click.argument("targets", nargs=-1, required=True)
 @arm_options
 @click.option("-o", "--output", "outputs", required=True, multiple=True,
-              help="output file; the format comes from the suffix: .html .pdf .json .tex .md (repeat -o for several formats)")
+              help="output file; the format comes from the suffix: " + " ".join(REPORT_FORMATS) + " (repeat -o for several formats)")
 @click.option("--timestamp", is_flag=True, help="PDF: record the creation time (default none; SOURCE_DATE_EPOCH is honoured)")
 @click.option("--placement", "placement_at", is_flag=False, flag_value="", default=None, metavar="[POINT|equilibria]",
               help="add 'which motors and sensors suffice' (armrank placement) to each arm: at the report's --at, "
@@ -213,12 +214,13 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
 @quiet_option
 @guarded
 def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, timestamp, placement_at, sensors, quiet) -> None:
-    """Write a report of one or more TARGETS to one or more files (.html, .pdf, .json, .tex, .md).
+    """Write a report of one or more TARGETS to one or more files (.html, .pdf, .json, .tex, .md, .mat).
 
     Several targets make one report, in order: `armrank report scara two-link -o paper.pdf`
     mirrors sections III and IV of the paper.  Several `-o` files are rendered from one analysis
     (`-o paper.pdf -o paper.json`).  `--placement` adds to each arm which motor and sensor sets
-    suffice (the answer of `armrank placement`, then its tables).  A sweep grid
+    suffice (the answer of `armrank placement`, then its tables).  A `.mat` file holds every technique's
+    A0, B0, D0, ranks and verdicts for MATLAB (docs/reports.md).  A sweep grid
     (`armrank sweep ... -o grid.json`) as the only target gives the sweep's report (.html or .pdf) with its maps."""
     _check_n(n)
     from armrank.core.errors import InputError

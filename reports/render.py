@@ -8,11 +8,12 @@ from pathlib import Path
 from typing import Protocol
 
 from armrank.reports.files import Cancellation, write_atomic
+from armrank.reports.matlab import MatReporter
 from armrank.reports.pdf import PdfUnavailable, created_date, html_to_pdf
 
 
 class Reporter(Protocol):
-    """One report format (one module each: html, pdf, canonical JSON, latex, markdown): its suffix, its name, and
+    """One report format (one module each: html, pdf, canonical JSON, latex, markdown, matlab): its suffix, its name, and
     the one function that owns the output file (written atomically, or not at all)."""
 
     @property
@@ -85,6 +86,7 @@ REPORTERS: tuple[Reporter, ...] = (
     TextReporter(".json", "JSON", _json),
     TextReporter(".tex", "TEX", _latex),
     TextReporter(".md", "MD", _markdown),
+    MatReporter(),
 )
 """Every report format, registered once: the command line, the terminal UI and the Python API list them from here."""
 BY_SUFFIX: dict[str, Reporter] = {r.suffix: r for r in REPORTERS}
