@@ -23,7 +23,8 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
     links.  The paper's verbatim presets are symbolic only, URDF files numeric only; the model's
     ``engine`` and ``engine_reason`` say which engine built it and why.
 
-    A path ending in ``.urdf`` gives the numeric chain ``base -> tip`` of that file (core/urdf.py).
+    A path ending in ``.urdf`` gives the numeric chain ``base -> tip`` of that file (core/urdf.py), its default
+    motors the joints its ``<transmission>`` elements drive (every joint when it has none).
 
     Spec files and derived presets go through :func:`spec.apply_sets` (``--set links.2.friction=0.1``,
     ``plane=horizontal``, or a parameter name such as ``m2``), then are derived; paper presets
@@ -40,11 +41,12 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
             raise InputError("n", "a URDF file fixes the number of joints", "omit --n (choose the chain with --base/--tip)")
         if eng == "symbolic":
             raise InputError("engine", "a URDF file is analysed by the numeric engine only (no symbolic derivation)", "auto, numeric")
-        from armrank.core.arms.urdf import load_urdf
+        from armrank.core.arms.urdf import read_urdf
 
-        model = _apply_params(load_urdf(target, base=base, tip=tip), sets, target)
+        urdf = read_urdf(target, base=base, tip=tip)
+        model = _apply_params(urdf.model, sets, target)
         model.engine_reason = "URDF: numeric chain" if eng == "auto" else "requested (--engine numeric)"
-        return model, None, None
+        return model, urdf.actuated, None
     if base is not None or tip is not None:
         raise InputError("base" if base is not None else "tip", "only a URDF target has links to choose", "a path ending in .urdf")
     if is_path(target):

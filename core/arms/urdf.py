@@ -8,21 +8,39 @@ merged into the moving body they ride on (parallel-axis theorem).  Links hanging
 rigidly attached to the base do not move and are dropped.  Joint ``<limit>`` values are kept in
 the joints, the joint labels and the notes; ``<dynamics damping>`` is the viscous friction
 ``F``.  Gravity is ``(0, 0, -9.81)`` in the base frame (URDF does not carry it; ``--set g=``).
+
+Files as Drake, Gazebo and ROS write them: a joint whose parent is ``world``, a link the file never declares,
+attaches the robot to the fixed world frame (an implicit root link; a fixed joint to it welds the base), and
+the notes say so.  The file's ``<transmission>`` elements are the arm's own motors (:class:`UrdfArm`'s
+``actuated``, the default of ``--actuated``, as a spec's ``actuated`` flags are); a file without any keeps
+a motor on every joint.
 """
 
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import numpy as np
 
-from armrank.core.arms.urdf_xml import parse_urdf
+from armrank.core.arms.urdf_xml import Link, parse_urdf
 from armrank.core.errors import InputError
 from armrank.core.model.numeric import ChainJoint, EndEffector, NumericChainModel, vec3
 
 MOVING = {"revolute": "R", "continuous": "R", "prismatic": "P"}
 MAX_JOINTS = 30
 """Moving joints in one chain, the spec files' 30 links."""
+WORLD = "world"
+"""The link Drake, Gazebo and ROS files name as a joint's parent without declaring it: the fixed world frame."""
+
+
+@dataclass
+class UrdfArm:
+    """A URDF chain and its own motors: ``actuated`` the 0-based chain joints the file's transmissions drive, or
+    ``None`` (every joint) when the file has no transmission on the chain."""
+
+    model: NumericChainModel
+    actuated: list[int] | None
 
 
 def _mat_to_xyz_rpy(T: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
@@ -68,6 +86,11 @@ class _Body:
 
 def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: str | None = None) -> NumericChainModel:
     """The serial chain ``base -> tip`` of the URDF file at ``path``."""
+    return read_urdf(path, base, tip, name).model
+
+
+def read_urdf(path: str, base: str | None = None, tip: str | None = None, name: str | None = None) -> UrdfArm:
+    """The serial chain ``base -> tip`` of the URDF file at ``path`` and the joints its transmissions drive."""
     from armrank.core.readcap import URDF_MAX_BYTES, read_capped
 
     data = read_capped(path, "target", URDF_MAX_BYTES, "URDF file")
@@ -75,6 +98,9 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
     fname = os.path.basename(path)
     links = {lk.name: lk for lk in robot.links}
     joints = list(robot.joints)
+    to_world = [j for j in joints if j.parent == WORLD] if WORLD not in links else []
+    if to_world:  # Drake's, Gazebo's and many ROS files' implicit root
+        links = {WORLD: Link(WORLD, None), **links}
     child_of, children, roots = _tree(fname, links, joints)
     for lk in links.values():
         _check_inertial(fname, lk)
@@ -154,6 +180,12 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
             notes.append(f"{j.name}: position limits [{lower:g}, {upper:g}] {unit}"
                          + (f", effort {lim.effort:g}" if lim.effort is not None else "")
                          + (f", velocity {lim.velocity:g}" if lim.velocity is not None else ""))
+    if to_world and base == WORLD:
+        welds = [j for j in to_world if j.type == "fixed"]
+        notes.append(f"The file attaches {', '.join(repr(j.child) for j in to_world)} to link {WORLD!r}, which it does not declare "
+                     "(as Drake, Gazebo and ROS files do): taken as the fixed world frame"
+                     + (f"; the fixed joint {', '.join(repr(j.name) for j in welds)} welds the base to it." if welds else "."))
+    actuated = _motors(fname, robot, joints, moving, notes)
     if locked:
         notes.append("Off-chain joints locked at 0 and merged into the chain: " + ", ".join(locked))
     massless = [j.name for j in chain_joints if j.mass == 0]
@@ -168,7 +200,31 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
         notes=notes,
         joint_labels=labels,
     )
-    return _drop_still_axes(model)
+    return UrdfArm(_drop_still_axes(model), actuated)
+
+
+def _motors(fname: str, robot, joints: list, moving: list, notes: list[str]) -> list[int] | None:
+    """The 0-based chain joints the file's ``<transmission>`` elements drive (None: every joint, when the file has
+    none on the chain), with a note saying which; a transmission naming a joint the file lacks is refused."""
+    if not robot.transmissions:
+        return None
+    names = {j.name for j in joints}
+    driven: set[str] = set()
+    for t in robot.transmissions:
+        for jn in t.joints:
+            if jn not in names:
+                raise InputError(f"{fname}: transmission {t.name!r}", f"drives joint {jn!r}, which the file does not declare",
+                                 ", ".join(sorted(names)) or "no joints declared")
+            driven.add(jn)
+    on_chain = [i for i, j in enumerate(moving) if j.name in driven]
+    off = sorted(driven - {j.name for j in moving})
+    tail = f" (transmissions of joints off the chain or fixed: {', '.join(off)})" if off else ""
+    if not on_chain:
+        notes.append(f"Motors: the file's transmissions drive none of the chain's joints{tail}; every joint has a motor.")
+        return None
+    notes.append("Motors: the file's transmissions drive " + ", ".join(moving[i].name for i in on_chain)
+                 + f" (the default --actuated; --actuated all puts a motor on every joint){tail}.")
+    return None if len(on_chain) == len(moving) else on_chain
 
 
 def _tree(fname: str, links: dict, joints: list) -> tuple[dict, dict[str, list], list[str]]:

@@ -1,8 +1,10 @@
 """The parts of a URDF file a serial chain's dynamics needs, read with the standard library's XML parser.
 
 ``<robot name>``; each ``<link>``'s ``<inertial>`` (origin, mass, inertia); each ``<joint>``'s type,
-parent, child, origin, axis, ``<limit>``, ``<dynamics damping>`` and ``<mimic>``.  Visuals, collisions,
-meshes, materials and transmissions are not read.  The values follow the URDF specification and
+parent, child, origin, axis, ``<limit>``, ``<dynamics damping>`` and ``<mimic>``; each ``<transmission>``'s name
+and the joints it drives (``<joint name>``, in ROS's form with ``<type>`` and Drake's with ``type=``: the
+arm's own motors).  Visuals, collisions, meshes and materials are not read.  A default XML namespace on
+the document (Drake's ``<robot xmlns="https://drake.mit.edu">``) is ignored: the elements are URDF's.  The values follow the URDF specification and
 yourdfpy's reading of it, which tests/test_urdf.py checks field by field: an origin is
 ``[R t; 0 1]`` with ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (missing ``xyz``/``rpy`` are zeros), a missing
 axis is ``(1, 0, 0)``, a missing ``<mass value>`` is 0 and a missing diagonal moment of inertia is 1.
@@ -66,10 +68,17 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class Transmission:
+    name: str
+    joints: tuple[str, ...]  # the joints it drives (a differential drives two)
+
+
+@dataclass(frozen=True)
 class Robot:
     name: str
     links: list[Link] = field(default_factory=list)
     joints: list[Joint] = field(default_factory=list)
+    transmissions: list[Transmission] = field(default_factory=list)
 
 
 def parse_urdf(data: bytes, fname: str) -> Robot:
@@ -80,13 +89,16 @@ def parse_urdf(data: bytes, fname: str) -> Robot:
         line, col = e.position
         why = str(e).rsplit(":", 1)[0]
         raise InputError("target", f"cannot parse URDF {fname!r}: {why} at line {line}, column {col + 1}") from None
+    for el in root.iter():  # namespaced tags ({https://drake.mit.edu}robot) as their local names
+        if isinstance(el.tag, str) and el.tag.startswith("{"):
+            el.tag = el.tag.split("}", 1)[1]
     if root.tag != "robot":
         raise InputError("target", f"cannot parse URDF {fname!r}: the root element is <{root.tag}>, not <robot>")
     where = f"{fname}: robot"
     links = [Link(_name(lk, fname, "link"), _inertial(lk.find("inertial"), f"{fname}: link {lk.get('name')!r}"))
              for lk in root.findall("link")]
     joints = [_joint(j, fname) for j in root.findall("joint")]
-    return Robot(_required(root, "name", where), links, joints)
+    return Robot(_required(root, "name", where), links, joints, [_transmission(t, fname, k) for k, t in enumerate(root.findall("transmission"))])
 
 
 def origin_matrix(xyz: tuple[float, ...], rpy: tuple[float, ...]) -> np.ndarray:
@@ -174,3 +186,13 @@ def _joint(j: ET.Element, fname: str) -> Joint:
     mim = j.find("mimic")
     return Joint(name, _required(j, "type", where), _link_of(j, "parent", where), _link_of(j, "child", where),
                  _origin(j.find("origin"), where), axis, limit, dynamics, None if mim is None else Mimic(mim.get("joint")))
+
+
+def _transmission(t: ET.Element, fname: str, k: int) -> Transmission:
+    """A ``<transmission>``: its name (or its position) and the names of the joints it drives."""
+    name = t.get("name") or f"#{k + 1}"
+    where = f"{fname}: transmission {name!r}"
+    joints = tuple(_required(j, "name", f"{where} joint") for j in t.findall("joint"))
+    if not joints:
+        raise InputError(where, "drives no joint", '<transmission> ... <joint name="JOINT"/> ... </transmission>')
+    return Transmission(name, joints)
