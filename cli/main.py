@@ -93,9 +93,11 @@ def quiet_option(f):
 
 
 def chain_options(f):
-    """``--base LINK --tip LINK``: which serial chain of a URDF target to analyse."""
-    f = click.option("--tip", "tip", default=None, metavar="LINK", help="URDF target: the link that ends the chain (default: the only leaf)")(f)
-    f = click.option("--base", "base", default=None, metavar="LINK", help="URDF target: the link the chain starts from (default: the root)")(f)
+    """``--base LINK --tip LINK``: which serial chain of a URDF (or MJCF) target to analyse."""
+    f = click.option("--tip", "tip", default=None, metavar="LINK",
+                     help="URDF/MJCF target: the link (MJCF: body) that ends the chain (default: the only leaf)")(f)
+    f = click.option("--base", "base", default=None, metavar="LINK",
+                     help="URDF/MJCF target: the link (MJCF: body) the chain starts from (default: the root, MJCF: world)")(f)
     return f
 
 
@@ -177,7 +179,7 @@ def _check_n(n):
 @quiet_option
 @guarded
 def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, base, tip, quiet) -> None:
-    """Analyse TARGET (a preset name, a TOML spec or a URDF file) with every technique."""
+    """Analyse TARGET (a preset name, a TOML spec, a URDF file or a MuJoCo MJCF .xml) with every technique."""
     _check_n(n)
     from armrank.cli.progress import stages
 
@@ -451,11 +453,13 @@ def equilibria(target, n, actuated, sets, fmt) -> None:
     _check_n(n)
     from armrank.core.analysis.pipeline import build, choose_io
     from armrank.core.analysis.request import Request
+
+    # the equilibria are found on the symbolic model where there is one (closed forms, exact coordinates)
+    from armrank.core.arms.targets import is_robot_file
     from armrank.core.model.io import IO
     from armrank.core.operating.equilibria import find_equilibria
 
-    # the equilibria are found on the symbolic model where there is one (closed forms, exact coordinates)
-    request = Request.parse(target, n=n, sets=sets, actuated=actuated, engine="auto" if target.lower().endswith(".urdf") else "symbolic")
+    request = Request.parse(target, n=n, sets=sets, actuated=actuated, engine="auto" if is_robot_file(target) else "symbolic")
     arm = build(request)
     model, act = arm.model, choose_io(request, arm).actuated
     eq = find_equilibria(model, IO(act, []))

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from armrank.core.analysis.analyze import analyze
-from armrank.core.arms.urdf import _mat_to_xyz_rpy, example_urdf, load_urdf, planar_chain_urdf
+from armrank.core.arms.urdf import example_urdf, load_urdf, mat_to_xyz_rpy, planar_chain_urdf
 from armrank.core.errors import InputError
 from armrank.core.model.io import IO
 from armrank.core.model.numeric import planar_chain, rpy_matrix
@@ -103,7 +103,7 @@ def test_rpy_round_trip():
         T = np.eye(4)
         T[:3, :3] = rpy_matrix(rpy)
         T[:3, 3] = [1, 2, 3]
-        xyz, rpy2 = _mat_to_xyz_rpy(T)
+        xyz, rpy2 = mat_to_xyz_rpy(T)
         assert np.abs(rpy_matrix(rpy2) - T[:3, :3]).max() < 1e-12
         assert xyz == (1.0, 2.0, 3.0)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,7 +21,7 @@ EQUILIBRIA = [(0.0, 0.0), (np.pi, 0.0), (0.0, np.pi), (np.pi, np.pi)]  # the acr
 
 def _by_hand(tmp_path) -> str:
     """The same acrobot with ``world`` declared, no namespace and no transmission: what armrank read before."""
-    text = re.sub(r"<!--.*?-->", "", open(ACROBOT).read(), flags=re.S)
+    text = re.sub(r"<!--.*?-->", "", Path(ACROBOT).read_text(), flags=re.S)
     text = re.sub(r"<robot [^>]*>", '<robot name="Acrobot">\n  <link name="world"/>', text, flags=re.S)
     text = re.sub(r"<transmission.*?</transmission>", "", text, flags=re.S)
     p = tmp_path / "acrobot_by_hand.urdf"
@@ -84,7 +85,8 @@ ROS = """<?xml version="1.0"?>
   <link name="world"/>
   <link name="a"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
   <link name="b"><inertial><origin xyz="0 0 -0.5"/><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="j1" type="revolute"><parent link="world"/><child link="a"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j1" type="revolute"><parent link="world"/><child link="a"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 -1"/><axis xyz="0 1 0"/>
     <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   {transmissions}

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from armrank.core.analysis.request import Request
-from armrank.core.arms.targets import check_param_value, resolve, resolve_spec
+from armrank.core.arms.targets import check_param_value, is_robot_file, resolve, resolve_spec
 from armrank.core.errors import Cancelled, InputError
 
 if TYPE_CHECKING:  # the stages import sympy and numpy when they run: stating a Request (the TUI's start) costs nothing
@@ -184,6 +184,6 @@ def label(request: Request) -> str:
     if request.spec is not None:
         return request.spec.name
     target = str(request.target)
-    if target.lower().endswith((".urdf", ".toml")):
+    if is_robot_file(target) or target.lower().endswith(".toml"):
         return os.path.basename(target) + (f" ({request.base or 'root'} -> {request.tip})" if request.tip else "")
     return target + (f" (n={request.n})" if request.n else "")

@@ -24,7 +24,8 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
     ``engine`` and ``engine_reason`` say which engine built it and why.
 
     A path ending in ``.urdf`` gives the numeric chain ``base -> tip`` of that file (core/urdf.py), its default
-    motors the joints its ``<transmission>`` elements drive (every joint when it has none).
+    motors the joints its ``<transmission>`` elements drive (every joint when it has none); one ending in ``.xml``
+    or ``.mjcf`` the chain of a MuJoCo model (core/arms/mjcf.py, bodies as links), its motors its ``<actuator>``s.
 
     Spec files and derived presets go through :func:`spec.apply_sets` (``--set links.2.friction=0.1``,
     ``plane=horizontal``, or a parameter name such as ``m2``), then are derived; paper presets
@@ -47,8 +48,22 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
         model = _apply_params(urdf.model, sets, target)
         model.engine_reason = "URDF: numeric chain" if eng == "auto" else "requested (--engine numeric)"
         return model, urdf.actuated, None
+    from armrank.core.arms.mjcf import is_mjcf
+
+    if is_mjcf(target):
+        if n is not None:
+            raise InputError("n", "an MJCF file fixes the number of joints", "omit --n (choose the chain with --base/--tip)")
+        if eng == "symbolic":
+            raise InputError("engine", "an MJCF file is analysed by the numeric engine only (no symbolic derivation)", "auto, numeric")
+        from armrank.core.arms.mjcf import read_mjcf
+
+        mj = read_mjcf(target, base=base, tip=tip)
+        model = _apply_params(mj.model, sets, target)
+        model.engine_reason = "MJCF (MuJoCo's compiled model): numeric chain" if eng == "auto" else "requested (--engine numeric)"
+        return model, mj.actuated, None
     if base is not None or tip is not None:
-        raise InputError("base" if base is not None else "tip", "only a URDF target has links to choose", "a path ending in .urdf")
+        raise InputError("base" if base is not None else "tip", "only a URDF or MJCF target has links or bodies to choose",
+                         "a path ending in .urdf, .xml or .mjcf")
     if is_path(target):
         if not os.path.exists(target):
             raise InputError("target", f"spec file {target!r} not found")
@@ -71,6 +86,13 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
     model.engine_reason = "the paper's printed model: symbolic" + (" (requested)" if eng == "symbolic" else "")
     act = [j - 1 for j in p.default_actuated] if p.default_actuated is not None else None
     return model, act, None
+
+
+def is_robot_file(target: str) -> bool:
+    """Whether TARGET names a robot description (URDF or MJCF), built by the numeric engine only, with links to choose."""
+    from armrank.core.arms.mjcf import is_mjcf
+
+    return target.lower().endswith(".urdf") or is_mjcf(target)
 
 
 def is_path(target: str) -> bool:

@@ -43,7 +43,7 @@ class UrdfArm:
     actuated: list[int] | None
 
 
-def _mat_to_xyz_rpy(T: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+def mat_to_xyz_rpy(T: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """Inverse of URDF's ``Rz(y) Ry(p) Rx(r)`` (exact at the pitch singularity too)."""
     R = T[:3, :3]
     p = float(np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0])))
@@ -56,8 +56,8 @@ def _mat_to_xyz_rpy(T: np.ndarray) -> tuple[tuple[float, float, float], tuple[fl
     return vec3(T[:3, 3]), (r, p, y)
 
 
-class _Body:
-    """Mass properties accumulated in one moving link's frame."""
+class Body:
+    """Mass properties accumulated in one moving link's frame (the URDF and MJCF readers')."""
 
     def __init__(self) -> None:
         self.m = 0.0
@@ -142,14 +142,14 @@ def read_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
     locked: list[str] = []
 
     # walk the chain: T = transform accumulated since the last moving joint's frame
-    bodies: list[_Body] = []
+    bodies: list[Body] = []
     origins: list[np.ndarray] = []
     T = np.eye(4)
     for j in path_joints:
         Tj = T @ (j.origin if j.origin is not None else np.eye(4))
         if j.type in MOVING:
             origins.append(Tj)
-            bodies.append(_Body())
+            bodies.append(Body())
             T = np.eye(4)
         else:
             T = Tj
@@ -165,7 +165,7 @@ def read_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
              "Gravity (0, 0, -9.81) m/s^2 in the base frame; URDF <dynamics damping> is the viscous friction, Coulomb friction is ignored."]
     labels = []
     for j, To, b in zip(moving, origins, bodies, strict=True):
-        xyz, rpy = _mat_to_xyz_rpy(To)
+        xyz, rpy = mat_to_xyz_rpy(To)
         com, inertia = b.com_inertia()
         lim = j.limit
         lower = float(lim.lower) if lim is not None and lim.lower is not None and j.type != "continuous" else None
@@ -200,7 +200,7 @@ def read_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
         notes=notes,
         joint_labels=labels,
     )
-    return UrdfArm(_drop_still_axes(model), actuated)
+    return UrdfArm(drop_still_axes(model), actuated)
 
 
 def _motors(fname: str, robot, joints: list, moving: list, notes: list[str]) -> list[int] | None:
@@ -298,7 +298,7 @@ def _unit_axis(j, fname: str = "URDF") -> tuple[float, float, float]:
     return vec3(a / norm)
 
 
-def _drop_still_axes(model: NumericChainModel) -> NumericChainModel:
+def drop_still_axes(model: NumericChainModel) -> NumericChainModel:
     """Keep only the base-frame axes along which the tip can move (a planar arm's tip has two)."""
     from dataclasses import replace
 
@@ -314,7 +314,7 @@ def _drop_still_axes(model: NumericChainModel) -> NumericChainModel:
     return replace(model, end_effector=ee, notes=notes)
 
 
-def _merge_subtree(j, T_parent: np.ndarray, body: _Body, links, children) -> list[str]:
+def _merge_subtree(j, T_parent: np.ndarray, body: Body, links, children) -> list[str]:
     """Merge the subtree under joint ``j`` (locked at 0) into ``body``; returns the locked joint names."""
     T = T_parent @ (j.origin if j.origin is not None else np.eye(4))
     body.add(links[j.child].inertial, T)
