@@ -19,6 +19,7 @@ from armrank.cli import signals
 from armrank.cli.exitcodes import Exit
 from armrank.core.linear.info import IDS as TECHNIQUE_IDS
 from armrank.core.linear.info import REFERENCE_ID
+from armrank.reports.render import FORMATS as REPORT_FORMATS
 
 
 def _fail(code: Exit, msg: str) -> NoReturn:
@@ -97,9 +98,11 @@ def quiet_option(f):
 
 
 def chain_options(f):
-    """``--base LINK --tip LINK``: which serial chain of a URDF target to analyse."""
-    f = click.option("--tip", "tip", default=None, metavar="LINK", help="URDF target: the link that ends the chain (default: the only leaf)")(f)
-    f = click.option("--base", "base", default=None, metavar="LINK", help="URDF target: the link the chain starts from (default: the root)")(f)
+    """``--base LINK --tip LINK``: which serial chain of a URDF (or MJCF) target to analyse."""
+    f = click.option("--tip", "tip", default=None, metavar="LINK",
+                     help="URDF/MJCF target: the link (MJCF: body) that ends the chain (default: the only leaf)")(f)
+    f = click.option("--base", "base", default=None, metavar="LINK",
+                     help="URDF/MJCF target: the link (MJCF: body) the chain starts from (default: the root, MJCF: world)")(f)
     return f
 
 
@@ -181,7 +184,7 @@ def _check_n(n):
 @quiet_option
 @guarded
 def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, base, tip, quiet) -> None:
-    """Analyse TARGET (a preset name, a TOML spec or a URDF file) with every technique."""
+    """Analyse TARGET (a preset name, a TOML spec, a URDF file or a MuJoCo MJCF .xml) with every technique."""
     _check_n(n)
     from armrank.cli.progress import stages
 
@@ -208,7 +211,7 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
 @click.argument("targets", nargs=-1, required=True)
 @arm_options
 @click.option("-o", "--output", "outputs", required=True, multiple=True,
-              help="output file; the format comes from the suffix: .html .pdf .json .tex .md (repeat -o for several formats)")
+              help="output file; the format comes from the suffix: " + " ".join(REPORT_FORMATS) + " (repeat -o for several formats)")
 @click.option("--timestamp", is_flag=True, help="PDF: record the creation time (default none; SOURCE_DATE_EPOCH is honoured)")
 @click.option("--placement", "placement_at", is_flag=False, flag_value="", default=None, metavar="[POINT|equilibria]",
               help="add 'which motors and sensors suffice' (armrank placement) to each arm: at the report's --at, "
@@ -218,12 +221,13 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
 @quiet_option
 @guarded
 def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, timestamp, placement_at, sensors, quiet) -> None:
-    """Write a report of one or more TARGETS to one or more files (.html, .pdf, .json, .tex, .md).
+    """Write a report of one or more TARGETS to one or more files (.html, .pdf, .json, .tex, .md, .mat).
 
     Several targets make one report, in order: `armrank report scara two-link -o paper.pdf`
     mirrors sections III and IV of the paper.  Several `-o` files are rendered from one analysis
     (`-o paper.pdf -o paper.json`).  `--placement` adds to each arm which motor and sensor sets
-    suffice (the answer of `armrank placement`, then its tables).  A sweep grid
+    suffice (the answer of `armrank placement`, then its tables).  A `.mat` file holds every technique's
+    A0, B0, D0, ranks and verdicts for MATLAB (docs/reports.md).  A sweep grid
     (`armrank sweep ... -o grid.json`) as the only target gives the sweep's report (.html or .pdf) with its maps."""
     _check_n(n)
     from armrank.core.errors import InputError
@@ -454,11 +458,13 @@ def equilibria(target, n, actuated, sets, fmt) -> None:
     _check_n(n)
     from armrank.core.analysis.pipeline import build, choose_io
     from armrank.core.analysis.request import Request
+
+    # the equilibria are found on the symbolic model where there is one (closed forms, exact coordinates)
+    from armrank.core.arms.targets import is_robot_file
     from armrank.core.model.io import IO
     from armrank.core.operating.equilibria import find_equilibria
 
-    # the equilibria are found on the symbolic model where there is one (closed forms, exact coordinates)
-    request = Request.parse(target, n=n, sets=sets, actuated=actuated, engine="auto" if target.lower().endswith(".urdf") else "symbolic")
+    request = Request.parse(target, n=n, sets=sets, actuated=actuated, engine="auto" if is_robot_file(target) else "symbolic")
     arm = build(request)
     model, act = arm.model, choose_io(request, arm).actuated
     eq = find_equilibria(model, IO(act, []))

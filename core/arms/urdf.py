@@ -8,24 +8,42 @@ merged into the moving body they ride on (parallel-axis theorem).  Links hanging
 rigidly attached to the base do not move and are dropped.  Joint ``<limit>`` values are kept in
 the joints, the joint labels and the notes; ``<dynamics damping>`` is the viscous friction
 ``F``.  Gravity is ``(0, 0, -9.81)`` in the base frame (URDF does not carry it; ``--set g=``).
+
+Files as Drake, Gazebo and ROS write them: a joint whose parent is ``world``, a link the file never declares,
+attaches the robot to the fixed world frame (an implicit root link; a fixed joint to it welds the base), and
+the notes say so.  The file's ``<transmission>`` elements are the arm's own motors (:class:`UrdfArm`'s
+``actuated``, the default of ``--actuated``, as a spec's ``actuated`` flags are); a file without any keeps
+a motor on every joint.
 """
 
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import numpy as np
 
-from armrank.core.arms.urdf_xml import parse_urdf
+from armrank.core.arms.urdf_xml import Link, parse_urdf
 from armrank.core.errors import InputError
 from armrank.core.model.numeric import ChainJoint, EndEffector, NumericChainModel, vec3
 
 MOVING = {"revolute": "R", "continuous": "R", "prismatic": "P"}
 MAX_JOINTS = 30
 """Moving joints in one chain, the spec files' 30 links."""
+WORLD = "world"
+"""The link Drake, Gazebo and ROS files name as a joint's parent without declaring it: the fixed world frame."""
 
 
-def _mat_to_xyz_rpy(T: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+@dataclass
+class UrdfArm:
+    """A URDF chain and its own motors: ``actuated`` the 0-based chain joints the file's transmissions drive, or
+    ``None`` (every joint) when the file has no transmission on the chain."""
+
+    model: NumericChainModel
+    actuated: list[int] | None
+
+
+def mat_to_xyz_rpy(T: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """Inverse of URDF's ``Rz(y) Ry(p) Rx(r)`` (exact at the pitch singularity too)."""
     R = T[:3, :3]
     p = float(np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0])))
@@ -38,8 +56,8 @@ def _mat_to_xyz_rpy(T: np.ndarray) -> tuple[tuple[float, float, float], tuple[fl
     return vec3(T[:3, 3]), (r, p, y)
 
 
-class _Body:
-    """Mass properties accumulated in one moving link's frame."""
+class Body:
+    """Mass properties accumulated in one moving link's frame (the URDF and MJCF readers')."""
 
     def __init__(self) -> None:
         self.m = 0.0
@@ -68,6 +86,11 @@ class _Body:
 
 def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: str | None = None) -> NumericChainModel:
     """The serial chain ``base -> tip`` of the URDF file at ``path``."""
+    return read_urdf(path, base, tip, name).model
+
+
+def read_urdf(path: str, base: str | None = None, tip: str | None = None, name: str | None = None) -> UrdfArm:
+    """The serial chain ``base -> tip`` of the URDF file at ``path`` and the joints its transmissions drive."""
     from armrank.core.readcap import URDF_MAX_BYTES, read_capped
 
     data = read_capped(path, "target", URDF_MAX_BYTES, "URDF file")
@@ -75,6 +98,9 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
     fname = os.path.basename(path)
     links = {lk.name: lk for lk in robot.links}
     joints = list(robot.joints)
+    to_world = [j for j in joints if j.parent == WORLD] if WORLD not in links else []
+    if to_world:  # Drake's, Gazebo's and many ROS files' implicit root
+        links = {WORLD: Link(WORLD, None), **links}
     child_of, children, roots = _tree(fname, links, joints)
     for lk in links.values():
         _check_inertial(fname, lk)
@@ -116,14 +142,14 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
     locked: list[str] = []
 
     # walk the chain: T = transform accumulated since the last moving joint's frame
-    bodies: list[_Body] = []
+    bodies: list[Body] = []
     origins: list[np.ndarray] = []
     T = np.eye(4)
     for j in path_joints:
         Tj = T @ (j.origin if j.origin is not None else np.eye(4))
         if j.type in MOVING:
             origins.append(Tj)
-            bodies.append(_Body())
+            bodies.append(Body())
             T = np.eye(4)
         else:
             T = Tj
@@ -139,7 +165,7 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
              "Gravity (0, 0, -9.81) m/s^2 in the base frame; URDF <dynamics damping> is the viscous friction, Coulomb friction is ignored."]
     labels = []
     for j, To, b in zip(moving, origins, bodies, strict=True):
-        xyz, rpy = _mat_to_xyz_rpy(To)
+        xyz, rpy = mat_to_xyz_rpy(To)
         com, inertia = b.com_inertia()
         lim = j.limit
         lower = float(lim.lower) if lim is not None and lim.lower is not None and j.type != "continuous" else None
@@ -154,6 +180,12 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
             notes.append(f"{j.name}: position limits [{lower:g}, {upper:g}] {unit}"
                          + (f", effort {lim.effort:g}" if lim.effort is not None else "")
                          + (f", velocity {lim.velocity:g}" if lim.velocity is not None else ""))
+    if to_world and base == WORLD:
+        welds = [j for j in to_world if j.type == "fixed"]
+        notes.append(f"The file attaches {', '.join(repr(j.child) for j in to_world)} to link {WORLD!r}, which it does not declare "
+                     "(as Drake, Gazebo and ROS files do): taken as the fixed world frame"
+                     + (f"; the fixed joint {', '.join(repr(j.name) for j in welds)} welds the base to it." if welds else "."))
+    actuated = _motors(fname, robot, joints, moving, notes)
     if locked:
         notes.append("Off-chain joints locked at 0 and merged into the chain: " + ", ".join(locked))
     massless = [j.name for j in chain_joints if j.mass == 0]
@@ -168,7 +200,31 @@ def load_urdf(path: str, base: str | None = None, tip: str | None = None, name: 
         notes=notes,
         joint_labels=labels,
     )
-    return _drop_still_axes(model)
+    return UrdfArm(drop_still_axes(model), actuated)
+
+
+def _motors(fname: str, robot, joints: list, moving: list, notes: list[str]) -> list[int] | None:
+    """The 0-based chain joints the file's ``<transmission>`` elements drive (None: every joint, when the file has
+    none on the chain), with a note saying which; a transmission naming a joint the file lacks is refused."""
+    if not robot.transmissions:
+        return None
+    names = {j.name for j in joints}
+    driven: set[str] = set()
+    for t in robot.transmissions:
+        for jn in t.joints:
+            if jn not in names:
+                raise InputError(f"{fname}: transmission {t.name!r}", f"drives joint {jn!r}, which the file does not declare",
+                                 ", ".join(sorted(names)) or "no joints declared")
+            driven.add(jn)
+    on_chain = [i for i, j in enumerate(moving) if j.name in driven]
+    off = sorted(driven - {j.name for j in moving})
+    tail = f" (transmissions of joints off the chain or fixed: {', '.join(off)})" if off else ""
+    if not on_chain:
+        notes.append(f"Motors: the file's transmissions drive none of the chain's joints{tail}; every joint has a motor.")
+        return None
+    notes.append("Motors: the file's transmissions drive " + ", ".join(moving[i].name for i in on_chain)
+                 + f" (the default --actuated; --actuated all puts a motor on every joint){tail}.")
+    return None if len(on_chain) == len(moving) else on_chain
 
 
 def _tree(fname: str, links: dict, joints: list) -> tuple[dict, dict[str, list], list[str]]:
@@ -242,7 +298,7 @@ def _unit_axis(j, fname: str = "URDF") -> tuple[float, float, float]:
     return vec3(a / norm)
 
 
-def _drop_still_axes(model: NumericChainModel) -> NumericChainModel:
+def drop_still_axes(model: NumericChainModel) -> NumericChainModel:
     """Keep only the base-frame axes along which the tip can move (a planar arm's tip has two)."""
     from dataclasses import replace
 
@@ -258,7 +314,7 @@ def _drop_still_axes(model: NumericChainModel) -> NumericChainModel:
     return replace(model, end_effector=ee, notes=notes)
 
 
-def _merge_subtree(j, T_parent: np.ndarray, body: _Body, links, children) -> list[str]:
+def _merge_subtree(j, T_parent: np.ndarray, body: Body, links, children) -> list[str]:
     """Merge the subtree under joint ``j`` (locked at 0) into ``body``; returns the locked joint names."""
     T = T_parent @ (j.origin if j.origin is not None else np.eye(4))
     body.add(links[j.child].inertial, T)

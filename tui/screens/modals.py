@@ -36,7 +36,7 @@ techniques of Rubio et al. (IEEE Access 2022) beside an exact reference.
   o              operating point: origin, q=..., an equilibrium (listed
                  from 0, as --at equilibrium:K counts; joints from 1)
   i              actuated joints and measured outputs
-  e              export a report (.json .html .pdf .tex .md)
+  e              export a report (.json .html .pdf .tex .md .mat)
   s              sweep a coordinate or parameter over a range
   m              which motors? every motor set and sensor set,
                  the minimal ones first
