@@ -62,9 +62,8 @@ def _cell_row(items) -> np.ndarray:
 def _test(rt) -> dict:
     import numpy as np
 
-    det = rt.details if isinstance(rt.details, dict) else {}
     return {"rank": float(rt.rank), "required": float(rt.required), "full": np.bool_(rt.full), "decided": np.bool_(rt.decided),
-            "word": rt.word, "decision": str(det.get("decision") or "float64 staircase"), "method": str(rt.method)}
+            "word": rt.word, "decision": str(rt.details.decision or "float64 staircase"), "method": str(rt.method)}
 
 
 def _no_test() -> dict:

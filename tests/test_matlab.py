@@ -57,7 +57,7 @@ def test_mat_reads_back_with_the_analysis_arrays(analyses, tmp_path):
                 assert (t["rank"][0, 0], t["required"][0, 0]) == (rt.rank, rt.required)
                 assert bool(t["full"][0, 0]) is rt.full and bool(t["decided"][0, 0]) is rt.decided
                 assert _text(t["word"]) == rt.word
-                assert _text(t["decision"]) == (rt.details.get("decision") or "float64 staircase")
+                assert _text(t["decision"]) == (rt.details.decision or "float64 staircase")
     # the facts differ where they should: pendubot's one motor against both, and the verdicts the paper discusses
     e0, e1 = arr[0, 0], arr[0, 1]
     assert e0["actuated"].tolist() == [[1]] and e1["actuated"].tolist() == [[1, 2]]
