@@ -146,10 +146,11 @@ def test_a_sweep_records_what_the_sweep_options_decide():
     from armrank.core.sweep.evaluate import evaluate_chunk
     from armrank.core.sweep.grid import SweepOptions, parse_over
     from armrank.core.sweep.margins import margins_of
-    from armrank.core.sweep.recipe import Recipe, model_for
+    from armrank.core.analysis.request import Request
+    from armrank.core.sweep.models import model_for
 
-    r = Recipe("pendubot")
-    opts = SweepOptions(actuated="1", sensed="q1,q2", hold="any", at="q=0,0")
+    r = Request("pendubot", actuated="1", sensed="q1,q2", at="q=0,0")
+    opts = SweepOptions(hold="any")
     axes = [parse_over(o, model_for(r)) for o in ("q1=1.5707963267948966", "q2=0")]
     [(_, point)] = evaluate_chunk(r, axes, opts, [0], batched=False)
     m, pt, io = _pendubot_point("q=1.5707963267948966,0")
