@@ -10,7 +10,7 @@ from typing import NoReturn
 
 import click
 
-from armrank.cli import signals
+from armrank.cli import signals, threads
 from armrank.cli.exitcodes import Exit
 from armrank.core.linear.info import IDS as TECHNIQUE_IDS
 from armrank.core.linear.info import REFERENCE_ID
@@ -527,6 +527,7 @@ def diff(old, new, rtol, atol, fmt) -> None:
 
 
 def main() -> None:
+    threads.one_blas_thread()  # before numpy loads: small dense problems run on one BLAS thread (cli/threads.py)
     signals.install()
     try:
         cli(prog_name="armrank")
