@@ -53,7 +53,7 @@ Both bounds are computed, and the bracket is certified to the relative accuracy 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -63,6 +63,8 @@ from .simplex import nelder_mead
 REL = 2e-2  # certified relative accuracy: upper <= (1 + REL) * lower
 QUICK = 2_000  # sigma_min evaluations of the branch and bound tried before Gu's test (0 to go straight to it)
 MAX_ORDER = 288  # Gu's eigenproblem (order 2N^2) is solved by default up to this order: N <= 12 states
+GU_CHEAP = 72  # up to this order (N <= 6 states) Gu's test costs milliseconds and runs even where the verdict is clear
+CLEAR_WORDS = "1e-6 of ||[A B]||_2, the input-precision rule"
 GU_TESTS = 6  # Gu tests per distance: restarts of the local minimisation, then the halvings of delta2
 GU_TOL = 1e-6  # besides its error radius, a pencil eigenvalue within GU_TOL (||A|| + delta1) of the imaginary axis counts
 PAIR_STARTS = 6  # points of Gu's pairs (the lowest sigma_min) from which the local minimisation restarts
@@ -316,26 +318,31 @@ def _upper(A: np.ndarray, B: np.ndarray, ev: np.ndarray, scale: float) -> tuple[
 
 
 def distance(A: np.ndarray, B: np.ndarray, rel: float = REL, budget: int | None = None,
-             max_order: int = MAX_ORDER, quick: int = QUICK) -> Distance:
+             max_order: int = MAX_ORDER, quick: int = QUICK, clear_above: float | None = None) -> Distance:
     """``tau(A, B)`` for a real pair, bracketed to relative accuracy ``rel`` (module docstring): the branch
     and bound within ``quick`` evaluations, then Gu's test when its eigenproblem's order ``2N^2`` is at most
     ``max_order``, else the branch and bound within ``budget`` (default :func:`default_budget`) evaluations.
 
+    ``clear_above``: the verdict of full rank is clear when the upper bound is above this (module
+    :mod:`~armrank.core.linear.clear`; None: never); where it is and the short branch and bound has not closed
+    the bracket, neither Gu's test (when its order ``2N^2`` is above :data:`GU_CHEAP`) nor the long branch and
+    bound runs, and the bracket is reported uncertified, with its valid lower bound and the reason.
+
     The last few pairs are remembered by their bytes: an analysis asks for the same pair more than
     once (the techniques that agree with the reference share ``(A0, B0)``, and all share ``(A0, D0)``)."""
     A, B = np.asarray(A, float), np.asarray(B, float)
-    return _remembered(A.tobytes(), A.shape, B.tobytes(), B.shape, rel, budget, max_order, quick)
+    return _remembered(A.tobytes(), A.shape, B.tobytes(), B.shape, rel, budget, max_order, quick, clear_above)
 
 
 @lru_cache(maxsize=32)
 def _remembered(a: bytes, a_shape: tuple[int, ...], b: bytes, b_shape: tuple[int, ...], rel: float,
-                budget: int | None, max_order: int, quick: int) -> Distance:
+                budget: int | None, max_order: int, quick: int, clear_above: float | None = None) -> Distance:
     return _distance(np.frombuffer(a).reshape(a_shape), np.frombuffer(b).reshape(b_shape), rel, budget, max_order,
-                     quick)
+                     quick, clear_above)
 
 
 def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_order: int,
-              quick: int = QUICK) -> Distance:
+              quick: int = QUICK, clear_above: float | None = None) -> Distance:
     N, m = A.shape[0], B.shape[1]
     budget = default_budget(N) if budget is None else budget
     scale = float(np.linalg.norm(np.hstack([A, B]), 2)) if N else 0.0
@@ -360,6 +367,8 @@ def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_
         short = _branch_and_bound(A, B, best_s, upper, count, rel, count + quick, scale, roundoff, "")
         if short.certified:
             return short
+        if clear_above is not None and 2 * N * N > GU_CHEAP and short.upper > clear_above:  # a clear verdict
+            return replace(short, reason=_clear_reason(short, clear_above, N))
         count = short.evaluations
         if short.upper < upper:  # Gu's test starts from the lower of the two upper bounds (s as reported, to 6 digits)
             best_s, upper = complex(*short.s), short.upper
@@ -420,6 +429,13 @@ def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_
         why = (f"after {tests} tests Gu's test still finds points on one line where delta1 = upper/(1 + {rel / 2:g}) is a "
                f"singular value, and local minimisation from them no longer lowers the upper bound")
     return _result(best_s, upper, max(0.0, lower), scale, upper <= (1 + rel) * lower, rel, count, METHOD_GU, why, tests)
+
+
+def _clear_reason(short: Distance, clear_above: float, N: int) -> str:
+    """Why the bracket of a clear verdict is left uncertified (:func:`distance`'s ``clear_above``)."""
+    return (f"the verdict is clear (upper bound {short.upper:.3g} above {clear_above:.3g}, {CLEAR_WORDS}), so Gu's "
+            f"test (an eigenproblem of order 2N^2 = {2 * N * N}) did not run; the short branch and bound's "
+            f"{short.evaluations} evaluations do not close the bracket")
 
 
 def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: float, count: int, rel: float,

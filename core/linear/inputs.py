@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from armrank.core.linear.clear import CLEAR, is_clear
 from armrank.core.linear.options import PROBE as PROBE_OPTIONS
 from armrank.core.linear.rank import decisive
 from armrank.core.linear.registry import TechniqueFn
@@ -40,7 +41,7 @@ from armrank.core.model.protocol import ArmDynamics
 from armrank.core.operating.point import OperatingPoint, operating_point
 
 EPS = float(np.finfo(float).eps)
-PROBE = 1e-6  # decisive number / ||[A0 B0]|| below which the inputs' perturbation is propagated
+PROBE = CLEAR  # decisive number / ||[A0 B0]|| at or below which the inputs' perturbation is propagated (module clear)
 STEP = 1e-6  # relative step of the central differences
 
 
@@ -94,7 +95,7 @@ def needs_probe(r: TechniqueResult) -> bool:
     A, B, D = r.system()
     for t, (P, Q) in zip(r.tests(), ((A, B), (A.T, D.T)), strict=True):
         ub = decisive(t)
-        if t.full and ub is not None and ub <= PROBE * max(_pair_norm(P, Q), EPS):
+        if t.full and ub is not None and not is_clear(ub, _pair_norm(P, Q)):
             return True
         if t.details.decision not in (None, "float64 staircase"):
             return True

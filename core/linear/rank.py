@@ -20,7 +20,9 @@ Three tests are computed for every ``(A0, B0, D0)``:
 
 A disagreement between any two tests becomes a warning with the numbers, and so does a staircase
 decision within ``UNSURE`` of its tolerance; either sends the verdict to extended precision
-(:func:`decide`): ``details.decision`` says ``float64 staircase``, ``confirmed at 50 digits``,
+(:func:`decide`), except a Kalman rank below a full verdict that is *clear* (module
+:mod:`~armrank.core.linear.clear`: PBH agrees and the decisive number is far above what the inputs' 16 digits
+move), the Kalman matrix's own numerical rank loss: ``details.decision`` says ``float64 staircase``, ``confirmed at 50 digits``,
 ``decided at 50 digits`` or ``undecided``.
 """
 
@@ -33,6 +35,7 @@ import numpy as np
 
 from armrank.core.errors import ComputationError
 from armrank.core.linear.certify import DIGITS, Certificate, certify
+from armrank.core.linear.clear import is_clear, threshold
 from armrank.core.linear.details import (
     Extended,
     ExtendedRun,
@@ -221,18 +224,23 @@ def pbh(A: np.ndarray, B: np.ndarray) -> Pbh:
     return Pbh(not failing, failing, worst[0] if np.isfinite(worst[0]) else None, worst[1], tested)
 
 
-def unsure(st: Staircase, pb: Pbh, kal: RankTest, N: int, cleaned: float = 0.0) -> list[str]:
+def unsure(st: Staircase, pb: Pbh, kal: RankTest, N: int, cleaned: float = 0.0, clear: bool = False) -> list[str]:
     """Why the float64 staircase's verdict needs extended precision (empty: it does not).
 
     The tests disagree (PBH's full/deficient, the Kalman rank), or the staircase decided within
     ``UNSURE`` of its tolerance: a full rank whose smallest block singular value is below
     ``UNSURE * tolerance``, or a deficiency whose dropped coupling is above ``tolerance / UNSURE``,
     or a deficiency after entries of A0/B0 above ``tolerance / UNSURE`` were rounded to zero
-    (``cleaned``, :func:`~armrank.core.linear.common.rounded_away`): the coupling may be one of them."""
+    (``cleaned``, :func:`~armrank.core.linear.common.rounded_away`): the coupling may be one of them.
+
+    ``clear``: the decisive number of a full verdict is above the input-precision rule's threshold (module
+    :mod:`~armrank.core.linear.clear`).  A Kalman rank *below* the staircase's full one is then the Kalman
+    matrix's own numerical rank loss (a warning, not a doubt): PBH agreeing with room, no re-decision is needed."""
     why = []
     if pb.full != (st.dim >= N):
         why.append("PBH disagrees")
-    if kal.rank != st.dim:
+    numerical = clear and st.dim >= N and pb.full and kal.rank < st.dim  # the power matrix's rank loss, nothing more
+    if kal.rank != st.dim and not numerical:
         why.append("the Kalman rank disagrees")
     if st.dim >= N and st.margin < UNSURE * st.tolerance:
         why.append(f"full rank with margin {st.margin:.3e} within {UNSURE:g} x the tolerance {st.tolerance:.3e}")
@@ -295,8 +303,14 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
     st = staircase(A, B)
     pb = pbh(A, B)
     subspace = "controllable" if kind == "controllability" else "observable"
-    dec = decide(st, unsure(st, pb, kal, N, cleaned), N, refine, point, (A, B))
-    tau = distance(A, B) if options.distance else None
+    # a full verdict is clear when its decisive number (PBH margin, the distance's upper bound) is above the
+    # input-precision rule's threshold (module clear): then neither 50 digits nor Gu's test run for it
+    pair_scale = _pair_scale(A, B)
+    at = threshold(pair_scale)
+    full = st.dim >= N and pb.full and st.margin >= UNSURE * st.tolerance and is_clear(pb.margin, pair_scale)
+    tau = distance(A, B, clear_above=at if full else None) if options.distance else None
+    clear = full and (tau is None or tau.upper > at)
+    dec = decide(st, unsure(st, pb, kal, N, cleaned, clear), N, refine, point, (A, B))
     moved = None
     if dec.dim < N:
         scale = float(np.linalg.norm(A, 2))
@@ -487,6 +501,12 @@ def rank_tests(A: np.ndarray, B: np.ndarray, D: np.ndarray, refine: Callable | N
     ctr = robust_test(A, B, "controllability", controllability_matrix(A, B), ctr_refine, point, cleaned, options=options)
     obs = robust_test(A.T, D.T, "observability", observability_matrix(A, D), obs_refine, point, cleaned, options=options)
     return ctr, obs
+
+
+def _pair_scale(A: np.ndarray, B: np.ndarray) -> float:
+    """``||[A B]||_2``, the scale of the clear rule (module :mod:`~armrank.core.linear.clear`)."""
+    M = np.hstack([A, B]) if B.size else A
+    return float(np.linalg.norm(M, 2)) if M.size else 0.0
 
 
 def _cond(sv: np.ndarray) -> float:
