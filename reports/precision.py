@@ -34,6 +34,7 @@ The views (HTML, Markdown, LaTeX) print from the canonical dictionary, so they p
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from decimal import ROUND_CEILING, ROUND_FLOOR, ROUND_HALF_EVEN, Decimal
@@ -61,8 +62,24 @@ def _num(x) -> float | None:
 
 
 def _max_abs(M) -> float:
+    """The largest finite entry of a matrix (a list of rows) in absolute value, once per matrix and :func:`apply`.
+
+    Every entry of a matrix asks for it (:func:`_own_matrix`): recomputed each time, a 60-state Kalman matrix
+    (216,000 entries) cost minutes.  Remembering it is exact: the entries :func:`apply` rewrites sit four
+    decades or more below the largest (their quantum ``8 eps max`` must reach their 12th digit), which it
+    never rewrites, so the largest is the same before and after."""
+    memo = getattr(_PASS, "max_abs", None)
+    key = id(M)
+    if memo is not None and key in memo and memo[key][0] is M:
+        return memo[key][1]
     vals = [abs(v) for row in (M or []) for v in (row if isinstance(row, list) else [row]) if _num(v) is not None]
-    return max(vals, default=0.0)
+    out = max(vals, default=0.0)
+    if memo is not None and isinstance(M, list):
+        memo[key] = (M, out)  # the matrix itself is kept, so its id is not reused during the pass
+    return out
+
+
+_PASS = threading.local()  # the memo of one apply() pass in this thread
 
 
 # --- error bounds u of the absolute fields, from the report itself -------------------------------------------------
@@ -256,7 +273,12 @@ def written(x: float, rule: Rule, anc: Ancestors) -> float:
 def apply(doc: Any, prefix: tuple[str, ...] = ()) -> Any:
     """Rewrite a plain document (dicts, lists, floats) in place to its determined digits; ``omit`` fields go.
     ``prefix`` is the path of ``doc`` within the analysis (``("placement",)`` for a placement)."""
-    _apply(doc, ".".join(prefix), (doc,))
+    outer = getattr(_PASS, "max_abs", None)
+    _PASS.max_abs = {} if outer is None else outer
+    try:
+        _apply(doc, ".".join(prefix), (doc,))
+    finally:
+        _PASS.max_abs = outer
     return doc
 
 

@@ -11,14 +11,15 @@ from armrank.core.model.io import IO
 from armrank.core.operating.point import operating_point
 
 
-def _chain6():
-    m = load_model("planar-chain", 6, engine="numeric")
+def _chain6(engine: str = "numeric"):
+    m = load_model("planar-chain", 6, engine=engine)
     io = IO.default(6)
     return reference(m, operating_point(m, np.zeros(6), io), io)
 
 
 def test_a_hanging_chain_is_decided_at_float64():
-    r = _chain6()
+    """The symbolic chain, which 50 digits could re-decide: they would confirm, so they do not run."""
+    r = _chain6("symbolic")
     c = r.controllability
     assert c.full and c.rank == 12
     kal = c.details.kalman_svd
@@ -29,8 +30,16 @@ def test_a_hanging_chain_is_decided_at_float64():
     assert clear.is_clear(rank.decisive(c), float(np.linalg.norm(np.hstack([A, B]), 2)))
 
 
+def test_without_extended_precision_the_verdict_stays_undecided():
+    """A numeric chain has no 50-digit evaluation: the Kalman rank's disagreement leaves the verdict undecided,
+    as before (the clear rule changes no verdict), and Gu's test runs for it."""
+    c = _chain6().controllability
+    assert c.full and c.details.decision == "undecided" and c.details.extended is not None
+    assert c.details.extended.why == ["the Kalman rank disagrees"]
+
+
 def test_the_bracket_of_a_clear_verdict_says_gu_did_not_run():
-    for t in _chain6().tests():
+    for t in _chain6("symbolic").tests():
         d = t.details.distance
         assert d is not None and d.tests == 0  # Gu's test never ran
         assert d.certified or ("the verdict is clear" in d.reason and "did not run" in d.reason)

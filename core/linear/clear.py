@@ -11,11 +11,12 @@ and the float64 pair (which the extended-precision matrices must match to ``1e-9
 Where a full verdict is clear, neither the 50-digit re-decision nor Gu's test decides anything:
 
 - the Kalman matrix's rank, below the staircase's (a power matrix of a chain of modest length is
-  numerically rank-deficient long before the system is), is then a warning, not a doubt
-  (:func:`~armrank.core.linear.rank.unsure`);
-- the distance bracket keeps its upper bound and the short branch and bound's lower one; Gu's test, whose
-  eigenproblem of order ``2N^2`` costs about a second at 12 states, runs only where the verdict is not clear
-  or where it is cheap (:data:`~armrank.core.linear.distance.GU_CHEAP`).
+  numerically rank-deficient long before the system is), is then a warning, not a doubt, where 50 digits could
+  re-decide the verdict (they would confirm it; :func:`~armrank.core.linear.rank.unsure`).  Where they cannot (a
+  numeric chain, a sweep) the verdict stays ``undecided`` as before: the rule changes no verdict;
+- the distance bracket of a verdict float64 then decides keeps its upper bound and the short branch and bound's
+  lower one; Gu's test, whose eigenproblem of order ``2N^2`` costs about a second at 12 states, runs only where
+  the verdict is not clear or where it is cheap (:data:`~armrank.core.linear.distance.GU_CHEAP`).
 """
 
 from __future__ import annotations

@@ -69,6 +69,8 @@ def assemble(
     # round-off is cleaned block by block: a huge A21 must not wipe out the exact identity block
     A0 = np.block([[np.zeros((n, n)), np.eye(n)], [clean(A21), clean(A22)]])
     B0 = np.vstack([np.zeros((n, Bq.shape[1])), clean(Bq)])
+    if not options.rank_tests:  # the input-precision probe: the matrices only
+        return TechniqueResult(info.id, info.title, info.equations, True, "", A0, B0, D0)
     cleaned = max(rounded_away(A21), rounded_away(A22), rounded_away(Bq))  # a rank test must know what it did not see
     refine, kind = _refiner(info.id, model, point, io, options)
     with np.errstate(over="ignore", invalid="ignore"):

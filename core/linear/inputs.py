@@ -21,7 +21,7 @@ reaches it unless ``A0`` moves by more than ``PROBE / (eps k) ~ 4e9 / k`` times 
 relative change of one of the ``k`` inputs.
 
 The probe runs the technique itself at the moved inputs with :data:`~armrank.core.linear.options.PROBE` (float64
-only, no distance): only those runs' ``A0, B0, D0`` are read.  A technique never probes (the analysis does,
+only, no rank tests): only those runs' ``A0, B0, D0`` are read.  A technique never probes (the analysis does,
 :func:`~armrank.core.analysis.analyze.at_input_precision`), so a probe's run cannot probe again.
 """
 
@@ -104,7 +104,7 @@ def needs_probe(r: TechniqueResult) -> bool:
 
 def perturbation(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> Perturbation:
     """``delta`` for both tests of ``r``: the technique ``run`` at each inexact input moved by ``+-STEP``
-    (relative), with ``options=PROBE`` (float64 only, without distances)."""
+    (relative), with ``options=PROBE`` (float64 only, the matrices without their rank tests)."""
     A, B, D = r.system()
     N, m, p = A.shape[0], B.shape[1], D.shape[0]
     round_c = (N + m) * EPS * _pair_norm(A, B)

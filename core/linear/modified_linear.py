@@ -92,7 +92,10 @@ def modified_linear(model: ArmDynamics, point: OperatingPoint, io: IO, *, option
     res = assemble(MODIFIED_LINEAR, A21, A22, Bq,
                    output_matrix(model, point, io), io, model, point, options=options)
     res.warnings += warn
-    if at_origin:
+    if at_origin and not options.rank_tests:  # the input-precision probe reads A0, B0, D0 only: no probe of H here
+        treatment = "set to 0 at z1 = 0 as eq. (26) does"
+        res.extras = TechniqueExtras(h_treatment=treatment)
+    elif at_origin:
         p = probe_origin(model)
         spread = p.direction_spread or 0.0
         if p.bounded:

@@ -22,7 +22,7 @@ A disagreement between any two tests becomes a warning with the numbers, and so 
 decision within ``UNSURE`` of its tolerance; either sends the verdict to extended precision
 (:func:`decide`), except a Kalman rank below a full verdict that is *clear* (module
 :mod:`~armrank.core.linear.clear`: PBH agrees and the decisive number is far above what the inputs' 16 digits
-move), the Kalman matrix's own numerical rank loss: ``details.decision`` says ``float64 staircase``, ``confirmed at 50 digits``,
+move), the Kalman matrix's own numerical rank loss, which 50 digits would only confirm: ``details.decision`` says ``float64 staircase``, ``confirmed at 50 digits``,
 ``decided at 50 digits`` or ``undecided``.
 """
 
@@ -181,6 +181,10 @@ def distinct_eigenvalues(A: np.ndarray) -> list[complex]:
         return []
     ev = np.linalg.eigvals(A)
     radius = np.sqrt(EPS) * max(1.0, float(np.linalg.norm(A, 2)))
+    if ev.size > 1:
+        gaps = np.abs(ev[:, None] - ev[None, :]) + np.diag(np.full(ev.size, np.inf))
+        if gaps.min() > radius * (1 + 1e-9):  # no two within the radius: every cluster is one eigenvalue, its own mean
+            return [_snapped(complex(z), radius) for z in np.sort(ev)]
     clusters: list[list[complex]] = []
     for lam in sorted(ev, key=lambda z: (z.real, z.imag)):
         for c in clusters:
@@ -189,15 +193,16 @@ def distinct_eigenvalues(A: np.ndarray) -> list[complex]:
                 break
         else:
             clusters.append([lam])
-    out = []
-    for c in clusters:
-        mu = complex(np.mean(c))
-        if abs(mu.imag) <= radius:
-            mu = complex(mu.real, 0.0)
-        if abs(mu.real) <= radius:
-            mu = complex(0.0, mu.imag)
-        out.append(mu)
-    return out
+    return [_snapped(complex(np.mean(c)), radius) for c in clusters]
+
+
+def _snapped(mu: complex, radius: float) -> complex:
+    """A cluster's mean with a real or imaginary part within ``radius`` of zero set to zero."""
+    if abs(mu.imag) <= radius:
+        mu = complex(mu.real, 0.0)
+    if abs(mu.real) <= radius:
+        mu = complex(0.0, mu.imag)
+    return mu
 
 
 def pbh(A: np.ndarray, B: np.ndarray) -> Pbh:
@@ -210,10 +215,9 @@ def pbh(A: np.ndarray, B: np.ndarray) -> Pbh:
     failing = []
     worst = (float("inf"), 0.0)
     tested = 0
-    for lam in distinct_eigenvalues(A):
-        M = np.hstack([lam * np.eye(N) - A, B.astype(complex)])
-        sv = np.linalg.svd(M, compute_uv=False)
-        tol = max(M.shape) * EPS * max(float(sv.max()), EPS)
+    lams = distinct_eigenvalues(A)
+    for lam, sv in zip(lams, _pbh_singular_values(A, B, lams), strict=True):
+        tol = max(N, N + B.shape[1]) * EPS * max(float(sv.max()), EPS)
         r = int(np.sum(sv > tol))
         tested += 1
         smin = float(sv[N - 1]) if sv.size >= N else 0.0
@@ -222,6 +226,17 @@ def pbh(A: np.ndarray, B: np.ndarray) -> Pbh:
         if r < N:
             failing.append(PbhMode(_cplx(lam), r, N - r))
     return Pbh(not failing, failing, worst[0] if np.isfinite(worst[0]) else None, worst[1], tested)
+
+
+def _pbh_singular_values(A: np.ndarray, B: np.ndarray, lams: list[complex]) -> np.ndarray:
+    """The singular values of ``[lambda I - A, B]`` at each ``lambda``, one stacked SVD (LAPACK on each matrix:
+    the numbers of one call per eigenvalue, bit for bit, without a call's overhead per eigenvalue)."""
+    N = A.shape[0]
+    if not lams:
+        return np.zeros((0, N))
+    M = np.concatenate([np.asarray(lams, complex)[:, None, None] * np.eye(N)[None] - A[None],
+                        np.broadcast_to(B.astype(complex), (len(lams),) + B.shape)], axis=2)
+    return np.linalg.svd(M, compute_uv=False)
 
 
 def unsure(st: Staircase, pb: Pbh, kal: RankTest, N: int, cleaned: float = 0.0, clear: bool = False) -> list[str]:
@@ -234,8 +249,9 @@ def unsure(st: Staircase, pb: Pbh, kal: RankTest, N: int, cleaned: float = 0.0, 
     (``cleaned``, :func:`~armrank.core.linear.common.rounded_away`): the coupling may be one of them.
 
     ``clear``: the decisive number of a full verdict is above the input-precision rule's threshold (module
-    :mod:`~armrank.core.linear.clear`).  A Kalman rank *below* the staircase's full one is then the Kalman
-    matrix's own numerical rank loss (a warning, not a doubt): PBH agreeing with room, no re-decision is needed."""
+    :mod:`~armrank.core.linear.clear`) and 50 digits could re-decide it.  A Kalman rank *below* the staircase's
+    full one is then the Kalman matrix's own numerical rank loss (a warning, not a doubt): PBH agreeing with room,
+    the re-decision would confirm it."""
     why = []
     if pb.full != (st.dim >= N):
         why.append("PBH disagrees")
@@ -304,12 +320,15 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
     pb = pbh(A, B)
     subspace = "controllable" if kind == "controllability" else "observable"
     # a full verdict is clear when its decisive number (PBH margin, the distance's upper bound) is above the
-    # input-precision rule's threshold (module clear): then neither 50 digits nor Gu's test run for it
+    # input-precision rule's threshold (module clear).  Where 50 digits could re-decide it, a Kalman rank below it
+    # alone is then no doubt (they would confirm it); where they cannot (numeric chains, sweeps), it stays
+    # undecided as before.  Gu's test runs only where the decision that follows is not float64's clear one.
     pair_scale = _pair_scale(A, B)
     at = threshold(pair_scale)
     full = st.dim >= N and pb.full and st.margin >= UNSURE * st.tolerance and is_clear(pb.margin, pair_scale)
-    tau = distance(A, B, clear_above=at if full else None) if options.distance else None
-    clear = full and (tau is None or tau.upper > at)
+    sure = full and not unsure(st, pb, kal, N, cleaned, clear=refine is not None)
+    tau = distance(A, B, clear_above=at if sure else None) if options.distance else None
+    clear = full and refine is not None and (tau is None or tau.upper > at)
     dec = decide(st, unsure(st, pb, kal, N, cleaned, clear), N, refine, point, (A, B))
     moved = None
     if dec.dim < N:
