@@ -175,7 +175,7 @@ def staircase_stack(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarra
         _, _, ncont, indcon, nblk, Z, _ = ab01nd(N, m, np.array(A[p], float, order="F"), np.array(B[p], float, order="F"),
                                                  jobz="I", tol=N * N * EPS)
         dim[p], ok[p] = int(ncont), True
-        groups.setdefault(tuple(int(b) for b in nblk[:indcon]), []).append((int(p), Z))
+        groups.setdefault(tuple(nblk[:indcon].tolist()), []).append((int(p), Z))
     for blocks, members in groups.items():
         rows = np.array([p for p, _ in members])
         if not blocks:
