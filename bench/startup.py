@@ -11,9 +11,16 @@ is taken between medians of the same rounds.  Cases:
 - ``dh``: ``armrank analyze`` of bench/dh3_twisted.toml and bench/dh4_twisted.toml (twists of +-pi/2),
   ``--engine auto`` and ``--engine symbolic`` (target: any DH spec with n <= 4 in <= 5 s);
 - ``report``: the five formats of ``make report`` in one call against one ``armrank report scara
-  two-link -o paper.pdf`` (target <= 1.3x).
+  two-link -o paper.pdf`` (target <= 1.3x);
+- ``chain``: ``armrank analyze planar-chain --n 6 --format json`` and ``--n 30`` against the whole process of
+  sympy.physics.mechanics' KanesMethod deriving and linearizing the same 6-link chain (bench/peers.py; targets
+  <= 0.35x and <= 0.6x), and the 6-link analysis with ``OPENBLAS_NUM_THREADS=2`` (OpenBLAS's own default on
+  this machine: what the command did before it chose one thread).
 
-    python bench/startup.py [--case analyze|sweep2r|dh|report|all] [--runs 7] [--md bench/results/startup.md]
+``--load`` runs one ``nice -n 10`` busy loop per core beside the whole run (bench/load.py): a user's laptop
+with a build or a browser open.
+
+    python bench/startup.py [--case analyze|sweep2r|dh|report|chain|all] [--runs 7] [--load] [--md FILE]
 """
 
 from __future__ import annotations
@@ -27,6 +34,9 @@ import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from load import busy, describe
 
 BIN = os.path.dirname(sys.executable)
 ARMRANK = os.path.join(BIN, "armrank")
@@ -126,12 +136,60 @@ def report_case(runs: int) -> list[str]:
     return lines
 
 
+KANE6 = ("import sys; sys.path.insert(0, {here!r}); import peers; peers.kane(6)")
+
+
+def chain_case(runs: int, before: str | None = None) -> list[str]:
+    """``before``: a checkout of an earlier commit, whose 6-link analysis runs beside (``PYTHONPATH``, the same
+    interpreter), with the thread variables unset (what a user had) and with one thread."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    kane = "KanesMethod, 6-link chain, derive + linearize (whole process)"
+    six = ["-m", "armrank", "analyze", "planar-chain", "--n", "6", "--format", "json"]
+    old = {} if before is None else {
+        "before, thread variables unset: armrank analyze planar-chain --n 6 --format json":
+            ["env", "-u", "OPENBLAS_NUM_THREADS", "-u", "OMP_NUM_THREADS", "-u", "MKL_NUM_THREADS", f"PYTHONPATH={before}",
+             sys.executable, *six],
+        "before, OPENBLAS_NUM_THREADS=1: armrank analyze planar-chain --n 6 --format json":
+            ["env", "OPENBLAS_NUM_THREADS=1", f"PYTHONPATH={before}", sys.executable, *six]}
+    cmds = {**old, "armrank analyze planar-chain --n 6 --format json": [ARMRANK, "analyze", "planar-chain", "--n", "6", "--format", "json"],
+            "armrank analyze planar-chain --n 30 --format json": [ARMRANK, "analyze", "planar-chain", "--n", "30", "--format", "json"],
+            "OPENBLAS_NUM_THREADS=2 armrank analyze planar-chain --n 6 --format json":
+                ["env", "OPENBLAS_NUM_THREADS=2", ARMRANK, "analyze", "planar-chain", "--n", "6", "--format", "json"],
+            kane: [sys.executable, "-c", KANE6.format(here=here)]}
+    cmds = {k: (["env", "-u", "OPENBLAS_NUM_THREADS", "-u", "OMP_NUM_THREADS", "-u", "MKL_NUM_THREADS", *v]
+                if v[0] == ARMRANK else v) for k, v in cmds.items()}  # the command's own choice: nothing set
+    t = rounds(cmds, runs)
+    med = {k: statistics.median(v) for k, v in t.items()}
+    lines = HEAD + [row(f"`{k}`" if k != kane else k, v, cmds[k]) for k, v in t.items()]
+    k6 = med[kane]
+    for n, target in ((6, 0.35), (30, 0.6)):
+        r = med[f"armrank analyze planar-chain --n {n} --format json"] / k6
+        lines.append(f"\n`--n {n}` / KanesMethod (n = 6): **{r:.2f}x** (target <= {target}x: "
+                     f"{'met' if r <= target else f'missed by {r / target:.2f}x'})")
+    two = med["OPENBLAS_NUM_THREADS=2 armrank analyze planar-chain --n 6 --format json"]
+    lines.append(f"\ntwo BLAS threads / one: {two / med['armrank analyze planar-chain --n 6 --format json']:.2f}x")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--case", default="all", choices=["analyze", "sweep2r", "dh", "report", "all"])
+    ap.add_argument("--case", default="all", choices=["analyze", "sweep2r", "dh", "report", "chain", "all"])
+    ap.add_argument("--load", action="store_true", help="one nice -n 10 busy loop per core beside the run (bench/load.py)")
     ap.add_argument("--runs", type=int, default=7)
     ap.add_argument("--md", default=None, help="write the tables to this markdown file")
+    ap.add_argument("--before", default=None, help="chain: a checkout of an earlier commit to time beside (PYTHONPATH)")
     a = ap.parse_args(argv)
+    with busy(None if a.load else 0) as loops:
+        lines = _cases(a)
+        lines.append(describe(loops))
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if a.md:
+        with open(a.md, "w") as f:
+            f.write(text)
+
+
+def _cases(a) -> list[str]:
     lines = [f"machine: {platform.machine()}, {os.cpu_count()} cores (shared), Python {platform.python_version()}, "
              f"load average {os.getloadavg()[0]:.2f} at the start; median of {a.runs} interleaved runs", ""]
     if a.case in ("analyze", "all"):
@@ -142,12 +200,10 @@ def main(argv: list[str] | None = None) -> None:
         lines += ["### DH arms with twists of +-pi/2, whole `analyze`", ""] + dh_case(a.runs) + [""]
     if a.case in ("report", "all"):
         lines += ["### `make report` (one call, five formats) against one PDF", ""] + report_case(a.runs) + [""]
+    if a.case in ("chain", "all"):
+        lines += ["### Planar chains against KanesMethod, whole process", ""] + chain_case(a.runs, a.before) + [""]
     lines.append(f"load average {os.getloadavg()[0]:.2f} at the end")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if a.md:
-        with open(a.md, "w") as f:
-            f.write(text)
+    return lines
 
 
 if __name__ == "__main__":

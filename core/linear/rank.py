@@ -22,8 +22,8 @@ A disagreement between any two tests becomes a warning with the numbers, and so 
 decision within ``UNSURE`` of its tolerance; either sends the verdict to extended precision
 (:func:`decide`), except a Kalman rank below a full verdict that is *clear* (module
 :mod:`~armrank.core.linear.clear`: PBH agrees and the decisive number is far above what the inputs' 16 digits
-move), the Kalman matrix's own numerical rank loss, which 50 digits would only confirm: ``details.decision`` says ``float64 staircase``, ``confirmed at 50 digits``,
-``decided at 50 digits`` or ``undecided``.
+move), the Kalman matrix's own numerical rank loss, which 50 digits would only confirm: ``details.decision``
+says ``float64 staircase``, ``confirmed at 50 digits``, ``decided at 50 digits`` or ``undecided``.
 """
 
 from __future__ import annotations
