@@ -21,7 +21,7 @@ reaches it unless ``A0`` moves by more than ``PROBE / (eps k) ~ 4e9 / k`` times 
 relative change of one of the ``k`` inputs.
 
 The probe runs the technique itself at the moved inputs with :data:`~armrank.core.linear.options.PROBE` (float64
-only, no distance): only those runs' ``A0, B0, D0`` are read.  A technique never probes (the analysis does,
+only, no rank tests): only those runs' ``A0, B0, D0`` are read.  A technique never probes (the analysis does,
 :func:`~armrank.core.analysis.analyze.at_input_precision`), so a probe's run cannot probe again.
 """
 
@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from armrank.core.linear.clear import CLEAR, is_clear
 from armrank.core.linear.options import PROBE as PROBE_OPTIONS
 from armrank.core.linear.rank import decisive
 from armrank.core.linear.registry import TechniqueFn
@@ -40,7 +41,7 @@ from armrank.core.model.protocol import ArmDynamics
 from armrank.core.operating.point import OperatingPoint, operating_point
 
 EPS = float(np.finfo(float).eps)
-PROBE = 1e-6  # decisive number / ||[A0 B0]|| below which the inputs' perturbation is propagated
+PROBE = CLEAR  # decisive number / ||[A0 B0]|| at or below which the inputs' perturbation is propagated (module clear)
 STEP = 1e-6  # relative step of the central differences
 
 
@@ -94,7 +95,7 @@ def needs_probe(r: TechniqueResult) -> bool:
     A, B, D = r.system()
     for t, (P, Q) in zip(r.tests(), ((A, B), (A.T, D.T)), strict=True):
         ub = decisive(t)
-        if t.full and ub is not None and ub <= PROBE * max(_pair_norm(P, Q), EPS):
+        if t.full and ub is not None and not is_clear(ub, _pair_norm(P, Q)):
             return True
         if t.details.decision not in (None, "float64 staircase"):
             return True
@@ -103,7 +104,7 @@ def needs_probe(r: TechniqueResult) -> bool:
 
 def perturbation(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> Perturbation:
     """``delta`` for both tests of ``r``: the technique ``run`` at each inexact input moved by ``+-STEP``
-    (relative), with ``options=PROBE`` (float64 only, without distances)."""
+    (relative), with ``options=PROBE`` (float64 only, the matrices without their rank tests)."""
     A, B, D = r.system()
     N, m, p = A.shape[0], B.shape[1], D.shape[0]
     round_c = (N + m) * EPS * _pair_norm(A, B)

@@ -20,8 +20,10 @@ Three tests are computed for every ``(A0, B0, D0)``:
 
 A disagreement between any two tests becomes a warning with the numbers, and so does a staircase
 decision within ``UNSURE`` of its tolerance; either sends the verdict to extended precision
-(:func:`decide`): ``details.decision`` says ``float64 staircase``, ``confirmed at 50 digits``,
-``decided at 50 digits`` or ``undecided``.
+(:func:`decide`), except a Kalman rank below a full verdict that is *clear* (module
+:mod:`~armrank.core.linear.clear`: PBH agrees and the decisive number is far above what the inputs' 16 digits
+move), the Kalman matrix's own numerical rank loss, which 50 digits would only confirm: ``details.decision``
+says ``float64 staircase``, ``confirmed at 50 digits``, ``decided at 50 digits`` or ``undecided``.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ import numpy as np
 
 from armrank.core.errors import ComputationError
 from armrank.core.linear.certify import DIGITS, Certificate, certify
+from armrank.core.linear.clear import is_clear, threshold
 from armrank.core.linear.details import (
     Extended,
     ExtendedRun,
@@ -178,23 +181,40 @@ def distinct_eigenvalues(A: np.ndarray) -> list[complex]:
         return []
     ev = np.linalg.eigvals(A)
     radius = np.sqrt(EPS) * max(1.0, float(np.linalg.norm(A, 2)))
+    if ev.size > 1:
+        gaps = np.abs(ev[:, None] - ev[None, :]) + np.diag(np.full(ev.size, np.inf))
+        if gaps.min() > radius * (1 + 1e-9):  # no two within the radius: every cluster is one eigenvalue, its own mean
+            return [_snapped(complex(z), radius) for z in np.sort(ev)]
     clusters: list[list[complex]] = []
     for lam in sorted(ev, key=lambda z: (z.real, z.imag)):
         for c in clusters:
-            if abs(lam - np.mean(c)) <= radius:
+            if abs(lam - _mean(c)) <= radius:
                 c.append(lam)
                 break
         else:
             clusters.append([lam])
-    out = []
-    for c in clusters:
-        mu = complex(np.mean(c))
-        if abs(mu.imag) <= radius:
-            mu = complex(mu.real, 0.0)
-        if abs(mu.real) <= radius:
-            mu = complex(0.0, mu.imag)
-        out.append(mu)
-    return out
+    return [_snapped(complex(_mean(c)), radius) for c in clusters]
+
+
+def _mean(c: list) -> complex:
+    """``numpy.mean`` of a cluster, bit for bit: summed in order and scaled by the reciprocal up to 3 values (numpy's
+    own reduction for so few; a tenth of its call's cost), numpy itself past that (its pairwise sum)."""
+    if len(c) > 3:
+        return complex(np.mean(c))
+    s = 0j
+    for z in c:
+        s += z
+    r = 1.0 / len(c)
+    return complex(s.real * r, s.imag * r)
+
+
+def _snapped(mu: complex, radius: float) -> complex:
+    """A cluster's mean with a real or imaginary part within ``radius`` of zero set to zero."""
+    if abs(mu.imag) <= radius:
+        mu = complex(mu.real, 0.0)
+    if abs(mu.real) <= radius:
+        mu = complex(0.0, mu.imag)
+    return mu
 
 
 def pbh(A: np.ndarray, B: np.ndarray) -> Pbh:
@@ -207,10 +227,9 @@ def pbh(A: np.ndarray, B: np.ndarray) -> Pbh:
     failing = []
     worst = (float("inf"), 0.0)
     tested = 0
-    for lam in distinct_eigenvalues(A):
-        M = np.hstack([lam * np.eye(N) - A, B.astype(complex)])
-        sv = np.linalg.svd(M, compute_uv=False)
-        tol = max(M.shape) * EPS * max(float(sv.max()), EPS)
+    lams = distinct_eigenvalues(A)
+    for lam, sv in zip(lams, _pbh_singular_values(A, B, lams), strict=True):
+        tol = max(N, N + B.shape[1]) * EPS * max(float(sv.max()), EPS)
         r = int(np.sum(sv > tol))
         tested += 1
         smin = float(sv[N - 1]) if sv.size >= N else 0.0
@@ -221,18 +240,35 @@ def pbh(A: np.ndarray, B: np.ndarray) -> Pbh:
     return Pbh(not failing, failing, worst[0] if np.isfinite(worst[0]) else None, worst[1], tested)
 
 
-def unsure(st: Staircase, pb: Pbh, kal: RankTest, N: int, cleaned: float = 0.0) -> list[str]:
+def _pbh_singular_values(A: np.ndarray, B: np.ndarray, lams: list[complex]) -> np.ndarray:
+    """The singular values of ``[lambda I - A, B]`` at each ``lambda``, one stacked SVD (LAPACK on each matrix:
+    the numbers of one call per eigenvalue, bit for bit, without a call's overhead per eigenvalue)."""
+    N = A.shape[0]
+    if not lams:
+        return np.zeros((0, N))
+    M = np.concatenate([np.asarray(lams, complex)[:, None, None] * np.eye(N)[None] - A[None],
+                        np.broadcast_to(B.astype(complex), (len(lams),) + B.shape)], axis=2)
+    return np.linalg.svd(M, compute_uv=False)
+
+
+def unsure(st: Staircase, pb: Pbh, kal: RankTest, N: int, cleaned: float = 0.0, clear: bool = False) -> list[str]:
     """Why the float64 staircase's verdict needs extended precision (empty: it does not).
 
     The tests disagree (PBH's full/deficient, the Kalman rank), or the staircase decided within
     ``UNSURE`` of its tolerance: a full rank whose smallest block singular value is below
     ``UNSURE * tolerance``, or a deficiency whose dropped coupling is above ``tolerance / UNSURE``,
     or a deficiency after entries of A0/B0 above ``tolerance / UNSURE`` were rounded to zero
-    (``cleaned``, :func:`~armrank.core.linear.common.rounded_away`): the coupling may be one of them."""
+    (``cleaned``, :func:`~armrank.core.linear.common.rounded_away`): the coupling may be one of them.
+
+    ``clear``: the decisive number of a full verdict is above the input-precision rule's threshold (module
+    :mod:`~armrank.core.linear.clear`) and 50 digits could re-decide it.  A Kalman rank *below* the staircase's
+    full one is then the Kalman matrix's own numerical rank loss (a warning, not a doubt): PBH agreeing with room,
+    the re-decision would confirm it."""
     why = []
     if pb.full != (st.dim >= N):
         why.append("PBH disagrees")
-    if kal.rank != st.dim:
+    numerical = clear and st.dim >= N and pb.full and kal.rank < st.dim  # the power matrix's rank loss, nothing more
+    if kal.rank != st.dim and not numerical:
         why.append("the Kalman rank disagrees")
     if st.dim >= N and st.margin < UNSURE * st.tolerance:
         why.append(f"full rank with margin {st.margin:.3e} within {UNSURE:g} x the tolerance {st.tolerance:.3e}")
@@ -295,8 +331,17 @@ def robust_test(A: np.ndarray, B: np.ndarray, kind: str, M: np.ndarray, refine: 
     st = staircase(A, B)
     pb = pbh(A, B)
     subspace = "controllable" if kind == "controllability" else "observable"
-    dec = decide(st, unsure(st, pb, kal, N, cleaned), N, refine, point, (A, B))
-    tau = distance(A, B) if options.distance else None
+    # a full verdict is clear when its decisive number (PBH margin, the distance's upper bound) is above the
+    # input-precision rule's threshold (module clear).  Where 50 digits could re-decide it, a Kalman rank below it
+    # alone is then no doubt (they would confirm it); where they cannot (numeric chains, sweeps), it stays
+    # undecided as before.  Gu's test runs only where the decision that follows is not float64's clear one.
+    pair_scale = _pair_scale(A, B)
+    at = threshold(pair_scale)
+    full = st.dim >= N and pb.full and st.margin >= UNSURE * st.tolerance and is_clear(pb.margin, pair_scale)
+    sure = full and not unsure(st, pb, kal, N, cleaned, clear=refine is not None)
+    tau = distance(A, B, clear_above=at if sure else None) if options.distance else None
+    clear = full and refine is not None and (tau is None or tau.upper > at)
+    dec = decide(st, unsure(st, pb, kal, N, cleaned, clear), N, refine, point, (A, B))
     moved = None
     if dec.dim < N:
         scale = float(np.linalg.norm(A, 2))
@@ -487,6 +532,12 @@ def rank_tests(A: np.ndarray, B: np.ndarray, D: np.ndarray, refine: Callable | N
     ctr = robust_test(A, B, "controllability", controllability_matrix(A, B), ctr_refine, point, cleaned, options=options)
     obs = robust_test(A.T, D.T, "observability", observability_matrix(A, D), obs_refine, point, cleaned, options=options)
     return ctr, obs
+
+
+def _pair_scale(A: np.ndarray, B: np.ndarray) -> float:
+    """``||[A B]||_2``, the scale of the clear rule (module :mod:`~armrank.core.linear.clear`)."""
+    M = np.hstack([A, B]) if B.size else A
+    return float(np.linalg.norm(M, 2)) if M.size else 0.0
 
 
 def _cond(sv: np.ndarray) -> float:
