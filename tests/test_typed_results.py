@@ -143,10 +143,10 @@ def test_sweep_options_give_float64_decisions_at_a_sweep_point():
 def test_a_sweep_records_what_the_sweep_options_decide():
     """The pointwise sweep of that point (the path the batched one is tested against) records the same verdicts and
     margins as the techniques run with ``SWEEP``: the sweep sets nothing else."""
+    from armrank.core.analysis.request import Request
     from armrank.core.sweep.evaluate import evaluate_chunk
     from armrank.core.sweep.grid import SweepOptions, parse_over
     from armrank.core.sweep.margins import margins_of
-    from armrank.core.analysis.request import Request
     from armrank.core.sweep.models import model_for
 
     r = Request("pendubot", actuated="1", sensed="q1,q2", at="q=0,0")
