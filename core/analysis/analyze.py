@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -48,6 +49,23 @@ class Analysis:
     audit: list = field(default_factory=list)
     accessibility: AccessibilityResult | NotComputed | None = None  # the Lie rank conditions (nonlinear_tests)
     exact_linearization: LELResult | NotComputed | None = None  # theorem LEL for the end effector
+
+    def to_statespace(self, technique: str = "reference") -> Any:
+        """``technique``'s ``x' = A0 x + B0 u, y = D0 x`` as a python-control ``StateSpace`` (the ``control`` extra:
+        ``pip install 'armrank[control]'``), its states ``q1..qn, dq1..dqn``, its inputs ``u<j>`` of the actuated
+        joints and its outputs the sensed names (``ee`` as ``ee1..ee<d>``).
+
+        >>> import armrank, control, numpy as np
+        >>> a = armrank.analyze("pendubot", at="equilibrium:3", sensed="q1")
+        >>> sys = a.to_statespace("reference")
+        >>> sys.state_labels, sys.input_labels, sys.output_labels
+        (['q1', 'q2', 'dq1', 'dq2'], ['u1'], ['q1'])
+        >>> int(np.linalg.matrix_rank(control.ctrb(sys.A, sys.B))), a.techniques["reference"].controllability.rank
+        (4, 4)
+        """
+        from armrank.core.analysis.statespace import to_statespace
+
+        return to_statespace(self.techniques, self.io, self.model.n, self.model.ee_dim if "ee" in self.io.sensed else 0, technique)
 
 
 def _ranks(r: TechniqueResult) -> str:
