@@ -45,6 +45,41 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'armrank' has no attribute {name!r}")
 
 
+def _html(kind: str) -> Any:
+    """The ``text/html`` formatter of ``kind`` (``analysis``, ``sweep``, ``placement``): reports/notebook.py, imported
+    the first time a cell shows one."""
+
+    def show(obj: object) -> str:
+        from armrank.reports import notebook
+
+        return str(getattr(notebook, f"{kind}_html")(obj))
+
+    return show
+
+
+def _display_in_notebooks() -> None:
+    """In IPython / Jupyter, an analysis, a sweep and a placement display as the HTML report's compact view.
+
+    The core's dataclasses cannot have a ``_repr_html_`` that calls the reports (the "core is headless" import
+    contract forbids armrank.core importing armrank.reports even inside a function), so the display is registered
+    here, by class name (no import of the class or of the reports until a cell shows one), when IPython runs."""
+    import sys
+
+    ipython = sys.modules.get("IPython")
+    ip = ipython.get_ipython() if ipython is not None and hasattr(ipython, "get_ipython") else None
+    formatters = getattr(getattr(ip, "display_formatter", None), "formatters", None)
+    if not formatters or "text/html" not in formatters:
+        return
+    html = formatters["text/html"]
+    for module, name, kind in (("armrank.core.analysis.analyze", "Analysis", "analysis"),
+                               ("armrank.core.sweep.grid", "SweepResult", "sweep"),
+                               ("armrank.core.analysis.placement", "Placement", "placement")):
+        html.for_type_by_name(module, name, _html(kind))
+
+
+_display_in_notebooks()
+
+
 def analyze(target: str | Request, *, at: str = "origin", actuated: str | Sequence[int] | None = None,
             sensed: str | Sequence[str] | None = None, n: int | None = None, sets: Mapping[str, str] | None = None,
             engine: str = "auto", base: str | None = None, tip: str | None = None) -> Analysis:

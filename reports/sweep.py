@@ -233,8 +233,9 @@ def lost_rank(result, G: np.ndarray, tol: float) -> str:
     return f"at {n} grid point(s)" + (": " + "; ".join(parts) if parts else "")
 
 
-def sweep_view(result, technique: str = "reference", margin: str = "pbh") -> dict:
-    """What the sweep template shows: the grid, verdict counts, smallest margins, figures (PNG inline)."""
+def sweep_view(result, technique: str = "reference", margin: str = "pbh", figures: bool = True) -> dict:
+    """What the sweep template shows: the grid, verdict counts, smallest margins, figures (PNG inline; none, and no
+    matplotlib, with ``figures=False``: a notebook's summary, reports/notebook.py)."""
     import base64
 
     d = sweep_dict(result)
@@ -257,13 +258,13 @@ def sweep_view(result, technique: str = "reference", margin: str = "pbh") -> dic
         lo, at = _min_at(result, L)
         lel = {"evaluated": int(np.isfinite(L).sum()), "singular": int((tol > L).sum()), "tol": f"{tol:.0e}",
                "min": lo, "at": at, "max": f"{float(np.nanmax(L)):.3g}"}
-    figures = []
-    for _slug, key, tech in figure_list(result, technique, margin):
+    figs = []
+    for _slug, key, tech in figure_list(result, technique, margin) if figures else ():
         G = result.grid(key, tech)
         tol = REL_TOL * max(1.0, float(np.nanmax(G))) if np.isfinite(G).any() else 0.0
         png = figure_bytes(result, key, tech, "png")
         title = TITLES.get(key, key) + (f" — {tech}" if tech else "")
-        figures.append({"title": title, "uri": "data:image/png;base64," + base64.b64encode(png).decode("ascii"),
+        figs.append({"title": title, "uri": "data:image/png;base64," + base64.b64encode(png).decode("ascii"),
                         "caption": f"{title[0].upper() + title[1:]}. Below {tol:.0e} (rank lost): {lost_rank(result, G, tol)}."})
     return {
         "title": f"Sweep of {result.model_name} over " + " × ".join(a.name for a in result.axes),
@@ -277,7 +278,7 @@ def sweep_view(result, technique: str = "reference", margin: str = "pbh") -> dic
             "done": result.done, "total": len(result.points), "complete": d["complete"],
             "notes": result.notes, "axes": axes,
             "equilibria": int(np.nansum(eq)) if np.isfinite(eq).any() else None,
-            "verdicts": verdicts, "lel": lel, "margin_text": MARGIN_TEXT.get(margin, margin), "figures": figures,
+            "verdicts": verdicts, "lel": lel, "margin_text": MARGIN_TEXT.get(margin, margin), "figures": figs,
         },
     }
 
