@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 PYTEST := PYTHONSAFEPATH=1 TEXTUAL_THEME= NO_COLOR= $(BIN)/python -m pytest
 
-.PHONY: venv test test-slow test-all test-textual-range browser report tui bench lint golden clean
+.PHONY: venv docs test test-slow test-all test-textual-range browser report tui bench lint golden clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -19,9 +19,10 @@ test: $(STAMP)
 	$(PYTEST) -q
 
 test-slow: $(STAMP) browser
-	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin,urdf-examples,browser,mjcf,notebook]'  # Pinocchio and MuJoCo (oracles) and a packaged Panda URDF
+	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin,urdf-examples,browser,mjcf,notebook,docs]'  # Pinocchio and MuJoCo (oracles) and a packaged Panda URDF
 	command -v tmux >/dev/null || { command -v apt-get >/dev/null && apt-get install -y -q tmux >/dev/null; } || echo "no tmux: the tests in a real terminal skip"
 	$(PYTEST) -q -m 'slow or oracle' || [ $$? -eq 5 ]  # 5: nothing collected
+	$(MAKE) docs
 	$(MAKE) test-textual-range
 
 # the tui extra allows a range of Textual releases; the test extra pins the one the SVG snapshots are of.  The TUI
@@ -52,6 +53,13 @@ browser: $(STAMP)
 	else apt-get install -y -q chromium >/dev/null 2>&1 || { apt-get update -q >/dev/null && apt-get install -y -q chromium >/dev/null; } \
 	  || echo "apt-get could not install chromium: the browser tests skip"; fi
 	$(BIN)/python -m pip install -q -e '.[browser]'
+
+# the manual (docs/*.md) and the API reference from the docstrings (mkdocstrings) as a site in build/site; --strict:
+# a warning (a broken reference, a page left out of the nav) fails the build.  About 5 s once installed.
+docs: $(STAMP)
+	$(BIN)/python -c 'import mkdocs, material, mkdocstrings_handlers.python' 2>/dev/null || $(BIN)/python -m pip install -q -e '.[docs]'
+	@start=$$(date +%s); NO_MKDOCS_2_WARNING=1 PYTHONPATH=$(CURDIR) $(BIN)/mkdocs build --strict --quiet \
+	  && echo "make docs: build/site in $$(( $$(date +%s) - start )) s"
 
 test-all: $(STAMP)
 	$(PYTEST) -q -m ''

@@ -5,6 +5,7 @@ The public Python API, one function per task; every one goes through the same pa
 answer.  Nothing heavy is imported until a function is called (``import armrank`` stays cheap: the
 command line starts through this package).
 
+```pycon
 >>> import armrank
 >>> a = armrank.analyze("pendubot", at="q=pi/2,0")
 >>> ref = a.techniques["reference"]
@@ -14,6 +15,8 @@ command line starts through this package).
 'confirmed at 50 digits'
 >>> armrank.analyze("pendubot", at="q=1.5707963267948966,0").techniques["reference"].controllability.details.decision
 "deficient at the input's precision"
+
+```
 """
 
 from __future__ import annotations
@@ -90,6 +93,7 @@ def analyze(target: str | Request, *, at: str = "origin", actuated: str | Sequen
     ``sensed="q1,dq2"``, ``sets={"m2": "0.05"}``).  Bad input raises :class:`armrank.core.errors.InputError`
     naming the field.
 
+    ```pycon
     >>> import armrank
     >>> a = armrank.analyze("pendubot", at="equilibrium:3")
     >>> [x.text for x in a.point.exact]
@@ -97,14 +101,19 @@ def analyze(target: str | Request, *, at: str = "origin", actuated: str | Sequen
     >>> a.techniques["modified_linear"].verdict
     'uncontrollable, observable'
 
+    ```
+
     A :class:`armrank.Request` (the typed form every front end builds; text is parsed when it is made) may be
     given instead of a target, with no options:
 
+    ```pycon
     >>> r = armrank.Request.parse("pendubot", at="q=pi, 0", actuated="1")
     >>> r.at, r.actuated
     (Configuration(q=(Number(text='pi', value=3.141592653589793), Number(text='0', value=0.0))), (0,))
     >>> str(r.at), armrank.analyze(r).techniques["reference"].verdict
     ('q=pi,0', 'controllable, observable')
+
+    ```
     """
     from armrank.core.analysis.pipeline import analyze_request
     from armrank.core.analysis.request import Request
@@ -119,10 +128,13 @@ def load(target: str, *, n: int | None = None, sets: Mapping[str, str] | None = 
          base: str | None = None, tip: str | None = None) -> ArmDynamics:
     """The model of ``target``: ``W(q)``, ``V``, ``X(q)`` (symbolic, or a numeric chain for a URDF).
 
+    ```pycon
     >>> import armrank
     >>> m = armrank.load("two-link")
     >>> m.n, m.joint_types
     (2, ['R', 'R'])
+
+    ```
     """
     from armrank.core.analysis.pipeline import build
     from armrank.core.analysis.request import Request
@@ -137,10 +149,13 @@ def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuate
           workers: int = 1) -> SweepResult:
     """The verdicts and margins over a grid (``armrank sweep``): ``over`` is one or more ``NAME=a:b:N`` axes.
 
+    ```pycon
     >>> import armrank
     >>> g = armrank.sweep("two-link", "q2=-pi/2:pi/2:3")
     >>> len(g.points)
     3
+
+    ```
     """
     from armrank.core.analysis.request import Request
     from armrank.core.sweep.grid import DEFAULT_METRICS, TECHNIQUE_IDS, SweepOptions
@@ -156,10 +171,13 @@ def placement(target: str, *, at: str = "origin", sensors: str = "q", n: int | N
               sets: Mapping[str, str] | None = None, actuated: str | Sequence[int] | None = None) -> Placement:
     """Which motor sets and which sensor sets make the arm controllable and observable (``armrank placement``).
 
+    ```pycon
     >>> import armrank
     >>> p = armrank.placement("pendubot")
     >>> [list(m) for m in p.motors.minimal]
     [['1'], ['2']]
+
+    ```
     """
     from armrank.core.analysis.placement import placement as place
 
@@ -170,10 +188,13 @@ def report(analyses: Analysis | Sequence[Analysis], path: str, *, placements: Se
     """Write a report (``armrank report``): the format from the suffix, ``.json`` (canonical), ``.html``, ``.pdf``,
     ``.md`` or ``.tex``; the file is written whole or not at all.
 
+    ```pycon
     >>> import armrank, json, tempfile, os
     >>> out = armrank.report(armrank.analyze("two-link"), os.path.join(tempfile.mkdtemp(), "t.json"))
     >>> json.loads(out.read_text())["schema"]
     'armrank.analysis/1'
+
+    ```
     """
     from armrank.core.errors import InputError
     from armrank.reports.files import check_writable

@@ -130,3 +130,83 @@ def test_readme_ci_section_is_the_recipe_the_pipeline_test_runs():
     assert "armrank report scara two-link -o new.json" in recipe
     assert "armrank diff tests/golden/paper.json new.json" in recipe
     assert "tests/test_pipeline.py" in ci
+
+
+# --- every code block runs, so that a stale example fails -----------------------------------------------------
+# ```python blocks run top to bottom, one namespace per page, in an empty directory holding the files the examples
+# name (``my_arm.toml``: the packaged under-actuated three-link example).  ```sh blocks: every ``armrank ...`` line runs (slow)
+# in such a directory, in order, through the command line's own entry point; a line naming a file the reader
+# brings (a robot of their own) or starting the interactive TUI is parsed but not run, and says so in READER_FILES.
+
+CODE_PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+READER_FILES = {"robot.urdf", "robot.xml", "planar2r.urdf", "grid.json"}  # grid.json comes from a planar2r.urdf sweep
+
+
+def workspace(tmp_path: Path) -> Path:
+    import shutil
+
+    shutil.copy(ROOT / "core" / "examples" / "underactuated_3link.toml", tmp_path / "my_arm.toml")
+    golden = ROOT / "tests" / "golden" / "paper.json"
+    (tmp_path / "tests" / "golden").mkdir(parents=True)
+    shutil.copy(golden, tmp_path / "tests" / "golden" / "paper.json")
+    shutil.copy(golden, tmp_path / "old.json")
+    shutil.copy(golden, tmp_path / "new.json")
+    return tmp_path
+
+
+def python_pages() -> list[Path]:
+    return [p for p in CODE_PAGES if blocks(p.read_text(encoding="utf-8"), "python")]
+
+
+def test_the_pages_have_python_examples():
+    assert {p.name for p in python_pages()} >= {"README.md", "notebooks.md"}
+
+
+SLOW_PAGES = {"README.md"}  # its block writes a PDF and sweeps 61 points: ~30 s, so make test-slow runs it
+
+
+@pytest.mark.parametrize("page", [pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW_PAGES and p.parent == ROOT else p
+                                  for p in python_pages()], ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_python_block_runs(page, tmp_path, monkeypatch):
+    pytest.importorskip("control")
+    monkeypatch.chdir(workspace(tmp_path))
+    namespace: dict = {"__name__": "__docs__"}
+    for k, body in enumerate(blocks(page.read_text(encoding="utf-8"), "python")):
+        try:
+            exec(compile(body, f"{page.name}, python block {k + 1}", "exec"), namespace)
+        except Exception as e:
+            raise AssertionError(f"{page.relative_to(ROOT)}, python block {k + 1} fails: {type(e).__name__}: {e}") from e
+
+
+def sh_commands(page: Path) -> list[list[str]]:
+    out = []
+    for body in blocks(page.read_text(encoding="utf-8"), "sh"):
+        for line in body.replace("\\\n", " ").splitlines():
+            words = shlex.split(line, comments=True)
+            if words and words[0] == "armrank":
+                out.append(words[1:])
+    return out
+
+
+def runnable(argv: list[str]) -> bool:
+    return bool(argv) and argv[0] != "tui" and not READER_FILES & set(argv)
+
+
+def test_the_commands_left_unrun_are_the_readers_own():
+    skipped = [a for p in CODE_PAGES for a in sh_commands(p) if not runnable(a)]
+    assert all(not a or a[0] == "tui" or READER_FILES & set(a) for a in skipped)
+    assert sum(runnable(a) for p in CODE_PAGES for a in sh_commands(p)) >= 25
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page", [p for p in CODE_PAGES if any(runnable(a) for a in sh_commands(p))],
+                         ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_sh_command_runs(page, tmp_path, monkeypatch):
+    from armrank.cli.main import cli
+
+    monkeypatch.chdir(workspace(tmp_path))
+    runner = CliRunner()
+    for argv in filter(runnable, sh_commands(page)):
+        r = runner.invoke(cli, argv, catch_exceptions=False)
+        ok = (0, 1) if argv[0] == "diff" else (0,)  # diff: 1 says "changed"
+        assert r.exit_code in ok, f"{page.relative_to(ROOT)}: armrank {shlex.join(argv)}: exit {r.exit_code}: {r.output[-2000:]}"

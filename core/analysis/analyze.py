@@ -55,6 +55,7 @@ class Analysis:
         ``pip install 'armrank[control]'``), its states ``q1..qn, dq1..dqn``, its inputs ``u<j>`` of the actuated
         joints and its outputs the sensed names (``ee`` as ``ee1..ee<d>``).
 
+        ```pycon
         >>> import armrank, control, numpy as np
         >>> a = armrank.analyze("pendubot", at="equilibrium:3", sensed="q1")
         >>> sys = a.to_statespace("reference")
@@ -62,6 +63,8 @@ class Analysis:
         (['q1', 'q2', 'dq1', 'dq2'], ['u1'], ['q1'])
         >>> int(np.linalg.matrix_rank(control.ctrb(sys.A, sys.B))), a.techniques["reference"].controllability.rank
         (4, 4)
+
+        ```
         """
         from armrank.core.analysis.statespace import to_statespace
 
