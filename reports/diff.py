@@ -4,7 +4,9 @@ Tolerance-aware (a number moved when ``|new - old| > atol + rtol * |old|``), and
 precision (reports/precision.py): a field known to 3 digits moved only when it changed by more than one
 unit of its 3rd digit, whatever ``--rtol`` says; a field left out of canonical files (the minimiser
 ``details.distance.s``) is not compared, so reports written before it was left out still compare.  The changes come
-in order of consequence: verdict flips (rank tests of eqs. 6-7), then changed matrices with the
+in order of consequence, after the inputs that changed (what was asked: the arm's parameters, the operating point,
+the motors, the sensors, the engine; two reports of one arm at different points are compared as one analysis
+whose point changed), the verdict flips (rank tests of eqs. 6-7), then changed matrices with the
 entries that moved, then applicability changes, then new or gone warnings, then any other field.
 Both shapes of a report are read: one analysis, or ``{"schema", "analyses": [...]}``.
 """
@@ -31,6 +33,7 @@ class Diff:
     new: str
     rtol: float
     atol: float
+    inputs: list[dict] = field(default_factory=list)  # what was asked differently: the reasons for what follows
     verdicts: list[dict] = field(default_factory=list)
     matrices: list[dict] = field(default_factory=list)
     applicability: list[dict] = field(default_factory=list)
@@ -39,7 +42,7 @@ class Diff:
 
     @property
     def changed(self) -> bool:
-        return bool(self.verdicts or self.matrices or self.applicability or self.warnings or self.other)
+        return bool(self.inputs or self.verdicts or self.matrices or self.applicability or self.warnings or self.other)
 
 
 def load_report(path: str, which: str) -> dict:
@@ -173,7 +176,35 @@ def _warnings_of(a: dict) -> set[str]:
     return ws
 
 
+def _point(a: dict) -> str:
+    p = a.get("operating_point") or {}
+    return f"{p.get('label', '?')} (q = {_num(p.get('q'))})"
+
+
+def diff_inputs(key: str, a: dict, b: dict, d: Diff) -> None:
+    """What was asked differently of one arm: each parameter (``m2: 0.3 -> 0.05``), the operating point, the motors,
+    the sensors, the engine, armrank's version (when a report records it)."""
+    arm_a, arm_b = a.get("arm") or {}, b.get("arm") or {}
+    pa, pb = arm_a.get("parameters") or {}, arm_b.get("parameters") or {}
+    for name in sorted(set(pa) | set(pb)):
+        if pa.get(name) != pb.get(name):
+            d.inputs.append({"analysis": key, "input": "parameter", "name": name, "old": pa.get(name), "new": pb.get(name)})
+    qa, qb = (a.get("operating_point") or {}), (b.get("operating_point") or {})
+    if (qa.get("label"), qa.get("q")) != (qb.get("label"), qb.get("q")):
+        d.inputs.append({"analysis": key, "input": "point", "name": "operating point", "old": _point(a), "new": _point(b)})
+    for field_, name in (("actuated", "motors"), ("sensed", "sensors")):
+        if a.get(field_) != b.get(field_):
+            d.inputs.append({"analysis": key, "input": field_, "name": name, "old": a.get(field_), "new": b.get(field_)})
+    ea, eb = (arm_a.get("engine") or {}).get("name"), (arm_b.get("engine") or {}).get("name")
+    if ea != eb:
+        d.inputs.append({"analysis": key, "input": "engine", "name": "engine", "old": ea, "new": eb})
+    va, vb = a.get("armrank_version"), b.get("armrank_version")
+    if va != vb:
+        d.inputs.append({"analysis": key, "input": "version", "name": "armrank", "old": va, "new": vb})
+
+
 def diff_analyses(key: str, a: dict, b: dict, d: Diff) -> None:
+    diff_inputs(key, a, b, d)
     ta, tb = a.get("techniques") or {}, b.get("techniques") or {}
     for tid in sorted(set(ta) | set(tb)):
         x, y = ta.get(tid), tb.get(tid)
@@ -206,8 +237,17 @@ def diff_analyses(key: str, a: dict, b: dict, d: Diff) -> None:
     wa, wb = _warnings_of(a), _warnings_of(b)
     d.warnings += [{"analysis": key, "what": "new", "warning": w} for w in sorted(wb - wa)]
     d.warnings += [{"analysis": key, "what": "gone", "warning": w} for w in sorted(wa - wb)]
-    _walk({k: v for k, v in a.items() if k not in HANDLED}, {k: v for k, v in b.items() if k not in HANDLED},
-          key + ":", d.rtol, d.atol, d.other, "", (), ())
+    _walk(_rest(a), _rest(b), key + ":", d.rtol, d.atol, d.other, "", (), ())
+
+
+def _rest(a: dict) -> dict:
+    """The fields of an analysis left to "other changes": not the techniques, nor the inputs :func:`diff_inputs` lists."""
+    out = {k: v for k, v in a.items() if k not in HANDLED | {"actuated", "sensed", "armrank_version"}}
+    if isinstance(out.get("arm"), dict):
+        out["arm"] = {k: v for k, v in out["arm"].items() if k not in ("parameters", "engine")}
+    if isinstance(out.get("operating_point"), dict):
+        out["operating_point"] = {k: v for k, v in out["operating_point"].items() if k not in ("label", "q")}
+    return out
 
 
 def diff_docs(old: dict, new: dict, rtol: float = 1e-9, atol: float = 1e-12, names=("OLD", "NEW")) -> Diff:
@@ -218,6 +258,9 @@ def diff_docs(old: dict, new: dict, rtol: float = 1e-9, atol: float = 1e-12, nam
         raise InputError("schema", f"{old.get('schema')!r} is not a schema this armrank reads", SCHEMA)
     d = Diff(names[0], names[1], rtol, atol)
     aa, ab = analyses_of(old), analyses_of(new)
+    for key_a, key_b in _moved_points(aa, ab):  # one arm at another point: one analysis whose point changed
+        name = key_a.split("@", 1)[0]
+        diff_analyses(f"{name}@{key_a.split('@', 1)[1]} -> {key_b.split('@', 1)[1]}", aa.pop(key_a), ab.pop(key_b), d)
     for key in list(aa) + [k for k in ab if k not in aa]:
         if key not in ab or key not in aa:
             d.applicability.append({"analysis": key, "technique": None, "old": key in aa, "new": key in ab,
@@ -225,6 +268,20 @@ def diff_docs(old: dict, new: dict, rtol: float = 1e-9, atol: float = 1e-12, nam
             continue
         diff_analyses(key, aa[key], ab[key], d)
     return d
+
+
+def _moved_points(aa: dict[str, dict], ab: dict[str, dict]) -> list[tuple[str, str]]:
+    """The analyses only OLD has and only NEW has, paired by arm in order when an arm has as many of each: the same
+    arm analysed at other points (``pendubot@origin`` and ``pendubot@equilibrium:3``)."""
+    gone = [k for k in aa if k not in ab]
+    new = [k for k in ab if k not in aa]
+    pairs = []
+    for arm in dict.fromkeys(k.split("@", 1)[0] for k in gone):
+        g = [k for k in gone if k.split("@", 1)[0] == arm]
+        n = [k for k in new if k.split("@", 1)[0] == arm]
+        if len(g) == len(n):
+            pairs += list(zip(g, n, strict=True))
+    return pairs
 
 
 def diff_files(old: str, new: str, rtol: float = 1e-9, atol: float = 1e-12) -> Diff:
@@ -259,6 +316,10 @@ def format_diff(d: Diff, fmt: str = "text") -> str:
 
     if md:
         lines.append(f"## armrank diff: `{d.old}` → `{d.new}`\n\nrtol {d.rtol:g}, atol {d.atol:g}")
+    if d.inputs:
+        head("Inputs changed", len(d.inputs))
+        for i in d.inputs:
+            lines.append(f"{'- ' if md else '  '}{i['analysis']} {i['name']}: {_num(i['old'])} -> {_num(i['new'])}")
     if d.verdicts:
         head("Verdict flips", len(d.verdicts))
         if md:
