@@ -140,6 +140,9 @@ def test_readme_ci_section_is_the_recipe_the_pipeline_test_runs():
 
 CODE_PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 READER_FILES = {"robot.urdf", "robot.xml", "planar2r.urdf", "grid.json"}  # grid.json comes from a planar2r.urdf sweep
+# too long for CI (every sensor set at each of Lee's eight equilibria: over 10 minutes on a shared 2-core runner):
+# parsed, not run
+HEAVY = [["report", "lee-3link", "--placement", "equilibria", "--sensors", "all"]]
 
 
 def workspace(tmp_path: Path) -> Path:
@@ -189,12 +192,26 @@ def sh_commands(page: Path) -> list[list[str]]:
 
 
 def runnable(argv: list[str]) -> bool:
-    return bool(argv) and argv[0] != "tui" and not READER_FILES & set(argv)
+    return bool(argv) and argv[0] != "tui" and not READER_FILES & set(argv) and not any(argv[:len(h)] == h for h in HEAVY)
+
+
+@pytest.mark.parametrize("page", [p for p in CODE_PAGES if sh_commands(p)], ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_sh_command_of_the_docs_parses(page):
+    """Those run below and those that are not: the subcommand exists and its options parse (click's parser alone)."""
+    from armrank.cli.main import cli
+
+    for argv in sh_commands(page):
+        if not argv:
+            continue
+        assert argv[0] in cli.commands, f"{page.name}: armrank {shlex.join(argv)}: no subcommand {argv[0]!r}"
+        cmd = cli.commands[argv[0]]
+        _, extra, _ = cmd.make_parser(click.Context(cmd, info_name=argv[0])).parse_args(list(argv[1:]))
+        assert not extra or cmd.allow_extra_args, f"{page.name}: armrank {shlex.join(argv)}: unexpected arguments {extra}"
 
 
 def test_the_commands_left_unrun_are_the_readers_own():
     skipped = [a for p in CODE_PAGES for a in sh_commands(p) if not runnable(a)]
-    assert all(not a or a[0] == "tui" or READER_FILES & set(a) for a in skipped)
+    assert all(not a or a[0] == "tui" or READER_FILES & set(a) or any(a[:len(h)] == h for h in HEAVY) for a in skipped)
     assert sum(runnable(a) for p in CODE_PAGES for a in sh_commands(p)) >= 25
 
 
