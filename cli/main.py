@@ -14,10 +14,11 @@ from armrank.cli import signals
 from armrank.cli.exitcodes import Exit
 from armrank.core.linear.info import IDS as TECHNIQUE_IDS
 from armrank.core.linear.info import REFERENCE_ID
+from armrank.reports.escape import terminal
 
 
 def _fail(code: Exit, msg: str) -> NoReturn:
-    click.echo(f"armrank: error: {msg}", err=True)
+    click.echo(f"armrank: error: {terminal(msg)}", err=True)  # one line, whatever the names in it hold
     sys.exit(int(code))
 
 
@@ -231,7 +232,7 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
         if placement_at is not None:
             raise InputError("--placement", "a sweep grid has no placement", "an arm: a preset name, a .toml or .urdf path")
         for output in outputs:
-            click.echo(f"wrote {_sweep_report(sweep_file, output, None, 'pbh', timestamp)}")
+            click.echo(f"wrote {terminal(_sweep_report(sweep_file, output, None, 'pbh', timestamp))}")
         return
     for output in outputs:  # every format is checked before anything is computed
         suffix = os.path.splitext(output)[1].lower()
@@ -273,7 +274,7 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
             except PdfUnavailable as e:
                 _fail(Exit.BAD_INPUT, f"cannot write a PDF: {e}")
     for path in written:
-        click.echo(f"wrote {path}")
+        click.echo(f"wrote {terminal(path)}")
 
 
 def _placement_for_report(request, sensors, every_equilibrium: bool, own_point: bool, st):
@@ -401,14 +402,14 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
 
     path = write_sweep(res, output)
     total = len(res.points)
-    click.echo(f"wrote {path} ({res.done}/{total} points)")
+    click.echo(f"wrote {terminal(path)} ({res.done}/{total} points)")
     for note in res.notes:
-        click.echo(f"note: {note}")
+        click.echo(f"note: {terminal(note)}")
     if plot is not None and res.done:
         for f in write_figures(res, plot, plot_technique, margin):
-            click.echo(f"wrote {f}")
+            click.echo(f"wrote {terminal(f)}")
     if report_path is not None and res.done:
-        click.echo(f"wrote {_sweep_report(res, report_path, plot_technique, margin, field='report')}")
+        click.echo(f"wrote {terminal(_sweep_report(res, report_path, plot_technique, margin, field='report'))}")
     if res.stopped:
         _fail(Exit.COMPUTATION, f"{res.stopped}; kept {res.done} of {total} points in {path} (slow chunks need a larger --chunk-timeout)")
     if res.interrupted:
@@ -468,13 +469,13 @@ def equilibria(target, n, actuated, sets, fmt) -> None:
                         "exact": None if p.exact is None else [x.text for x in p.exact]} for k, p in enumerate(eq.points)],
         }), nl=False)
         return
-    click.echo(f"{model.name}: {eq.message}")
+    click.echo(terminal(f"{model.name}: {eq.message}"))
     if eq.points:
         click.echo("")
         click.echo(f"{'K':>3}  {'label':<24}  q")
         for k, p in enumerate(eq.points):
             coords = [x.text for x in p.exact] if p.exact is not None else [f"{x:.6g}" for x in p.q]
-            click.echo(f"{k:>3}  {p.label:<24}  [" + ", ".join(coords) + "]")
+            click.echo(f"{k:>3}  {terminal(p.label):<24}  [" + ", ".join(coords) + "]")
 
 
 @cli.command()

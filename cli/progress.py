@@ -24,7 +24,10 @@ class Stages:
     def stage(self, text: str) -> None:
         self.seen.append(self.prefix + text)
         if self.bar is not None:
-            self.bar.update(self.task, description=self.prefix + text, refresh=True)  # every stage drawn, even a quick one
+            from armrank.reports.escape import visible
+
+            # a name (the target, an -o file) is text: no terminal escape, no Rich markup (the column reads none)
+            self.bar.update(self.task, description=visible(self.prefix + text), refresh=True)  # every stage drawn, even a quick one
 
     def pipeline(self, step: int, total: int, text: str) -> None:
         """The pipeline's ``progress(step, total, text)`` callback."""
@@ -50,7 +53,7 @@ def stages(quiet: bool):
     from rich.console import Console
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+    with Progress(SpinnerColumn(), TextColumn("{task.description}", markup=False), TimeElapsedColumn(),
                   console=Console(stderr=True), transient=True) as bar:
         task = bar.add_task("loading the libraries", total=None)
         yield Stages(bar, task)

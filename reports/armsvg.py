@@ -14,6 +14,7 @@ from html import escape
 import numpy as np
 
 from armrank.reports.armdraw import Marks, Panel, common_scale, panels
+from armrank.reports.escape import visible
 
 MOTOR = "#c0392b"
 SENSOR = "#1f6fb4"
@@ -51,7 +52,7 @@ def _pts(c: _Canvas, P: np.ndarray) -> str:
 def _text(x: float, y: float, s: str, size: float = 11, anchor: str = "middle", fill: str = "#000", italic: bool = False) -> str:
     style = ' font-style="italic"' if italic else ""
     return (f'<text x="{_f(x)}" y="{_f(y)}" font-family="{FONT}" font-size="{_f(size)}" text-anchor="{anchor}" '
-            f'fill="{fill}"{style}>{escape(s)}</text>')
+            f'fill="{fill}"{style}>{escape(visible(s))}</text>')  # a control character would make the SVG invalid XML
 
 
 def _ghost(c: _Canvas, path: np.ndarray) -> None:

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 
 from armrank.core.errors import InputError
 from armrank.core.readcap import read_capped_json_text
+from armrank.reports import escape
 from armrank.reports.canonical import SCHEMA
 from armrank.reports.precision import ignored, resolution
 
@@ -249,49 +250,51 @@ def format_diff(d: Diff, fmt: str = "text") -> str:
     if fmt == "json":
         return json.dumps({**asdict(d), "changed": d.changed}, indent=2, sort_keys=True) + "\n"
     md = fmt == "markdown"
+    t = escape.markdown if md else escape.visible  # every string of the reports compared is data, one line
     lines: list[str] = []
     if not d.changed:
-        return (f"**No change** between `{d.old}` and `{d.new}` (rtol {d.rtol:g}, atol {d.atol:g}).\n" if md
+        return (f"**No change** between {t(d.old)} and {t(d.new)} (rtol {d.rtol:g}, atol {d.atol:g}).\n" if md
                 else f"no change (rtol {d.rtol:g}, atol {d.atol:g})\n")
 
     def head(title: str, count: int) -> None:
         lines.append(f"\n### {title} ({count})\n" if md else f"{title} ({count}):")
 
     if md:
-        lines.append(f"## armrank diff: `{d.old}` → `{d.new}`\n\nrtol {d.rtol:g}, atol {d.atol:g}")
+        lines.append(f"## armrank diff: {t(d.old)} → {t(d.new)}\n\nrtol {d.rtol:g}, atol {d.atol:g}")
     if d.verdicts:
         head("Verdict flips", len(d.verdicts))
         if md:
             lines += ["| analysis | technique | test | old | new |", "|---|---|---|---|---|"]
         for v in d.verdicts:
-            lines.append(f"| {v['analysis']} | {v['technique']} | {v['test']} | {_v(v['old'])} | **{_v(v['new'])}** |" if md
-                         else f"  {v['analysis']} {v['technique']} {v['test']}: {_v(v['old'])} -> {_v(v['new'])}")
+            lines.append(f"| {t(v['analysis'])} | {t(v['technique'])} | {t(v['test'])} | {t(_v(v['old']))} | **{t(_v(v['new']))}** |" if md
+                         else f"  {t(v['analysis'])} {t(v['technique'])} {t(v['test'])}: {t(_v(v['old']))} -> {t(_v(v['new']))}")
     if d.matrices:
         head("Changed matrices", len(d.matrices))
         for m in d.matrices:
-            title = f"{m['analysis']} {m['technique']} {m['matrix']}"
+            title = t(f"{m['analysis']} {m['technique']} {m['matrix']}")
             if m["shape"]:
-                lines.append(f"- {title}: shape {m['shape'][0]} -> {m['shape'][1]}" if md else f"  {title}: shape {m['shape'][0]} -> {m['shape'][1]}")
+                shape = f"{title}: shape {t(m['shape'][0])} -> {t(m['shape'][1])}"
+                lines.append(f"- {shape}" if md else f"  {shape}")
                 continue
             lines.append(f"- {title}: {len(m['entries'])} entries moved" if md else f"  {title}: {len(m['entries'])} entries moved")
             for e in m["entries"][:20]:
-                lines.append(f"  - ({e['row']},{e['col']}): {_num(e['old'])} → {_num(e['new'])}" if md
-                             else f"    ({e['row']},{e['col']}): {_num(e['old'])} -> {_num(e['new'])}")
+                lines.append(f"  - ({e['row']},{e['col']}): {t(_num(e['old']))} → {t(_num(e['new']))}" if md
+                             else f"    ({e['row']},{e['col']}): {t(_num(e['old']))} -> {t(_num(e['new']))}")
             if len(m["entries"]) > 20:
                 lines.append(f"    ... and {len(m['entries']) - 20} more")
     if d.applicability:
         head("Applicability changes", len(d.applicability))
         for a in d.applicability:
-            who = f"{a['analysis']} {a['technique']}" if a["technique"] else a["analysis"]
-            lines.append(f"{'- ' if md else '  '}{who}: {_num(a['old'])} -> {_num(a['new'])} {a['what']}".rstrip())
+            who = t(f"{a['analysis']} {a['technique']}" if a["technique"] else a["analysis"])
+            lines.append(f"{'- ' if md else '  '}{who}: {t(_num(a['old']))} -> {t(_num(a['new']))} {t(a['what'])}".rstrip())
     if d.warnings:
         head("Warnings", len(d.warnings))
         for w in d.warnings:
-            lines.append(f"{'- ' if md else '  '}{w['what']}: {w['analysis']} {w['warning']}")
+            lines.append(f"{'- ' if md else '  '}{t(w['what'])}: {t(w['analysis'])} {t(w['warning'])}")
     if d.other:
         head("Other changes", len(d.other))
         for o in d.other[:50]:
-            lines.append(f"{'- ' if md else '  '}{o['path']}: {_num(o['old'])} -> {_num(o['new'])}")
+            lines.append(f"{'- ' if md else '  '}{t(o['path'])}: {t(_num(o['old']))} -> {t(_num(o['new']))}")
         if len(d.other) > 50:
             lines.append(f"  ... and {len(d.other) - 50} more")
     return "\n".join(lines) + "\n"

@@ -15,6 +15,7 @@ import numpy as np
 
 from armrank.core.linear.info import IDS
 from armrank.core.nonlinear.simulation import simulate
+from armrank.reports.escape import mathtext
 
 COLORS = dict(zip(IDS, ("#1f77b4", "#2ca02c", "#d62728", "#7f7f7f"), strict=False))  # in the registry's order
 STYLES = dict(zip(IDS, ("--", "-.", ":", (0, (1, 1))), strict=False))
@@ -81,8 +82,8 @@ def response_svg(a, prefix: str) -> tuple[str, str]:
             ax.set_ylim(lo - pad, hi + pad)
         for tid, z in sim.linear.items():
             ax.plot(sim.t, z[:, i], color=COLORS.get(tid, "C0"), ls=STYLES.get(tid, "--"),
-                    label=a.techniques[tid].title)
-        title = f"z1{i + 1}: {labels[i]}"
+                    label=mathtext(a.techniques[tid].title))
+        title = f"z1{i + 1}: {mathtext(labels[i])}"  # a label is text, never mathtext ($\frac{$) or a control character
         ax.set_title(title.replace(", ", "\n", 1) if cols > 2 else title, fontsize=8)  # three panels a row: long labels on two lines
         if i // cols == rows - 1 or i + cols >= k:
             ax.set_xlabel("t [s]")

@@ -4,24 +4,14 @@ Wide matrices are scaled to the line width (``\\fitwidth``), never run off the p
 
 from __future__ import annotations
 
-import re
-
+from armrank.reports import escape
 from armrank.reports.context import report_view
 from armrank.reports.html import template_env
 
-_TEX_ESC = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
-            "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}",
-            "<": r"\textless{}", ">": r"\textgreater{}", "|": r"\textbar{}"}
-_TEX_RE = re.compile("|".join(re.escape(k) for k in _TEX_ESC))
-_UNICODE = {"—": "---", "–": "--", "−": "-", "≠": r"$\neq$", "→": r"$\to$", "σ": r"$\sigma$", "×": r"$\times$",
-            "⚠": "", "…": r"\dots{}", "′": "'", "“": "``", "”": "''", "’": "'", "·": r"$\cdot$", "±": r"$\pm$", "|": r"\textbar{}"}
-
 
 def tex_escape(s) -> str:
-    s = _TEX_RE.sub(lambda m: _TEX_ESC[m.group(0)], str(s))
-    for k, v in _UNICODE.items():
-        s = s.replace(k, v)
-    return s
+    """A user string as LaTeX text (:func:`armrank.reports.escape.latex`)."""
+    return escape.latex(s)
 
 
 def tex_step(latex: str) -> str:

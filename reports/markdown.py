@@ -3,12 +3,14 @@
 
 from __future__ import annotations
 
+from armrank.reports import escape
 from armrank.reports.context import report_view
 from armrank.reports.html import template_env
 
 
 def md_cell(s) -> str:
-    return str(s).replace("|", "\\|").replace("\n", " ")
+    """A user string in a Markdown table cell or line (:func:`armrank.reports.escape.markdown`)."""
+    return escape.markdown(s)
 
 
 def render_markdown(analyses: list, *, view: dict | None = None, stamp: str | None = None, placements: list | None = None) -> str:

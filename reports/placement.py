@@ -11,6 +11,7 @@ from rich.text import Text
 
 from armrank.reports.canonical import PLACEMENT_SCHEMA as SCHEMA  # noqa: F401 - the placement JSON is canonical.py's
 from armrank.reports.canonical import placement_dict  # noqa: F401
+from armrank.reports.escape import rich_text
 from armrank.reports.precision import upper_bound
 from armrank.reports.terminal import short
 
@@ -100,15 +101,15 @@ def search_table(s, title: str) -> Table:
     for k, h in enumerate(headers):
         tab.add_column(h, no_wrap=k < 2)
     for row in rows:
-        tab.add_row(*row[:2], *[Text(c, style=_STYLE.get(c.rstrip("*"), "")) for c in row[2:-2]], row[-2],
-                    Text(row[-1], style=_STYLE.get(row[-1].rstrip("*"), "")))
+        tab.add_row(*map(rich_text, row[:2]), *[rich_text(c, style=_STYLE.get(c.rstrip("*"), "")) for c in row[2:-2]], rich_text(row[-2]),
+                    rich_text(row[-1], style=_STYLE.get(row[-1].rstrip("*"), "")))
     return tab
 
 
 def render_placement(p, console: Console) -> None:
-    console.print(Text(f"{p.arm}: which motors and sensors suffice, at {', '.join(p.points)}", style="bold"))
+    console.print(rich_text(f"{p.arm}: which motors and sensors suffice, at {', '.join(p.points)}", style="bold"))
     for line in answer_lines(p):
-        console.print(Text(line, style="bold"))
+        console.print(rich_text(line, style="bold"))
     console.print(Text(TAU_LEGEND, style="dim"))
-    console.print(Group(search_table(p.motors, "motor sets: controllability"), Text(p.motors.note, style="dim"),
-                        search_table(p.sensors, "sensor sets: observability"), Text(p.sensors.note, style="dim")))
+    console.print(Group(search_table(p.motors, "motor sets: controllability"), rich_text(p.motors.note, style="dim"),
+                        search_table(p.sensors, "sensor sets: observability"), rich_text(p.sensors.note, style="dim")))

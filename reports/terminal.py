@@ -14,6 +14,7 @@ from rich.table import Table
 from rich.text import Text
 
 from armrank.core.text import number, vector
+from armrank.reports.escape import rich_text, visible
 from armrank.reports.view import TestView, agreement, order, short, summaries, test_view, title  # noqa: F401 - re-exported
 from armrank.reports.view import warnings as view_warnings
 
@@ -162,7 +163,7 @@ def verdict_text(ok: bool | None, yes: str, no: str) -> Text:
 
 
 def summary_table(a) -> Table:
-    tab = Table(title=f"{a.model.name}: comparison of results at {a.point.label}", show_lines=False)
+    tab = Table(title=rich_text(f"{a.model.name}: comparison of results at {a.point.label}"), show_lines=False)
     tab.add_column("")
     for tid in order(a):
         tab.add_column(short(tid), justify="center")
@@ -175,7 +176,7 @@ def matrices_table(a, width: int) -> Table:
     """``A0``, ``B0`` with one column per technique when every matrix fits unwrapped in ``width``
     columns, else one row per technique (a matrix row is never broken)."""
     cells = {tid: {name: matrix_text(getattr(a.techniques[tid], name)) if a.techniques[tid].applicable
-                   else Text(a.techniques[tid].reason, style="yellow") for name in ("A0", "B0")} for tid in order(a)}
+                   else rich_text(a.techniques[tid].reason, style="yellow") for name in ("A0", "B0")} for tid in order(a)}
     widest = {tid: max(max((len(x) for x in c.plain.splitlines()), default=0) for name, c in d.items()
                        if a.techniques[tid].applicable) if a.techniques[tid].applicable else 0 for tid, d in cells.items()}
     side_by_side = 4 + sum(w + 3 for w in widest.values()) <= width
@@ -194,16 +195,16 @@ def matrices_table(a, width: int) -> Table:
         if a.techniques[tid].applicable:
             tab.add_row(short(tid), cells[tid]["A0"], cells[tid]["B0"])
         else:
-            tab.add_row(Text.assemble(short(tid) + "\n", ("not applicable: " + a.techniques[tid].reason, "yellow")), "", "")
+            tab.add_row(Text.assemble(short(tid) + "\n", ("not applicable: " + visible(a.techniques[tid].reason), "yellow")), "", "")
     return tab
 
 
 def render(a, console: Console, matrices: bool = True) -> None:
     m = a.model
-    console.print(Text(f"{m.name} — {m.source} [{m.kind}]", style="bold"))
-    console.print(Text(f"engine: {m.engine}" + (f" ({m.engine_reason})" if m.engine_reason else ""), style="dim"))
-    console.print(f"joints {'-'.join(m.joint_types)}; actuated {', '.join(str(j + 1) for j in a.io.actuated) or 'none'}; "
-                  f"outputs {', '.join(a.io.sensed) or 'none'}; point {a.point.label}, u0 = {vector(a.point.u, 5)}")
+    console.print(rich_text(f"{m.name} — {m.source} [{m.kind}]", style="bold"))
+    console.print(rich_text(f"engine: {m.engine}" + (f" ({m.engine_reason})" if m.engine_reason else ""), style="dim"))
+    console.print(rich_text(f"joints {'-'.join(m.joint_types)}; actuated {', '.join(str(j + 1) for j in a.io.actuated) or 'none'}; "
+                            f"outputs {', '.join(a.io.sensed) or 'none'}; point {a.point.label}, u0 = {vector(a.point.u, 5)}"))
     console.print(summary_table(a))
     if matrices:
         console.print(matrices_table(a, console.width))
@@ -215,16 +216,16 @@ def render(a, console: Console, matrices: bool = True) -> None:
         tab.add_column("test", style="bold")
         tab.add_column("result")
         for name, text, ok in nl:
-            tab.add_row(name, Text(text, style="" if ok is None else "green" if ok else "red"))
+            tab.add_row(rich_text(name), rich_text(text, style="" if ok is None else "green" if ok else "red"))
         console.print(tab)
     warns = all_warnings(a)
     if warns:
-        console.print(Panel(Group(*[Text("• " + w) for w in warns]), title="warnings", border_style="yellow"))
+        console.print(Panel(Group(*[rich_text("• " + w) for w in warns]), title="warnings", border_style="yellow"))
     if a.audit:
         t = Table(title="reproduction audit: printed vs computed")
         for c in ("eq.", "technique", "matrix", "max |diff|", "matches", "note"):
             t.add_column(c)
         for r in a.audit:
-            t.add_row(r.equation, title(r.technique), r.matrix, fmt(r.max_abs_diff, 4) if r.max_abs_diff is not None else "—",
-                      verdict_text(r.matches, "yes", "no"), r.note)
+            t.add_row(rich_text(r.equation), rich_text(title(r.technique)), rich_text(r.matrix),
+                      fmt(r.max_abs_diff, 4) if r.max_abs_diff is not None else "—", verdict_text(r.matches, "yes", "no"), rich_text(r.note))
         console.print(t)
