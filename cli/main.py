@@ -227,17 +227,22 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
 
     if sensors is not None and placement_at is None:
         raise InputError("sensors", "--sensors chooses the candidates of --placement", "add --placement, or drop --sensors")
+    from armrank.reports.files import check_writable
+
     sweep_file = _sweep_file(targets[0]) if len(targets) == 1 else None
     if sweep_file is not None:
         if placement_at is not None:
             raise InputError("--placement", "a sweep grid has no placement", "an arm: a preset name, a .toml or .urdf path")
         for output in outputs:
+            check_writable(output, "-o")
+        for output in outputs:
             click.echo(f"wrote {terminal(_sweep_report(sweep_file, output, None, 'pbh', timestamp))}")
         return
-    for output in outputs:  # every format is checked before anything is computed
+    for output in outputs:  # every format and file is checked before anything is computed
         suffix = os.path.splitext(output)[1].lower()
         if suffix not in FORMATS:
             raise InputError("-o", f"unknown report format {suffix or '(no suffix)'!r} in {output!r}", ", ".join(FORMATS))
+        check_writable(output, "-o")
     place_at = None
     if placement_at not in (None, "") and placement_at.strip() != "equilibria":  # read at the door, named as typed
         from armrank.core.operating.point import parse_point

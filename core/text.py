@@ -53,3 +53,12 @@ def _rows(M) -> list | None:
     if isinstance(M, (list, tuple)) and M and all(isinstance(r, (list, tuple)) for r in M):
         return list(M)
     return None
+
+
+def file_name(path: str) -> str:
+    """The last part of ``path`` as text that always encodes: a byte of a file name that is not UTF-8 (which Python
+    holds as a lone surrogate) becomes the replacement character U+FFFD, so an arm named after its file can be
+    printed and written to every report."""
+    import os
+
+    return os.path.basename(path).encode("utf-8", "surrogateescape").decode("utf-8", "replace")

@@ -15,6 +15,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from armrank.core.errors import Cancelled, InputError
+from armrank.reports.escape import visible
 
 
 class Cancellation:
@@ -52,10 +53,29 @@ class Cancellation:
             self.committed = True
 
 
+TMP_EXTRA = len(".") + len(".") + 8 + len(".tmp")
+"""What :func:`write_atomic`'s temporary name (``.NAME.XXXXXXXX.tmp``, from ``mkstemp``) adds to an output's name."""
+
+
+def _name_max(parent: Path) -> int:
+    try:
+        return os.pathconf(parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        return 255
+
+
 def check_writable(path: str | os.PathLike, field: str = "output") -> Path:
-    """The parent directory of ``path``, refused (``InputError(field)``) when it is missing or not writable or
-    ``path`` is a directory: called before a long run, so a typo fails at once under its own option."""
+    """The parent directory of ``path``, refused (``InputError(field)``) when it is missing or not writable,
+    ``path`` is a directory or a read-only file (one the user protected; root would write it anyway), its name cannot
+    be encoded for the file system or is too long for the temporary file written beside it: called before a long
+    run, so a typo fails at once under its own option."""
     path = Path(path)
+    try:
+        raw_name = os.fsencode(path.name)
+        os.fsencode(path)
+    except UnicodeError:
+        raise InputError(field, f"{visible(path)!r} cannot be encoded as a file name here",
+                         "a name in the file system's encoding") from None
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(field, f"directory {str(parent)!r} does not exist")
@@ -63,6 +83,17 @@ def check_writable(path: str | os.PathLike, field: str = "output") -> Path:
         raise InputError(field, f"{str(path)!r} is a directory")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise InputError(field, f"cannot write in {str(parent)!r}: permission denied")
+    limit = _name_max(parent) - TMP_EXTRA
+    if len(raw_name) > limit:
+        raise InputError(field, f"the file name {path.name[:40]!r}... is {len(raw_name)} bytes long",
+                         f"at most {limit} bytes: the temporary file written beside it adds {TMP_EXTRA}")
+    try:
+        st = os.stat(path)
+    except OSError:
+        return parent
+    if stat.S_ISREG(st.st_mode) and (not os.access(path, os.W_OK) or not st.st_mode & 0o222):
+        raise InputError(field, f"{str(path)!r} is read-only (mode {stat.S_IMODE(st.st_mode):o}); it is not replaced",
+                         "a writable file or a new name (chmod u+w to replace it)")
     return parent
 
 
@@ -81,21 +112,32 @@ def current_umask() -> int:
 
 
 def output_mode(path: str | os.PathLike) -> int:
-    """The permission bits a written file gets: those of the file it replaces, else ``0o666`` less the umask
-    (what ``open()`` would give; the temporary file beside it is created 0600)."""
+    """The permission bits a written file gets: those of the file it replaces (less set-uid, set-gid and sticky),
+    else ``0o666`` less the umask (what ``open()`` would give; the temporary file beside it is created 0600)."""
     try:
-        return stat.S_IMODE(os.stat(path).st_mode)
+        return stat.S_IMODE(os.stat(path).st_mode) & 0o777  # never set-uid, set-gid or sticky: a report is no program
     except OSError:
         return 0o666 & ~current_umask()
 
 
-def write_atomic(path: str | os.PathLike, data: str | bytes, cancel: Cancellation | None = None, *, field: str = "output") -> Path:
+def _utf8(text: str) -> bytes:
+    """``text`` in UTF-8; a byte of a file name that is not UTF-8 (a lone surrogate, say in a sweep's target path)
+    is written as U+FFFD, never a ``UnicodeEncodeError`` after the work is done."""
+    try:
+        return text.encode("utf-8")
+    except UnicodeEncodeError:
+        return text.encode("utf-8", "surrogateescape").decode("utf-8", "replace").encode("utf-8", "replace")
+
+
+def write_atomic(path: str | os.PathLike, data: str | bytes, cancel: Cancellation | None = None, *, field: str = "output",
+                 replace: bool = True) -> Path:
     """Write ``data`` to ``path`` so that a reader sees the old file or the whole new one, never a part.  A write
     that fails (a full disk, a quota, an I/O error) is ``InputError(field)`` naming the file; the old file stays.
-    After ``cancel`` is cancelled nothing is renamed (``Cancelled``, the temporary file removed)."""
+    After ``cancel`` is cancelled nothing is renamed (``Cancelled``, the temporary file removed).  ``replace=False``:
+    an existing ``path`` is never replaced (``FileExistsError``; the file is linked into place, atomically)."""
     path = Path(path)
     parent = check_writable(path, field)
-    raw = data.encode("utf-8") if isinstance(data, str) else data
+    raw = _utf8(data) if isinstance(data, str) else data
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=parent)
     except OSError as e:
@@ -107,10 +149,16 @@ def write_atomic(path: str | os.PathLike, data: str | bytes, cancel: Cancellatio
             os.fsync(f.fileno())
         os.chmod(tmp, output_mode(path))
         with cancel.commit() if cancel is not None else contextlib.nullcontext():
-            os.replace(tmp, path)
+            if replace:
+                os.replace(tmp, path)
+            else:
+                os.link(tmp, path)  # fails when path exists, even one made a moment ago
+                os.unlink(tmp)
     except BaseException as e:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(e, FileExistsError) and not replace:
+            raise
         if isinstance(e, OSError):
             kept = "; the old file is kept" if path.exists() else ""
             raise InputError(field, f"cannot write {str(path)!r}: {e.strerror or e}{kept}") from None

@@ -119,6 +119,9 @@ def write_pdf(output: str, html: str, progress: Callable[[str], None], cancel: C
         pdf = html_to_pdf(html, cancel)
     except PdfUnavailable as e:
         fallback = Path(output).with_suffix(".html")
-        write_atomic(fallback, html, cancel, field=field)
+        try:  # never over a file of the user's
+            write_atomic(fallback, html, cancel, field=field, replace=False)
+        except FileExistsError:
+            raise PdfUnavailable(f"{e}; the HTML report was not written either: {fallback} exists and is kept") from None
         raise PdfUnavailable(f"{e}; wrote the HTML report {fallback} instead") from None
     return write_atomic(output, pdf, cancel, field=field)

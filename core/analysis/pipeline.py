@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 from armrank.core.analysis.request import Request
 from armrank.core.arms.targets import check_param_value, resolve, resolve_spec
 from armrank.core.errors import Cancelled, InputError
+from armrank.core.text import file_name
 
 if TYPE_CHECKING:  # the stages import sympy and numpy when they run: stating a Request (the TUI's start) costs nothing
     from armrank.core.analysis.analyze import Analysis
@@ -179,11 +180,10 @@ __all__ = ["STAGES", "Arm", "Progress", "Request", "Run", "analyze_request", "bu
 
 def label(request: Request) -> str:
     """A short name of what a request analyses (``planar-chain (n=4)``, ``robot.urdf (base -> tool)``)."""
-    import os
 
     if request.spec is not None:
         return request.spec.name
     target = str(request.target)
     if target.lower().endswith((".urdf", ".toml")):
-        return os.path.basename(target) + (f" ({request.base or 'root'} -> {request.tip})" if request.tip else "")
+        return file_name(target) + (f" ({request.base or 'root'} -> {request.tip})" if request.tip else "")
     return target + (f" (n={request.n})" if request.n else "")

@@ -20,6 +20,7 @@ from typing import Any
 from armrank.core.errors import InputError
 from armrank.core.model.io import parse_sensed
 from armrank.core.numbers import MAX_PHYSICAL, looks_like_number, number
+from armrank.core.text import file_name
 
 KINDS = ("planar", "dh")
 PLANES = ("vertical", "horizontal")
@@ -275,7 +276,7 @@ def load_spec(path: str) -> ArmSpec:
 
     from armrank.core.readcap import SPEC_MAX_BYTES, read_capped_text
 
-    base = os.path.basename(path)
+    base = file_name(path)
     if os.path.isdir(path):
         raise InputError("target", f"{path!r} is a directory, not a spec file")
     text = read_capped_text(path, base, SPEC_MAX_BYTES, "spec file")
