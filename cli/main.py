@@ -393,6 +393,10 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
         raise InputError("--plot-technique", f"{plot_technique!r} is not among the techniques run", ", ".join(techs))
     request = Request.parse(target, n=n, sets=sets, base=base, tip=tip, actuated=actuated, sensed=sensed, at=at)
     opts = SweepOptions(techniques=techs, metrics=mets, hold=hold)
+    cores = _cores()
+    if scheduler is None and workers > cores:  # more interpreters than cores only add memory (16 x 75 MB on 2 cores)
+        click.echo(f"note: --workers {workers} is more than the {cores} cores here: using {cores}", err=True)
+        workers = cores
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     with Progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
@@ -421,6 +425,14 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
         code, word = signals.stop_status()
         click.echo(f"armrank: {word}; kept {res.done} of {total} points", err=True)
         sys.exit(int(code))
+
+
+def _cores() -> int:
+    """The cores this process may run on (its affinity, else the machine's)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
 
 
 class _Tolerance(click.ParamType):

@@ -87,3 +87,67 @@ def test_check_writable_refuses_a_name_that_cannot_be_encoded(tmp_path, monkeypa
     with pytest.raises(InputError, match="cannot be encoded as a file name here") as e:
         files.check_writable(str(tmp_path / "é.json"), "-o")
     assert e.value.field == "-o"
+
+
+# ----------------------------------------------------------------------------- cancelled work is kept
+
+def _children_cpu(pid: int) -> tuple[int, float]:
+    """How many children ``pid`` has, and the CPU seconds they used (from /proc)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    count, cpu = 0, 0.0
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            count += 1
+            cpu += (int(fields[11]) + int(fields[12])) / tick
+    return count, cpu
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="no /proc")
+def test_sigterm_to_the_whole_group_keeps_the_points_done_and_exits_143(tmp_path):
+    """``timeout``, systemd, Slurm and CI cancel a job by signalling its process group: the workers ignore it, the
+    parent stops them and writes the points done (it used to die of BrokenProcessPool with no grid)."""
+    import json
+    import signal
+    import subprocess
+    import sys
+
+    from limits import _limit
+
+    p = subprocess.Popen([sys.executable, "-c", "from armrank.cli.main import main; main()", "sweep", "pendubot",
+                          "--over", "q1=-pi:pi:2000", "--workers", "2", "-o", "g.json"], cwd=str(tmp_path),
+                         env=dict(os.environ, PYTHONSAFEPATH="1", ARMRANK_CACHE_DIR=""), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, start_new_session=True, preexec_fn=_limit)
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:  # both workers computing, a few chunks (125 points, about 2 s each) done
+            count, cpu = _children_cpu(p.pid)
+            if count >= 2 and cpu >= 6:
+                break
+            time.sleep(0.2)
+        os.killpg(p.pid, signal.SIGTERM)
+        t = time.monotonic()
+        out, err = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+    assert p.returncode == 143, err
+    assert time.monotonic() - t < 10
+    assert b"BrokenProcessPool" not in err
+    d = json.loads((tmp_path / "g.json").read_text())
+    assert 0 < d["done"] < 2000 and d["complete"] is False
+    assert err.decode().endswith(f"armrank: terminated; kept {d['done']} of 2000 points\n")
+    assert os.listdir(tmp_path) == ["g.json"]  # no temporary file left
+
+
+def test_workers_are_capped_at_the_cores_with_a_note(tmp_path):
+    r = limited_cli("sweep", "two-link", "--over", "q1=0:1:4", "--workers", "64", "-o", "g.json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    cores = len(os.sched_getaffinity(0))
+    assert f"note: --workers 64 is more than the {cores} cores here: using {cores}\n".encode() in r.stderr

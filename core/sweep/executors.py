@@ -31,14 +31,23 @@ def _dask_chunk(args):
     return evaluate_chunk(request, axes, opts, indices)
 
 
+STOP_SIGNALS = ("SIGINT", "SIGTERM")
+
+
 def _pool_init(request: Request, started, stop) -> None:
-    """A pool worker's start: Ctrl-C ignored, its pid sent to the parent (which terminates it on a signal),
-    the stop event kept, the model built once."""
+    """A pool worker's start: SIGINT and SIGTERM ignored (the parent decides: Ctrl-C, ``timeout``, systemd, Slurm and
+    CI cancellation signal the whole process group, and a worker that died first would break the pool and lose the
+    points done), its pid sent to the parent (which kills it when the sweep stops), the stop event kept, the model
+    built once.  The parent spawns its workers with these signals blocked (:func:`_blocked`), so one that arrives
+    while a worker starts up waits for this and is then ignored."""
     import os
     import signal
 
     global _STOP
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's: it keeps what is done
+    for name in STOP_SIGNALS:
+        signal.signal(getattr(signal, name), signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, [getattr(signal, n) for n in STOP_SIGNALS])
     started.put(os.getpid())
     _STOP = stop
     model_for(request)  # build once per worker process
@@ -72,13 +81,19 @@ def run_pool(request: Request, axes, opts, parts, workers, take) -> None:
     caught: list[int] = []
     try:
         with _signals_deferred(caught):
-            pending = {ex.submit(_pool_chunk, (request, axes, opts, p)) for p in parts}
+            with _blocked():  # the workers are spawned by submit: they start with the stop signals blocked
+                pending = {ex.submit(_pool_chunk, (request, axes, opts, p)) for p in parts}
             while pending:
                 if caught:
                     raise KeyboardInterrupt
                 done, pending = cf.wait(pending, timeout=0.2, return_when=cf.FIRST_COMPLETED)
                 for f in done:
-                    take(f.result())
+                    try:
+                        take(f.result())
+                    except cf.process.BrokenProcessPool:
+                        if caught:  # a worker killed along with the group: the signal is what happened
+                            raise KeyboardInterrupt from None
+                        raise
     except KeyboardInterrupt:
         stop.set()
         ex.shutdown(wait=False, cancel_futures=True)
@@ -201,16 +216,32 @@ def _connect(Client, address: str):
 
 
 def _stop_workers(procs: list) -> None:
-    """Terminate processes (the pool's workers, :func:`_pool_workers`), killing those that outlive 2 s."""
+    """Kill processes (the pool's workers, :func:`_pool_workers`: they ignore SIGTERM, and what they compute is no
+    longer wanted) and reap them."""
     for proc in procs:
         with contextlib.suppress(Exception):
-            proc.terminate()
+            proc.kill()
     for proc in procs:
         with contextlib.suppress(Exception):
             proc.join(2)
-            if proc.is_alive():
-                proc.kill()
-                proc.join(2)
+
+
+@contextlib.contextmanager
+def _blocked():
+    """SIGINT and SIGTERM blocked in this thread (on the main thread, where they are handled; a no-op elsewhere):
+    a child spawned meanwhile inherits the mask; a signal that arrives is delivered when the block ends."""
+    import signal
+    import threading
+
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    sigs = [getattr(signal, n) for n in STOP_SIGNALS]
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def run_dask(request: Request, axes, opts, parts, scheduler, take, chunk_timeout: float = CHUNK_TIMEOUT_S) -> None:
