@@ -400,8 +400,10 @@ def arm_view(a, index: int, figures: bool = True) -> ArmView:
     if figures:
         from armrank.reports.figures import response_svg, singular_values_svg
 
-        response, excited_by = response_svg(a, f"fig{index}r")
+        response, excited_by, left_out = response_svg(a, f"fig{index}r")
         figs = {"response": response, "singular_values": singular_values_svg(a, f"fig{index}s")}
+        if left_out:
+            warnings = [*warnings, left_out]
     return ArmView(
         facts=facts(a),
         section=ROMAN[index] if index < len(ROMAN) else str(index + 3),

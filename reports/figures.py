@@ -59,10 +59,14 @@ def prefix_ids(svg: str, prefix: str) -> str:
     return re.sub(r'href="#([^"]+)"', rf'href="#{prefix}-\1"', svg)
 
 
-def response_svg(a, prefix: str) -> tuple[str, str]:
-    """Figure 1 and what excites it (:attr:`Excitation.caption`)."""
-    plt = _setup()
+def response_svg(a, prefix: str) -> tuple[str, str, str]:
+    """Figure 1, what excites it (:attr:`Excitation.caption`) and a note: when the nonlinear model could not be
+    integrated within its budget (a stiff arm, :mod:`armrank.core.nonlinear.simulation`) the figure is left out
+    (``""``) and the note says why."""
     sim = simulate(a)
+    if sim.nonlinear is None and sim.note:
+        return "", sim.excitation.caption, f"Figure left out: {sim.note}."
+    plt = _setup()
     n = a.model.n
     k = min(n, MAX_PANELS)
     cols = 1 if k == 1 else 2 if k <= 4 else 3
@@ -91,7 +95,7 @@ def response_svg(a, prefix: str) -> tuple[str, str]:
     h, lab = axes[0][0].get_legend_handles_labels()
     fig.legend(h, lab, loc="lower center", ncol=min(len(lab), 3), frameon=False, bbox_to_anchor=(0.5, 1.0))
     fig.tight_layout()
-    return _svg(fig, prefix), sim.excitation.caption
+    return _svg(fig, prefix), sim.excitation.caption, ""
 
 
 def singular_values_svg(a, prefix: str) -> str:

@@ -151,3 +151,38 @@ def test_workers_are_capped_at_the_cores_with_a_note(tmp_path):
     assert r.returncode == 0, r.stderr
     cores = len(os.sched_getaffinity(0))
     assert f"note: --workers 64 is more than the {cores} cores here: using {cores}\n".encode() in r.stderr
+
+
+# ----------------------------------------------------------------------------- bounds
+
+def test_a_stiff_arm_gets_figure_1_in_seconds(tmp_path):
+    """b2 = 1000 on a 1 g link: max |eig A0| = 5.5e5, explicit DOP853 ran past 60 s; Radau takes about 1 s."""
+    t = time.monotonic()
+    r = limited_cli("report", "planar-chain", "--n", "2", "--set", "b2=1000", "--set", "m2=1e-3", "-q", "-o", "s.html", cwd=tmp_path)
+    assert r.returncode == 0 and r.stderr == b"", r.stderr
+    assert time.monotonic() - t < 20  # about 7 s whole process on a shared 2-core machine
+    html = (tmp_path / "s.html").read_text()
+    assert 'alt="response of the nonlinear and linear models"' in html and "left out" not in html
+
+
+def test_when_the_budget_is_spent_figure_1_is_left_out_with_a_note(monkeypatch, paper):
+    import functools
+
+    from armrank.core.nonlinear import simulation
+    from armrank.reports import figures
+    from armrank.reports.context import report_view
+
+    sim = simulation.simulate(paper["two-link"], budget_s=0.0, max_evals=10)
+    assert sim.nonlinear is None and "was stopped after 0 s or 10 evaluations (a stiff arm)" in sim.note
+    assert sim.linear  # the linear models are still drawn from expm
+    monkeypatch.setattr(figures, "simulate", functools.partial(simulation.simulate, budget_s=0.0, max_evals=10))
+    svg, caption, note = figures.response_svg(paper["two-link"], "f")
+    assert svg == "" and caption and note.startswith("Figure left out: the nonlinear model's integration (DOP853) was stopped")
+    view = report_view([paper["two-link"]], figures=True)
+    arm = view["arms"][0]
+    assert arm.figures["response"] == "" and any(w.startswith("Figure left out") for w in arm.warnings)
+    from armrank.reports.html import render_html
+
+    html = render_html([paper["two-link"]], view=view)
+    assert "(the response of the nonlinear and linear models) is left out: see the warnings." in html
+    assert "Figure left out: the nonlinear model" in html

@@ -19,6 +19,17 @@ from armrank.core.text import number
 OFFSET = 0.05  # rad or m: about how far the excitation moves the quickest joint over the horizon
 HORIZON = 1.0  # s
 SAMPLES = 201
+STIFF = 100.0
+"""Above this ``max |eig(A0)| * horizon`` of the reference (a heavy friction on a light link) the nonlinear model is
+integrated with an implicit method (Radau), which an explicit one would take millions of steps for."""
+BUDGET_S = 5.0
+"""Wall-clock seconds the nonlinear integration may take; past them Figure 1 is left out, with a note."""
+MAX_EVALS = 200_000
+"""Evaluations of the nonlinear model's right-hand side the integration may take (the same, in work)."""
+
+
+class _Spent(Exception):
+    """The integration's budget (:data:`BUDGET_S`, :data:`MAX_EVALS`) is spent."""
 
 
 @dataclass(frozen=True)
@@ -69,11 +80,17 @@ class Response:
     excitation: Excitation
     nonlinear: np.ndarray | None
     linear: dict[str, np.ndarray] = field(default_factory=dict)
+    note: str = ""  # why there is no nonlinear response (the integration's budget was spent, or it failed)
 
 
-def simulate(a, offset: float = OFFSET, horizon: float = HORIZON, samples: int = SAMPLES) -> Response:
-    """Trajectories of the joint coordinates under :func:`excitation`: the nonlinear model and each technique's
-    ``dz' = A0 dz + B0 du``, by the exact discretisation of the linear model (one ``expm`` of the augmented matrix)."""
+def simulate(a, offset: float = OFFSET, horizon: float = HORIZON, samples: int = SAMPLES, budget_s: float = BUDGET_S,
+             max_evals: int = MAX_EVALS) -> Response:
+    """Trajectories of the joint coordinates under :func:`excitation`: the nonlinear model (explicit DOP853, or Radau
+    on a stiff arm, :data:`STIFF`, within ``budget_s`` seconds and ``max_evals`` evaluations, else ``None`` with a
+    note) and each technique's ``dz' = A0 dz + B0 du``, by the exact discretisation of the linear model (one
+    ``expm`` of the augmented matrix)."""
+    import time
+
     from scipy.integrate import solve_ivp
     from scipy.linalg import expm
 
@@ -85,11 +102,24 @@ def simulate(a, offset: float = OFFSET, horizon: float = HORIZON, samples: int =
     u = p.u + a.io.input_map(m) @ ex.du
     z0 = np.concatenate([p.q, ex.dv])
 
+    ref = a.techniques.get(REFERENCE_ID)
+    rate = float(np.abs(np.linalg.eigvals(ref.A0)).max(initial=0.0)) if ref is not None and ref.A0 is not None else 0.0
+    method = "Radau" if np.isfinite(rate) and rate * horizon > STIFF else "DOP853"
+    deadline, evals = time.monotonic() + budget_s, [0]
+
     def f(_t, z):
+        evals[0] += 1
+        if evals[0] > max_evals or (evals[0] % 64 == 0 and time.monotonic() > deadline):
+            raise _Spent
         return np.concatenate([z[n:], m.accel(z[:n], z[n:], u)])
 
-    sol = solve_ivp(f, (0.0, horizon), z0, t_eval=t, rtol=1e-9, atol=1e-12, method="DOP853")
-    out = Response(t, ex, sol.y[:n].T if sol.success else None)
+    try:
+        sol = solve_ivp(f, (0.0, horizon), z0, t_eval=t, rtol=1e-9, atol=1e-12, method=method)
+        ok, note = sol.success, "" if sol.success else f"the nonlinear model's integration failed ({sol.message})"
+    except _Spent:
+        ok, note = False, (f"the nonlinear model's integration ({method}) was stopped after {number(budget_s, 3)} s or "
+                           f"{max_evals:,} evaluations (a stiff arm)")
+    out = Response(t, ex, sol.y[:n].T if ok else None, note=note)
     dz0 = np.concatenate([np.zeros(n), ex.dv])
     for tid, r in a.techniques.items():
         if not r.applicable or r.A0 is None or r.B0 is None:
