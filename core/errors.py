@@ -5,6 +5,28 @@ class ArmrankError(Exception):
     """Base class."""
 
 
+ALLOWED_MAX_ITEMS = 12
+"""Items of a comma-separated "allowed" list shown in a message (the links of a 10,000-link URDF are not)."""
+ALLOWED_MAX_CHARS = 400
+"""Characters of an "allowed" list shown in a message."""
+
+
+def shorten_list(allowed: str, items: int = ALLOWED_MAX_ITEMS, chars: int = ALLOWED_MAX_CHARS) -> str:
+    """A comma-separated ``allowed`` list cut to its first ``items`` (and at most ``chars`` characters), with the
+    count of those left out: ``l0, l1, ..., l11, ... and 9988 more``.  A short list is returned as it is."""
+    parts = allowed.split(", ")
+    if len(parts) <= items and len(allowed) <= chars:
+        return allowed
+    shown: list[str] = []
+    for p in parts[:items]:
+        if len(", ".join([*shown, p])) > chars:
+            break
+        shown.append(p)
+    if not shown:
+        return allowed[:chars] + f"... ({len(allowed) - chars} more characters)"
+    return ", ".join(shown) + f", ... and {len(parts) - len(shown)} more"
+
+
 class InputError(ArmrankError, ValueError):
     """Bad user input. ``field`` names the offending field path; ``allowed`` what would be accepted."""
 
@@ -14,7 +36,7 @@ class InputError(ArmrankError, ValueError):
         self.allowed = allowed
         text = f"{field}: {message}"
         if allowed:
-            text += f" (allowed: {allowed})"
+            text += f" (allowed: {shorten_list(allowed)})"
         super().__init__(text)
 
     def renamed(self, field: str) -> "InputError":

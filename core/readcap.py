@@ -1,7 +1,8 @@
 """Bounded reads of the files a user hands to armrank (spec, URDF, report and sweep JSON).
 
-A path may name anything (``/dev/zero``, a 10 GB log): each kind of file is read with a size cap, so
-a wrong argument ends at once with a message naming the field instead of filling the memory.
+A path may name anything (``/dev/zero``, a 10 GB log, a FIFO): each kind of file is read with a size cap, so
+a wrong argument ends at once with a message naming the field instead of filling the memory; a FIFO or a socket,
+which would block for ever, is refused without waiting.
 """
 
 from __future__ import annotations
@@ -22,8 +23,16 @@ would take 1.3 GB of Python objects.  A 64 MiB sweep grid estimates at about 270
 
 def read_capped(path: str, field: str, limit: int, what: str = "file") -> bytes:
     """The bytes of ``path``, at most ``limit``; ``InputError(field)`` when missing, unreadable or larger."""
+    import os
+    import stat
+
     try:
-        with open(path, "rb") as f:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # a FIFO with no writer must not block the open
+        with open(fd, "rb") as f:
+            kind = os.fstat(fd).st_mode
+            if stat.S_ISFIFO(kind) or stat.S_ISSOCK(kind):
+                raise InputError(field, f"{path!r} is a {'FIFO' if stat.S_ISFIFO(kind) else 'socket'}, not a {what}",
+                                 f"a regular {what}")
             data = f.read(limit + 1)
     except FileNotFoundError:
         raise InputError(field, f"{what} {path!r} does not exist (not found)") from None
@@ -60,3 +69,28 @@ def read_capped_json_text(path: str, field: str, what: str) -> str:
         raise InputError(field, f"cannot read the file: {path!r} would take about {need // MiB} MiB of memory to parse",
                          f"a {what} that parses in at most {JSON_MAX_MEMORY // MiB} MiB")
     return text
+
+
+TOML_MAX_KEY_PARTS = 64
+"""Parts of one dotted TOML key (``a.b.c`` has 3): a spec's deepest is ``links`` tables of 2.  Python's tomllib is
+quadratic in them (a 60 kB key of 30,000 parts takes 1.8 GB), so longer chains are refused before parsing."""
+
+_TOML_STRING = None
+
+
+def check_toml_keys(text: str, field: str) -> None:
+    """``InputError(field)`` when ``text`` holds a dotted key (or any dotted chain of bare or quoted words) of more
+    than :data:`TOML_MAX_KEY_PARTS` parts; strings are read as one word each, so dots inside them do not count."""
+    import re
+
+    global _TOML_STRING
+    if _TOML_STRING is None:
+        _TOML_STRING = (re.compile(r'"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\''), re.compile(r"[\w-]+(?:[ \t]*\.[ \t]*[\w-]+)+"))
+    strings, chain = _TOML_STRING
+    if text.count(".") <= TOML_MAX_KEY_PARTS:
+        return
+    for m in chain.finditer(strings.sub("s", text)):
+        parts = m.group(0).count(".") + 1
+        if parts > TOML_MAX_KEY_PARTS:
+            raise InputError(field, f"a dotted key of {parts} parts (at offset {m.start()}) is too deep to read",
+                             f"TOML keys of at most {TOML_MAX_KEY_PARTS} parts")

@@ -186,3 +186,40 @@ def test_when_the_budget_is_spent_figure_1_is_left_out_with_a_note(monkeypatch, 
     html = render_html([paper["two-link"]], view=view)
     assert "(the response of the nonlinear and linear models) is left out: see the warnings." in html
     assert "Figure left out: the nonlinear model" in html
+
+
+@pytest.mark.parametrize("text", ["x" + ".x" * 29999 + " = 1\n", '"a"' + '."a"' * 20000 + " = 1\n", "v = {x" + ".x" * 20000 + " = 1}\n"])
+def test_a_dotted_key_too_deep_is_refused_before_parsing(tmp_path, text):
+    (tmp_path / "deep.toml").write_text(text)
+    t = time.monotonic()
+    r = limited_cli("analyze", "deep.toml", cwd=tmp_path)  # tomllib took 1.8 GB here
+    assert r.returncode == 2 and time.monotonic() - t < 10
+    parts, offset = (30000, 0) if text.startswith("x") else (20001, 5 if text.startswith("v") else 0)
+    assert r.stderr.decode() == (f"armrank: error: deep.toml: a dotted key of {parts} parts (at offset {offset}) is too deep to read "
+                                 "(allowed: TOML keys of at most 64 parts)\n")
+
+
+def test_dotted_keys_and_dotted_strings_of_a_real_spec_are_read():
+    from armrank.core.readcap import check_toml_keys
+
+    check_toml_keys('description = "' + "a." * 500 + '"\nlinks.1.mass = 1.5\n' + "x = 1.5\n" * 100, "f")  # no refusal
+
+
+@pytest.mark.parametrize("cmd", [("analyze", "t.toml"), ("analyze", "r.urdf"), ("diff", "d.json", "d.json"), ("report", "t.toml", "-o", "x.html")])
+def test_a_fifo_is_refused_as_an_input_without_blocking(tmp_path, cmd):
+    for f in ("t.toml", "r.urdf", "d.json"):
+        os.mkfifo(tmp_path / f)
+    t = time.monotonic()
+    r = limited_cli(*cmd, cwd=tmp_path, timeout=60)
+    assert r.returncode == 2 and time.monotonic() - t < 10
+    line = r.stderr.decode()
+    assert line.count("\n") == 1 and f"'{cmd[1]}' is a FIFO, not a" in line
+
+
+def test_a_long_allowed_list_is_cut_with_a_count():
+    from armrank.core.errors import InputError, shorten_list
+
+    e = InputError("tip", "no link 'x'", ", ".join(f"l{i}" for i in range(10000)))
+    assert str(e) == "tip: no link 'x' (allowed: l0, l1, l2, l3, l4, l5, l6, l7, l8, l9, l10, l11, ... and 9988 more)"
+    assert shorten_list("a, b, c") == "a, b, c"
+    assert shorten_list("x" * 1000).endswith("... (600 more characters)")

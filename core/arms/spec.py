@@ -274,12 +274,13 @@ def load_spec(path: str) -> ArmSpec:
     """Read and validate a TOML spec file (errors name the file, the field and, for syntax, line and column)."""
     import tomllib
 
-    from armrank.core.readcap import SPEC_MAX_BYTES, read_capped_text
+    from armrank.core.readcap import SPEC_MAX_BYTES, check_toml_keys, read_capped_text
 
     base = file_name(path)
     if os.path.isdir(path):
         raise InputError("target", f"{path!r} is a directory, not a spec file")
     text = read_capped_text(path, base, SPEC_MAX_BYTES, "spec file")
+    check_toml_keys(text, base)  # before tomllib, which is quadratic in a dotted key's parts
     try:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -473,6 +474,9 @@ def _parse_value(text: str, field_name: str) -> Any:
 
     if looks_like_number(text):
         return number(text, field_name)
+    from armrank.core.readcap import check_toml_keys
+
+    check_toml_keys(text, field_name)
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
