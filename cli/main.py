@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import functools
 import gc
+import io
 import os
 import sys
 from typing import NoReturn
@@ -20,6 +23,77 @@ from armrank.reports.escape import terminal
 def _fail(code: Exit, msg: str) -> NoReturn:
     click.echo(f"armrank: error: {terminal(msg)}", err=True)  # one line, whatever the names in it hold
     sys.exit(int(code))
+
+
+class StdoutError(OSError):
+    """A write to stdout failed (``> /dev/full``): told apart from the computation's own errors."""
+
+
+class StdoutClosed(BrokenPipeError):
+    """stdout's reader went away (``| head``, ``| true``)."""
+
+
+class _Stdout(io.FileIO):
+    """File descriptor 1, whose failed writes say that they are stdout's."""
+
+    def write(self, b):
+        try:
+            return super().write(b)
+        except BrokenPipeError as e:
+            raise StdoutClosed(e.errno, e.strerror) from None
+        except OSError as e:
+            raise StdoutError(e.errno, e.strerror) from None
+
+
+def _stdout_failed(e: OSError) -> bool:
+    """Whether ``e`` came from writing stdout."""
+    return isinstance(e, (StdoutError, BrokenPipeError))
+
+
+def console():
+    """A Rich console on stdout whose closed pipe is told as one (Rich's own exits 1, which is ``diff``'s 'changed')."""
+    from rich.console import Console
+
+    class _Console(Console):
+        def on_broken_pipe(self) -> None:
+            raise StdoutClosed(errno.EPIPE, "Broken pipe")
+
+    return _Console()
+
+
+def _stdout_error(e: OSError) -> NoReturn:
+    """stdout failed: its reader went away (``| head``, ``| true``): exit 141 quietly; else (``> /dev/full``) exit 2
+    naming stdout.  stdout is pointed at /dev/null first, so the interpreter's last flush has nothing to fail on."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    if isinstance(e, BrokenPipeError) or getattr(e, "errno", None) == errno.EPIPE:
+        os._exit(int(Exit.PIPE_CLOSED))  # nothing more to say, and no one to say it to on stdout
+    click.echo(f"armrank: error: stdout: cannot write the output: {e.strerror or e} (allowed: a writable stdout, "
+               "a file with -o)", err=True)
+    sys.stderr.flush()
+    os._exit(int(Exit.BAD_INPUT))
+
+
+def _check_stdio() -> None:
+    """A closed stdout (``>&-``) is refused before any work: the output would be lost, and the next file opened
+    (a report's temporary file) would take its descriptor and receive what is printed.  Characters that stdout's or
+    stderr's encoding cannot show (``PYTHONIOENCODING=latin-1``) are written as backslash escapes."""
+    for fd in (1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            if fd == 2:
+                os._exit(int(Exit.BAD_INPUT))  # nowhere to say it
+            click.echo("armrank: error: stdout: it is closed (allowed: an open stdout, e.g. > /dev/null)", err=True)
+            sys.exit(int(Exit.BAD_INPUT))
+    out = sys.stdout
+    with contextlib.suppress(AttributeError, ValueError, OSError):
+        if out.fileno() == 1:
+            sys.stdout = io.TextIOWrapper(io.BufferedWriter(_Stdout(1, "w", closefd=False)), encoding=out.encoding,
+                                          errors="backslashreplace", line_buffering=bool(out.line_buffering))
+    with contextlib.suppress(AttributeError, ValueError):
+        sys.stderr.reconfigure(errors="backslashreplace")  # type: ignore[union-attr]
 
 
 def _stopped(e: KeyboardInterrupt) -> None:
@@ -67,6 +141,12 @@ def guarded(f):
             _stopped(e)
         except (click.exceptions.Exit, click.ClickException, SystemExit):
             raise
+        except OSError as e:
+            if _stdout_failed(e):  # the output could not be written: not a computation that failed
+                _stdout_error(e)
+            if os.environ.get("ARMRANK_DEBUG"):
+                raise
+            _fail(Exit.COMPUTATION, f"computation failed: {type(e).__name__}: {e}")
         except Exception as e:  # pragma: no cover - last resort, still one line
             if os.environ.get("ARMRANK_DEBUG"):
                 raise
@@ -193,11 +273,9 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
 
         click.echo(analysis_json(a), nl=False)
         return
-    from rich.console import Console
-
     from armrank.reports.terminal import render
 
-    render(a, Console(), matrices=not no_matrices)
+    render(a, console(), matrices=not no_matrices)
 
 
 @cli.command()
@@ -518,11 +596,9 @@ def placement(target, n, at, sensors, actuated, sets, fmt) -> None:
 
         click.echo(dumps(placement_dict(p)), nl=False)
         return
-    from rich.console import Console
-
     from armrank.reports.placement import render_placement
 
-    render_placement(p, Console())
+    render_placement(p, console())
 
 
 @cli.command()
@@ -544,12 +620,73 @@ def diff(old, new, rtol, atol, fmt) -> None:
     sys.exit(int(Exit.CHANGED) if d.changed else 0)
 
 
+def _flush_stdout() -> None:
+    """stdout flushed before the exit, so a full disk or a closed pipe is told as such (not 'Exception ignored')."""
+    try:
+        if sys.stdout is not None:
+            sys.stdout.flush()
+    except OSError as e:
+        _stdout_error(e)
+
+
+def _writable_dir(path: str) -> bool:
+    """Whether ``path`` is (or can be made) a directory this process writes in."""
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError:
+        return False
+    return os.path.isdir(path) and os.access(path, os.W_OK | os.X_OK)
+
+
+def matplotlib_config_dir() -> None:
+    """Give matplotlib a private configuration and cache directory when its own (``$XDG_CONFIG_HOME``,
+    ``$XDG_CACHE_HOME``, ``~/.config``, ``~/.cache``) cannot be written (a read-only HOME, an XDG variable naming a
+    file): matplotlib would otherwise print two warnings on stderr at every report of an exit-0 run.  The directory
+    is removed at exit; ``MPLCONFIGDIR`` set by the user is left alone."""
+    if os.environ.get("MPLCONFIGDIR"):
+        return
+    home = os.path.expanduser("~")
+    wanted = [os.path.join(os.environ.get("XDG_CONFIG_HOME") or os.path.join(home, ".config"), "matplotlib"),
+              os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.join(home, ".cache"), "matplotlib")]
+    if all(_writable_dir(d) for d in wanted):
+        return
+    import atexit
+    import shutil
+    import tempfile
+
+    private = tempfile.mkdtemp(prefix="armrank-matplotlib-")
+    os.environ["MPLCONFIGDIR"] = private  # the sweep's workers inherit it
+    atexit.register(shutil.rmtree, private, True)
+
+
 def main() -> None:
     signals.install()
+    _check_stdio()
+    matplotlib_config_dir()
     try:
-        cli(prog_name="armrank")
+        rv = cli.main(prog_name="armrank", standalone_mode=False)
+        _flush_stdout()
+        sys.exit(rv if isinstance(rv, int) else 0)
+    except click.ClickException as e:  # a usage error: one line, as every refusal (click's own takes three)
+        hint = f" (see '{e.ctx.command_path} --help')" if isinstance(e, click.UsageError) and e.ctx is not None else ""
+        click.echo(f"armrank: error: {terminal(e.format_message())}{hint}", err=True)
+        sys.exit(e.exit_code)
+    except click.exceptions.Abort as e:
+        if isinstance(e.__cause__, KeyboardInterrupt):
+            _stopped(e.__cause__)
+        click.echo("armrank: aborted", err=True)
+        sys.exit(1)
     except KeyboardInterrupt as e:
         _stopped(e)
+    except SystemExit as e:
+        if type(sys.stdout).__name__.endswith("PacifyFlushWrapper") and e.code == 1:  # click's own answer to EPIPE
+            os._exit(int(Exit.PIPE_CLOSED))
+        _flush_stdout()
+        raise
+    except OSError as e:  # a command without @guarded (presets, --help) writing to a failed stdout
+        if _stdout_failed(e):
+            _stdout_error(e)
+        raise
     finally:
         # The command is done and its files are closed.  At exit the interpreter's last garbage collections
         # would walk every object still alive (sympy's caches and expressions: 0.1 s of a 0.7 s analyze);

@@ -111,7 +111,7 @@ def singular_values_svg(a, prefix: str) -> str:
         drawn += list(s[pos])
         tols.append((tid, r.controllability.tolerance))
         ax.semilogy(x[pos], s[pos], marker="o", ms=3.5, color=COLORS.get(tid, "C0"), ls=STYLES.get(tid, "--"),
-                    label=f"{r.title} (rank {r.controllability.rank}/{r.controllability.required})")
+                    label=mathtext(f"{r.title} (rank {r.controllability.rank}/{r.controllability.required})"))
     if drawn:
         lo, hi = min(drawn) / 30, max(drawn) * 3
         hidden = []
@@ -126,7 +126,8 @@ def singular_values_svg(a, prefix: str) -> str:
                     transform=ax.transAxes, fontsize=7, color="#555")
     ax.set_title("Singular values of C0 (thin lines: rank tolerance, when in range)", fontsize=8)
     ax.set_ylabel("sigma_i (log scale)")
-    ax.legend(fontsize=7, frameon=False)
+    if tols:  # no technique evaluated (W singular): no legend, and no warning about an empty one on stderr
+        ax.legend(fontsize=7, frameon=False)
     from matplotlib.ticker import MaxNLocator
 
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))

@@ -21,5 +21,7 @@ def limited_cli(*args: str | bytes, cwd, env: dict | None = None, timeout: float
     """``armrank ARGS`` in ``cwd`` under the limits; ``stdout``/``stderr`` are bytes."""
     e = dict(os.environ, PYTHONSAFEPATH="1", ARMRANK_CACHE_DIR="")
     e.update(env or {})
+    if "stdout" not in kw and "stderr" not in kw:
+        kw["capture_output"] = True
     return subprocess.run([sys.executable, "-c", "from armrank.cli.main import main; main()", *args], cwd=str(cwd), env=e,
-                          capture_output=True, timeout=timeout, preexec_fn=_limit, stdin=stdin, **kw)
+                          timeout=timeout, preexec_fn=_limit, stdin=stdin, **kw)

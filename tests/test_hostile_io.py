@@ -128,7 +128,7 @@ def test_sigterm_to_the_whole_group_keeps_the_points_done_and_exits_143(tmp_path
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline:  # both workers computing, a few chunks (125 points, about 2 s each) done
             count, cpu = _children_cpu(p.pid)
-            if count >= 2 and cpu >= 6:
+            if count >= 2 and cpu >= 12:  # the model built in each (a few s), then chunks
                 break
             time.sleep(0.2)
         os.killpg(p.pid, signal.SIGTERM)
@@ -141,7 +141,7 @@ def test_sigterm_to_the_whole_group_keeps_the_points_done_and_exits_143(tmp_path
     assert time.monotonic() - t < 10
     assert b"BrokenProcessPool" not in err
     d = json.loads((tmp_path / "g.json").read_text())
-    assert 0 < d["done"] < 2000 and d["complete"] is False
+    assert 0 < d["done"] < 2000 and d["complete"] is False, (d["done"], cpu)
     assert err.decode().endswith(f"armrank: terminated; kept {d['done']} of 2000 points\n")
     assert os.listdir(tmp_path) == ["g.json"]  # no temporary file left
 
@@ -223,3 +223,120 @@ def test_a_long_allowed_list_is_cut_with_a_count():
     assert str(e) == "tip: no link 'x' (allowed: l0, l1, l2, l3, l4, l5, l6, l7, l8, l9, l10, l11, ... and 9988 more)"
     assert shorten_list("a, b, c") == "a, b, c"
     assert shorten_list("x" * 1000).endswith("... (600 more characters)")
+
+
+# ----------------------------------------------------------------------------- honest errors
+
+SINGULAR = 'name = "sing"\nkind = "planar"\n[[links]]\njoint = "R"\nmass = 1\nlength = 0.5\ncom = 0\ninertia = 0\n'
+
+
+@pytest.mark.parametrize("fmt", ["html", "md", "tex", "json"])
+def test_a_singular_w_is_reported_in_every_format_as_analyze_says_it(tmp_path, fmt):
+    (tmp_path / "s.toml").write_text(SINGULAR)
+    r = limited_cli("report", "s.toml", "-q", "-o", f"x.{fmt}", cwd=tmp_path)  # html: exit 3 LinAlgError before
+    assert r.returncode == 0 and r.stderr == b"", r.stderr  # no legend warning either
+    text = (tmp_path / f"x.{fmt}").read_text()
+    assert "singular" in text
+    if fmt == "html":
+        assert "Figure left out: the nonlinear model cannot be integrated: W(q) is singular, W^-1 does not exist." in text
+
+
+def test_an_off_chain_branch_of_3000_links_is_merged(tmp_path):
+    n = 3000
+    inert = '<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>'
+    links = f'<link name="base"/><link name="l1">{inert}</link>' + "".join(f'<link name="b{i}">{inert}</link>' for i in range(n))
+    joints = ('<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>'
+              '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+              '<joint name="f0" type="fixed"><parent link="l1"/><child link="b0"/></joint>'
+              + "".join(f'<joint name="f{i}" type="fixed"><parent link="b{i - 1}"/><child link="b{i}"/></joint>' for i in range(1, n)))
+    (tmp_path / "b.urdf").write_text(f'<robot name="br">{links}{joints}</robot>')
+    r = limited_cli("analyze", "b.urdf", "--tip", "l1", "--format", "json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr  # RecursionError before
+    import json
+
+    assert json.loads(r.stdout)["arm"]["n"] == 1
+
+
+def test_a_closed_pipe_on_stdout_is_a_quiet_exit(tmp_path):
+    import subprocess
+
+    from limits import _limit
+
+    cmd = " ".join(["exec", sys_executable(), "-c", "'from armrank.cli.main import main; main()'"])
+    for args in ("analyze two-link --format json", "analyze two-link", "presets", "--help"):
+        p = subprocess.run(["bash", "-c", f"set -o pipefail; {cmd} {args} | true"], cwd=str(tmp_path), capture_output=True,
+                           env=dict(os.environ, PYTHONSAFEPATH="1", ARMRANK_CACHE_DIR=""), preexec_fn=_limit, timeout=120)
+        assert p.returncode == 141 and p.stderr == b"", (args, p.returncode, p.stderr)
+
+
+def sys_executable() -> str:
+    import sys
+
+    return sys.executable
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+@pytest.mark.parametrize("args", [("analyze", "two-link", "--format", "json"), ("analyze", "two-link"), ("presets",)])
+def test_a_full_stdout_is_exit_2_naming_stdout(tmp_path, args):
+    with open("/dev/full", "w") as full:
+        r = limited_cli(*args, cwd=tmp_path, stdout=full, stderr=-1)
+    assert r.returncode == 2
+    assert r.stderr == b"armrank: error: stdout: cannot write the output: No space left on device (allowed: a writable stdout, a file with -o)\n"
+
+
+def test_a_closed_stdout_is_refused_before_the_work(tmp_path):
+    import subprocess
+
+    p = subprocess.run(["bash", "-c", f"exec {sys_executable()} -c 'from armrank.cli.main import main; main()' analyze two-link >&-"],
+                       cwd=str(tmp_path), capture_output=False, stderr=subprocess.PIPE, timeout=120,
+                       env=dict(os.environ, PYTHONSAFEPATH="1", ARMRANK_CACHE_DIR=""))
+    assert p.returncode == 2
+    assert p.stderr == b"armrank: error: stdout: it is closed (allowed: an open stdout, e.g. > /dev/null)\n"
+
+
+def test_a_latin1_stdout_gets_escapes_not_a_crash(tmp_path):
+    r = limited_cli("analyze", "two-link", "--no-matrices", cwd=tmp_path, env={"PYTHONIOENCODING": "latin-1"})
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith(b"two-link \\u2014 Rubio et al. 2022")
+    j = limited_cli("analyze", "two-link", "--format", "json", cwd=tmp_path, env={"PYTHONIOENCODING": "latin-1"})
+    import json
+
+    assert j.returncode == 0 and json.loads(j.stdout.decode("latin-1"))["arm"]["name"] == "two-link"
+
+
+@pytest.mark.parametrize("over, message", [
+    ("m2=0:1:3", "--over m2: the value 0: 0 must be positive (allowed: > 0 (the paper's printed model divides by it))"),
+])
+def test_sweep_axes_are_validated_as_set_is(tmp_path, over, message):
+    r = limited_cli("sweep", "two-link", "--over", over, "-o", "g.json", cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.decode() == f"armrank: error: {message}\n"
+    s = limited_cli("analyze", "two-link", "--set", "m2=0", cwd=tmp_path)
+    assert s.returncode == 2 and b"--set m2: 0 must be positive" in s.stderr
+    assert not (tmp_path / "g.json").exists()
+
+
+def test_a_centre_of_mass_axis_stays_on_its_link(tmp_path):
+    r = limited_cli("sweep", "planar-chain", "--n", "2", "--over", "lc1=0:10:3", "-o", "g.json", cwd=tmp_path)
+    assert r.returncode == 2
+    assert r.stderr.decode() == ("armrank: error: --over lc1: the value 5: centre of mass at 5 m is beyond the link (length 0.3 m) "
+                                 "(allowed: 0 <= lc1 <= 0.3)\n")
+    ok = limited_cli("sweep", "planar-chain", "--n", "2", "--over", "lc1=0:0.2:2", "--over", "l1=0.25:1:2", "-o", "g.json", cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+
+
+def test_no_stray_warning_with_an_unwritable_matplotlib_config_dir(tmp_path):
+    (tmp_path / "file").write_text("")
+    env = {"XDG_CACHE_HOME": str(tmp_path / "file"), "XDG_CONFIG_HOME": str(tmp_path / "file"), "MPLCONFIGDIR": ""}
+    r = limited_cli("report", "two-link", "-q", "-o", "x.html", cwd=tmp_path, env=env)
+    assert r.returncode == 0 and r.stderr == b"", r.stderr
+
+
+@pytest.mark.parametrize("args, line", [
+    (("analyze",), "armrank: error: Missing argument 'TARGET'. (see 'armrank analyze --help')"),
+    (("diff", "--rtol", "nan", "a", "b"), "armrank: error: Invalid value for '--rtol': 'nan' is not a tolerance (a finite number >= 0) "
+                                          "(see 'armrank diff --help')"),
+    (("nosuch",), "armrank: error: No such command 'nosuch'. (see 'armrank --help')"),
+])
+def test_usage_errors_are_one_line(tmp_path, args, line):
+    r = limited_cli(*args, cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.decode() == line + "\n"

@@ -259,12 +259,17 @@ def _drop_still_axes(model: NumericChainModel) -> NumericChainModel:
 
 
 def _merge_subtree(j, T_parent: np.ndarray, body: _Body, links, children) -> list[str]:
-    """Merge the subtree under joint ``j`` (locked at 0) into ``body``; returns the locked joint names."""
-    T = T_parent @ (j.origin if j.origin is not None else np.eye(4))
-    body.add(links[j.child].inertial, T)
-    names = [] if j.type == "fixed" else [j.name]
-    for c in children.get(j.child, []):
-        names += _merge_subtree(c, T, body, links, children)
+    """Merge the subtree under joint ``j`` (locked at 0) into ``body``; returns the locked joint names, depth first
+    in the file's order.  Iterative: a branch of 3,000 links off the chain is no RecursionError."""
+    names: list[str] = []
+    stack = [(j, T_parent)]
+    while stack:
+        jj, Tp = stack.pop()
+        T = Tp @ (jj.origin if jj.origin is not None else np.eye(4))
+        body.add(links[jj.child].inertial, T)
+        if jj.type != "fixed":
+            names.append(jj.name)
+        stack += [(c, T) for c in reversed(children.get(jj.child, []))]
     return names
 
 

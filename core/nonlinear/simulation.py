@@ -116,6 +116,8 @@ def simulate(a, offset: float = OFFSET, horizon: float = HORIZON, samples: int =
     try:
         sol = solve_ivp(f, (0.0, horizon), z0, t_eval=t, rtol=1e-9, atol=1e-12, method=method)
         ok, note = sol.success, "" if sol.success else f"the nonlinear model's integration failed ({sol.message})"
+    except np.linalg.LinAlgError:  # W(q) singular on the way (or at the point: the analysis says so, as analyze does)
+        ok, note = False, "the nonlinear model cannot be integrated: W(q) is singular, W^-1 does not exist"
     except _Spent:
         ok, note = False, (f"the nonlinear model's integration ({method}) was stopped after {number(budget_s, 3)} s or "
                            f"{max_evals:,} evaluations (a stiff arm)")

@@ -13,6 +13,7 @@ margins of :mod:`~armrank.core.sweep.margins`.  An under-actuated arm is evaluat
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from dataclasses import replace
 
@@ -25,6 +26,28 @@ from armrank.core.sweep.evaluate import evaluate_chunk
 from armrank.core.sweep.executors import CHUNK_TIMEOUT_S, ChunkTimeout, check_scheduler, run_dask, run_pool
 from armrank.core.sweep.grid import MAX_POINTS, METRICS, TECHNIQUE_IDS, SweepOptions, SweepResult, chunks_of, parse_over
 from armrank.core.sweep.models import arm_for, model_for
+
+
+def check_param_axes(axes, model) -> None:
+    """Every value of a parameter axis passes the rule ``--set`` applies (:func:`check_param_value`: ``m2 = 0`` is
+    refused, ``lc1`` stays on its link, the paper's printed models take only positive values), checked against the
+    model's other values, or against every value of the link's own length axis; ``InputError("over NAME")``."""
+    from armrank.core.arms.targets import check_param_value
+
+    strict = getattr(model, "kind", "") == "verbatim"  # the paper's printed models divide by their parameters
+    values = dict(model.param_values())
+    ranges = {a.name: a.values for a in axes if a.kind == "param"}
+    for name, vals in ranges.items():
+        lk = re.fullmatch(r"lc(\d+)", name)
+        length = f"l{lk.group(1)}" if lk else None
+        shortest = dict(values)
+        if length in ranges:
+            shortest[length] = float(np.min(ranges[length]))
+        for x in vals:
+            try:
+                check_param_value(name, float(x), strict=strict, values=shortest)
+            except InputError as e:
+                raise InputError(f"over {name}", f"the value {float(x):g}: {e.message}", e.allowed) from None
 
 
 def run_sweep(
@@ -77,6 +100,7 @@ def run_sweep(
     names = [a.name for a in axes]
     if len(set(names)) != len(names):
         raise InputError("over", "an axis is given twice", ", ".join(names))
+    check_param_axes(axes, m0)
     choose_point(request, m0, io)
     total = int(np.prod([len(a.values) for a in axes]))
     if total > MAX_POINTS:
