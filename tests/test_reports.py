@@ -417,8 +417,8 @@ def test_figure_one_moves_the_scara(paper):
         assert z[-1] - a.point.q == pytest.approx(0.5 * B @ ex.du * ex.horizon**2, rel=1e-9, abs=1e-15), tid
     assert sim.nonlinear[-1, 0] < -0.005 < 0.005 < sim.linear["linearization"][-1, 0]
     assert abs(sim.linear["reference"][-1] - sim.nonlinear[-1]).max() < 1e-3  # small motion: the exact linearization follows
-    svg, caption = response_svg(paper["scara"], "t")
-    assert caption.startswith("a step of 0.00341 (N m, or N on a prismatic joint) on every actuated input") and "<svg" in svg
+    svg, caption, left_out = response_svg(paper["scara"], "t")
+    assert caption.startswith("a step of 0.00341 (N m, or N on a prismatic joint) on every actuated input") and "<svg" in svg and left_out == ""
 
 
 @pytest.mark.slow
