@@ -125,6 +125,8 @@ def test_latex_has_no_active_character_and_reads_back(s):
         assert back == escape.visible(s)
 
 
+@pytest.mark.filterwarnings("ignore:Glyph .* missing from font")  # random code points DejaVu has no glyph for
+@pytest.mark.filterwarnings("ignore:No artists with labels")  # a label starting with _ is not in a legend (not a sink here)
 @settings(max_examples=60, deadline=None)
 @given(ANY)
 def test_a_label_with_any_text_keeps_an_svg_figure_valid_xml(s):
