@@ -7,8 +7,11 @@ scatter the shared decorators.)
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import functools
 import gc
+import io
 import os
 import sys
 from typing import NoReturn
@@ -19,12 +22,84 @@ from armrank.cli import signals, threads
 from armrank.cli.exitcodes import Exit
 from armrank.core.linear.info import IDS as TECHNIQUE_IDS
 from armrank.core.linear.info import REFERENCE_ID
+from armrank.reports.escape import terminal
 from armrank.reports.render import FORMATS as REPORT_FORMATS
 
 
 def _fail(code: Exit, msg: str) -> NoReturn:
-    click.echo(f"armrank: error: {msg}", err=True)
+    click.echo(f"armrank: error: {terminal(msg)}", err=True)  # one line, whatever the names in it hold
     sys.exit(int(code))
+
+
+class StdoutError(OSError):
+    """A write to stdout failed (``> /dev/full``): told apart from the computation's own errors."""
+
+
+class StdoutClosed(BrokenPipeError):
+    """stdout's reader went away (``| head``, ``| true``)."""
+
+
+class _Stdout(io.FileIO):
+    """File descriptor 1, whose failed writes say that they are stdout's."""
+
+    def write(self, b):
+        try:
+            return super().write(b)
+        except BrokenPipeError as e:
+            raise StdoutClosed(e.errno, e.strerror) from None
+        except OSError as e:
+            raise StdoutError(e.errno, e.strerror) from None
+
+
+def _stdout_failed(e: OSError) -> bool:
+    """Whether ``e`` came from writing stdout."""
+    return isinstance(e, (StdoutError, BrokenPipeError))
+
+
+def console():
+    """A Rich console on stdout whose closed pipe is told as one (Rich's own exits 1, which is ``diff``'s 'changed')."""
+    from rich.console import Console
+
+    class _Console(Console):
+        def on_broken_pipe(self) -> None:
+            raise StdoutClosed(errno.EPIPE, "Broken pipe")
+
+    return _Console()
+
+
+def _stdout_error(e: OSError) -> NoReturn:
+    """stdout failed: its reader went away (``| head``, ``| true``): exit 141 quietly; else (``> /dev/full``) exit 2
+    naming stdout.  stdout is pointed at /dev/null first, so the interpreter's last flush has nothing to fail on."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    if isinstance(e, BrokenPipeError) or getattr(e, "errno", None) == errno.EPIPE:
+        os._exit(int(Exit.PIPE_CLOSED))  # nothing more to say, and no one to say it to on stdout
+    click.echo(f"armrank: error: stdout: cannot write the output: {e.strerror or e} (allowed: a writable stdout, "
+               "a file with -o)", err=True)
+    sys.stderr.flush()
+    os._exit(int(Exit.BAD_INPUT))
+
+
+def _check_stdio() -> None:
+    """A closed stdout (``>&-``) is refused before any work: the output would be lost, and the next file opened
+    (a report's temporary file) would take its descriptor and receive what is printed.  Characters that stdout's or
+    stderr's encoding cannot show (``PYTHONIOENCODING=latin-1``) are written as backslash escapes."""
+    for fd in (1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            if fd == 2:
+                os._exit(int(Exit.BAD_INPUT))  # nowhere to say it
+            click.echo("armrank: error: stdout: it is closed (allowed: an open stdout, e.g. > /dev/null)", err=True)
+            sys.exit(int(Exit.BAD_INPUT))
+    out = sys.stdout
+    with contextlib.suppress(AttributeError, ValueError, OSError):
+        if out.fileno() == 1:
+            sys.stdout = io.TextIOWrapper(io.BufferedWriter(_Stdout(1, "w", closefd=False)), encoding=out.encoding,
+                                          errors="backslashreplace", line_buffering=bool(out.line_buffering))
+    with contextlib.suppress(AttributeError, ValueError):
+        sys.stderr.reconfigure(errors="backslashreplace")  # type: ignore[union-attr]
 
 
 def _stopped(e: KeyboardInterrupt) -> None:
@@ -72,6 +147,12 @@ def guarded(f):
             _stopped(e)
         except (click.exceptions.Exit, click.ClickException, SystemExit):
             raise
+        except OSError as e:
+            if _stdout_failed(e):  # the output could not be written: not a computation that failed
+                _stdout_error(e)
+            if os.environ.get("ARMRANK_DEBUG"):
+                raise
+            _fail(Exit.COMPUTATION, f"computation failed: {type(e).__name__}: {e}")
         except Exception as e:  # pragma: no cover - last resort, still one line
             if os.environ.get("ARMRANK_DEBUG"):
                 raise
@@ -200,11 +281,9 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
 
         click.echo(analysis_json(a), nl=False)
         return
-    from rich.console import Console
-
     from armrank.reports.terminal import render
 
-    render(a, Console(), matrices=not no_matrices)
+    render(a, console(), matrices=not no_matrices)
 
 
 @cli.command()
@@ -235,17 +314,22 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
 
     if sensors is not None and placement_at is None:
         raise InputError("sensors", "--sensors chooses the candidates of --placement", "add --placement, or drop --sensors")
+    from armrank.reports.files import check_writable
+
     sweep_file = _sweep_file(targets[0]) if len(targets) == 1 else None
     if sweep_file is not None:
         if placement_at is not None:
             raise InputError("--placement", "a sweep grid has no placement", "an arm: a preset name, a .toml or .urdf path")
         for output in outputs:
-            click.echo(f"wrote {_sweep_report(sweep_file, output, None, 'pbh', timestamp)}")
+            check_writable(output, "-o")
+        for output in outputs:
+            click.echo(f"wrote {terminal(_sweep_report(sweep_file, output, None, 'pbh', timestamp))}")
         return
-    for output in outputs:  # every format is checked before anything is computed
+    for output in outputs:  # every format and file is checked before anything is computed
         suffix = os.path.splitext(output)[1].lower()
         if suffix not in FORMATS:
             raise InputError("-o", f"unknown report format {suffix or '(no suffix)'!r} in {output!r}", ", ".join(FORMATS))
+        check_writable(output, "-o")
     place_at = None
     if placement_at not in (None, "") and placement_at.strip() != "equilibria":  # read at the door, named as typed
         from armrank.core.operating.point import parse_point
@@ -282,7 +366,7 @@ def report(targets, n, actuated, sensed, at, sets, engine, outputs, base, tip, t
             except PdfUnavailable as e:
                 _fail(Exit.BAD_INPUT, f"cannot write a PDF: {e}")
     for path in written:
-        click.echo(f"wrote {path}")
+        click.echo(f"wrote {terminal(path)}")
 
 
 def _placement_for_report(request, sensors, every_equilibrium: bool, own_point: bool, st):
@@ -396,6 +480,10 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
         raise InputError("--plot-technique", f"{plot_technique!r} is not among the techniques run", ", ".join(techs))
     request = Request.parse(target, n=n, sets=sets, base=base, tip=tip, actuated=actuated, sensed=sensed, at=at)
     opts = SweepOptions(techniques=techs, metrics=mets, hold=hold)
+    cores = _cores()
+    if scheduler is None and workers > cores:  # more interpreters than cores only add memory (16 x 75 MB on 2 cores)
+        click.echo(f"note: --workers {workers} is more than the {cores} cores here: using {cores}", err=True)
+        workers = cores
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     with Progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
@@ -410,20 +498,28 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
 
     path = write_sweep(res, output)
     total = len(res.points)
-    click.echo(f"wrote {path} ({res.done}/{total} points)")
+    click.echo(f"wrote {terminal(path)} ({res.done}/{total} points)")
     for note in res.notes:
-        click.echo(f"note: {note}")
+        click.echo(f"note: {terminal(note)}")
     if plot is not None and res.done:
         for f in write_figures(res, plot, plot_technique, margin):
-            click.echo(f"wrote {f}")
+            click.echo(f"wrote {terminal(f)}")
     if report_path is not None and res.done:
-        click.echo(f"wrote {_sweep_report(res, report_path, plot_technique, margin, field='report')}")
+        click.echo(f"wrote {terminal(_sweep_report(res, report_path, plot_technique, margin, field='report'))}")
     if res.stopped:
         _fail(Exit.COMPUTATION, f"{res.stopped}; kept {res.done} of {total} points in {path} (slow chunks need a larger --chunk-timeout)")
     if res.interrupted:
         code, word = signals.stop_status()
         click.echo(f"armrank: {word}; kept {res.done} of {total} points", err=True)
         sys.exit(int(code))
+
+
+def _cores() -> int:
+    """The cores this process may run on (its affinity, else the machine's)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
 
 
 class _Tolerance(click.ParamType):
@@ -479,13 +575,13 @@ def equilibria(target, n, actuated, sets, fmt) -> None:
                         "exact": None if p.exact is None else [x.text for x in p.exact]} for k, p in enumerate(eq.points)],
         }), nl=False)
         return
-    click.echo(f"{model.name}: {eq.message}")
+    click.echo(terminal(f"{model.name}: {eq.message}"))
     if eq.points:
         click.echo("")
         click.echo(f"{'K':>3}  {'label':<24}  q")
         for k, p in enumerate(eq.points):
             coords = [x.text for x in p.exact] if p.exact is not None else [f"{x:.6g}" for x in p.q]
-            click.echo(f"{k:>3}  {p.label:<24}  [" + ", ".join(coords) + "]")
+            click.echo(f"{k:>3}  {terminal(p.label):<24}  [" + ", ".join(coords) + "]")
 
 
 @cli.command()
@@ -511,11 +607,9 @@ def placement(target, n, at, sensors, actuated, sets, fmt) -> None:
 
         click.echo(dumps(placement_dict(p)), nl=False)
         return
-    from rich.console import Console
-
     from armrank.reports.placement import render_placement
 
-    render_placement(p, Console())
+    render_placement(p, console())
 
 
 @cli.command()
@@ -537,13 +631,74 @@ def diff(old, new, rtol, atol, fmt) -> None:
     sys.exit(int(Exit.CHANGED) if d.changed else 0)
 
 
+def _flush_stdout() -> None:
+    """stdout flushed before the exit, so a full disk or a closed pipe is told as such (not 'Exception ignored')."""
+    try:
+        if sys.stdout is not None:
+            sys.stdout.flush()
+    except OSError as e:
+        _stdout_error(e)
+
+
+def _writable_dir(path: str) -> bool:
+    """Whether ``path`` is (or can be made) a directory this process writes in."""
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError:
+        return False
+    return os.path.isdir(path) and os.access(path, os.W_OK | os.X_OK)
+
+
+def matplotlib_config_dir() -> None:
+    """Give matplotlib a private configuration and cache directory when its own (``$XDG_CONFIG_HOME``,
+    ``$XDG_CACHE_HOME``, ``~/.config``, ``~/.cache``) cannot be written (a read-only HOME, an XDG variable naming a
+    file): matplotlib would otherwise print two warnings on stderr at every report of an exit-0 run.  The directory
+    is removed at exit; ``MPLCONFIGDIR`` set by the user is left alone."""
+    if os.environ.get("MPLCONFIGDIR"):
+        return
+    home = os.path.expanduser("~")
+    wanted = [os.path.join(os.environ.get("XDG_CONFIG_HOME") or os.path.join(home, ".config"), "matplotlib"),
+              os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.join(home, ".cache"), "matplotlib")]
+    if all(_writable_dir(d) for d in wanted):
+        return
+    import atexit
+    import shutil
+    import tempfile
+
+    private = tempfile.mkdtemp(prefix="armrank-matplotlib-")
+    os.environ["MPLCONFIGDIR"] = private  # the sweep's workers inherit it
+    atexit.register(shutil.rmtree, private, True)
+
+
 def main() -> None:
     threads.one_blas_thread()  # before numpy loads: small dense problems run on one BLAS thread (cli/threads.py)
     signals.install()
+    _check_stdio()
+    matplotlib_config_dir()
     try:
-        cli(prog_name="armrank")
+        rv = cli.main(prog_name="armrank", standalone_mode=False)
+        _flush_stdout()
+        sys.exit(rv if isinstance(rv, int) else 0)
+    except click.ClickException as e:  # a usage error: one line, as every refusal (click's own takes three)
+        hint = f" (see '{e.ctx.command_path} --help')" if isinstance(e, click.UsageError) and e.ctx is not None else ""
+        click.echo(f"armrank: error: {terminal(e.format_message())}{hint}", err=True)
+        sys.exit(e.exit_code)
+    except click.exceptions.Abort as e:
+        if isinstance(e.__cause__, KeyboardInterrupt):
+            _stopped(e.__cause__)
+        click.echo("armrank: aborted", err=True)
+        sys.exit(1)
     except KeyboardInterrupt as e:
         _stopped(e)
+    except SystemExit as e:
+        if type(sys.stdout).__name__.endswith("PacifyFlushWrapper") and e.code == 1:  # click's own answer to EPIPE
+            os._exit(int(Exit.PIPE_CLOSED))
+        _flush_stdout()
+        raise
+    except OSError as e:  # a command without @guarded (presets, --help) writing to a failed stdout
+        if _stdout_failed(e):
+            _stdout_error(e)
+        raise
     finally:
         # The command is done and its files are closed.  At exit the interpreter's last garbage collections
         # would walk every object still alive (sympy's caches and expressions: 0.1 s of a 0.7 s analyze);

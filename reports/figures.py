@@ -15,6 +15,7 @@ import numpy as np
 
 from armrank.core.linear.info import IDS
 from armrank.core.nonlinear.simulation import simulate
+from armrank.reports.escape import mathtext
 
 COLORS = dict(zip(IDS, ("#1f77b4", "#2ca02c", "#d62728", "#7f7f7f"), strict=False))  # in the registry's order
 STYLES = dict(zip(IDS, ("--", "-.", ":", (0, (1, 1))), strict=False))
@@ -58,10 +59,14 @@ def prefix_ids(svg: str, prefix: str) -> str:
     return re.sub(r'href="#([^"]+)"', rf'href="#{prefix}-\1"', svg)
 
 
-def response_svg(a, prefix: str) -> tuple[str, str]:
-    """Figure 1 and what excites it (:attr:`Excitation.caption`)."""
-    plt = _setup()
+def response_svg(a, prefix: str) -> tuple[str, str, str]:
+    """Figure 1, what excites it (:attr:`Excitation.caption`) and a note: when the nonlinear model could not be
+    integrated within its budget (a stiff arm, :mod:`armrank.core.nonlinear.simulation`) the figure is left out
+    (``""``) and the note says why."""
     sim = simulate(a)
+    if sim.nonlinear is None and sim.note:
+        return "", sim.excitation.caption, f"Figure left out: {sim.note}."
+    plt = _setup()
     n = a.model.n
     k = min(n, MAX_PANELS)
     cols = 1 if k == 1 else 2 if k <= 4 else 3
@@ -81,8 +86,8 @@ def response_svg(a, prefix: str) -> tuple[str, str]:
             ax.set_ylim(lo - pad, hi + pad)
         for tid, z in sim.linear.items():
             ax.plot(sim.t, z[:, i], color=COLORS.get(tid, "C0"), ls=STYLES.get(tid, "--"),
-                    label=a.techniques[tid].title)
-        title = f"z1{i + 1}: {labels[i]}"
+                    label=mathtext(a.techniques[tid].title))
+        title = f"z1{i + 1}: {mathtext(labels[i])}"  # a label is text, never mathtext ($\frac{$) or a control character
         ax.set_title(title.replace(", ", "\n", 1) if cols > 2 else title, fontsize=8)  # three panels a row: long labels on two lines
         if i // cols == rows - 1 or i + cols >= k:
             ax.set_xlabel("t [s]")
@@ -90,7 +95,7 @@ def response_svg(a, prefix: str) -> tuple[str, str]:
     h, lab = axes[0][0].get_legend_handles_labels()
     fig.legend(h, lab, loc="lower center", ncol=min(len(lab), 3), frameon=False, bbox_to_anchor=(0.5, 1.0))
     fig.tight_layout()
-    return _svg(fig, prefix), sim.excitation.caption
+    return _svg(fig, prefix), sim.excitation.caption, ""
 
 
 def singular_values_svg(a, prefix: str) -> str:
@@ -106,7 +111,7 @@ def singular_values_svg(a, prefix: str) -> str:
         drawn += list(s[pos])
         tols.append((tid, r.controllability.tolerance))
         ax.semilogy(x[pos], s[pos], marker="o", ms=3.5, color=COLORS.get(tid, "C0"), ls=STYLES.get(tid, "--"),
-                    label=f"{r.title} (rank {r.controllability.rank}/{r.controllability.required})")
+                    label=mathtext(f"{r.title} (rank {r.controllability.rank}/{r.controllability.required})"))
     if drawn:
         lo, hi = min(drawn) / 30, max(drawn) * 3
         hidden = []
@@ -121,7 +126,8 @@ def singular_values_svg(a, prefix: str) -> str:
                     transform=ax.transAxes, fontsize=7, color="#555")
     ax.set_title("Singular values of C0 (thin lines: rank tolerance, when in range)", fontsize=8)
     ax.set_ylabel("sigma_i (log scale)")
-    ax.legend(fontsize=7, frameon=False)
+    if tols:  # no technique evaluated (W singular): no legend, and no warning about an empty one on stderr
+        ax.legend(fontsize=7, frameon=False)
     from matplotlib.ticker import MaxNLocator
 
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
