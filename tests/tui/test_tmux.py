@@ -107,6 +107,36 @@ def test_editor_bad_value_in_tmux():
         p.close()
 
 
+@pytest.mark.skipif(TMUX is None, reason="tmux is not installed (apt-get install tmux)")
+@pytest.mark.skipif(not os.path.exists(ARMRANK), reason=f"no armrank script beside {sys.executable}")
+def test_a_burst_of_keys_in_tmux_saves_what_was_typed(tmp_path):
+    """Issue 27: ``send-keys BSpace 4 5`` (one burst) on link 1's mass saved mass 4 with a 45 kg rod's inertia."""
+    import tomllib
+
+    p = Pane(80, 24)
+    try:
+        p.wait_for("Pick an arm")
+        p.keys("n")
+        p.wait_for("links", "sensed")
+        for _ in range(2):  # links table -> sensed list -> link 1's mass, one key at a time
+            p.keys("Tab")
+            time.sleep(0.7)
+        p.keys("BSpace", "4", "5")  # one send-keys: the terminal delivers the three keys in one read
+        time.sleep(1.0)
+        p.keys("BSpace", "7")
+        time.sleep(1.0)
+        p.keys("C-s")
+        p.wait_for("Save the arm as TOML")
+        p.keys("C-a", "C-k")
+        p.literal(str(tmp_path / "burst.toml"))
+        p.keys("Enter")
+        p.wait_for("saved")
+        link = tomllib.loads((tmp_path / "burst.toml").read_text())["links"][0]
+        assert (link["mass"], link["inertia"]) == (47.0, 47 * 0.5**2 / 12)
+    finally:
+        p.close()
+
+
 if __name__ == "__main__":
     if TMUX is None:
         sys.exit("tmux is not installed")

@@ -26,7 +26,7 @@ from armrank.tui.editor_arm import DERIVED, LINK_FIELDS, EditorArm, LinkRow, che
 from armrank.tui.messages import OpenResults
 from armrank.tui.widgets.armpane import WIDE, SpecArmPane
 from armrank.tui.widgets.links_table import LinksTable
-from armrank.tui.widgets.number_input import NumberInput
+from armrank.tui.widgets.number_input import NumberInput, OrderedInput
 
 if TYPE_CHECKING:
     from armrank.tui.screens.results import ResultsScreen
@@ -124,7 +124,7 @@ class EditorScreen(Screen):
         yield Footer()
 
     def _field(self, fid: str, label: str, value: str) -> Vertical:
-        box = Input if fid == "name" else NumberInput  # a number field leaves ? to the help key
+        box = OrderedInput if fid == "name" else NumberInput  # keys in the order typed; a number field leaves ? to the help key
         return Vertical(Label(label, id=f"lab-{fid}", markup=False), box(value, id=f"in-{fid}", compact=True), classes="field")
 
     def on_mount(self) -> None:
@@ -238,6 +238,10 @@ class EditorScreen(Screen):
     @on(Input.Changed)
     def _changed(self, event: Input.Changed) -> None:
         if self._filling or not event.input.id:
+            return
+        if event.value != event.input.value:
+            # an intermediate text (a key of a burst, or a value the editor put there itself): the field has
+            # moved on and its own Changed follows; the arm takes the field's final text, never this one
             return
         fid = event.input.id.removeprefix("in-")
         if fid.startswith("link-"):

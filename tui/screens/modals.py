@@ -12,6 +12,7 @@ from textual.widgets import Button, Input, Label, OptionList, ProgressBar, Selec
 from textual.widgets.option_list import Option
 
 from armrank.tui.fields import describe
+from armrank.tui.widgets.number_input import OrderedInput
 
 HELP = """\
 [b]armrank[/b] — controllability and observability of robotic arms: the
@@ -123,7 +124,7 @@ class PathPrompt(ModalScreen[str | None]):
     def compose(self) -> ComposeResult:
         with Vertical(id="path-box", classes="modal-box"):
             yield Label(self.title_text, classes="modal-title")
-            yield Input(self.default, id="path-input", placeholder="path/to/file")
+            yield OrderedInput(self.default, id="path-input", placeholder="path/to/file")
             if self.hint:
                 yield Label(self.hint, classes="hint", markup=False)
             with Horizontal(classes="buttons"):
@@ -236,7 +237,7 @@ class OperatingPointScreen(ModalScreen[str | None]):
             yield Label("finding equilibria…", id="op-eq-status", classes="hint", markup=False)
             yield Label(f"or type a configuration (numbers or pi expressions, {n} values):", classes="hint")
             cur = self.current if self.current.startswith("q=") else "q=" + ",".join(["0"] * n)
-            yield Input(cur, id="op-input", placeholder="q=v1,v2,...")
+            yield OrderedInput(cur, id="op-input", placeholder="q=v1,v2,...")
             yield Label("", id="op-error", classes="error", markup=False)
 
     def on_mount(self) -> None:

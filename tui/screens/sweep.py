@@ -28,7 +28,7 @@ from armrank.tui.fields import describe
 from armrank.tui.messages import ExportFile
 from armrank.tui.widgets.heatmap import heatmap
 from armrank.tui.widgets.lineplot import block_plot
-from armrank.tui.widgets.number_input import NumberInput
+from armrank.tui.widgets.number_input import NumberInput, OrderedInput
 
 MAX_TUI_POINTS = 2001
 METRICS = [(metric_name(k), k) for k in ("ctrb_pbh", "obsv_pbh", "lel_sigma_min", "ctrb_staircase", "obsv_staircase")]
@@ -99,7 +99,7 @@ class SweepScreen(Screen):
         with Horizontal(id="sweep-run-row"):
             yield Button("Run", id="sweep-run", variant="primary", compact=True)
             yield Label("map over", id="sweep-over2-label")
-            yield Input("", placeholder="q2=-pi:pi:41", id="sweep-over2", compact=True)
+            yield OrderedInput("", placeholder="q2=-pi:pi:41", id="sweep-over2", compact=True)
             yield Button("Export", id="sweep-export", compact=True)
             yield Label("ctrl+r, f5 or enter runs; escape stops; ctrl+s exports; ? help", id="sweep-run-hint")
         yield Label("", id="sweep-error", classes="error", markup=False)
