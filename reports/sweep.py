@@ -208,10 +208,15 @@ def _min_at(result, G: np.ndarray) -> tuple[str, str]:
 
 
 def lost_rank(result, G: np.ndarray, tol: float) -> str:
-    """Where ``G < tol``: whole grid lines of a 2-axis map (``q2 = 0, 3.142``), else the point count."""
-    low = np.isfinite(G) & (tol > G)
+    """Where ``G < tol``: the number of points that lost rank, with the whole grid lines of a 2-axis map
+    (``q2 = 0, 3.142``) or the few points themselves.  Only points with a value count: a point without one
+    (not an equilibrium, so no verdict) never makes a line whole, and how many there are is said."""
+    fin_all = np.isfinite(G)
+    low = fin_all & (tol > G)
+    unknown = int(G.size - fin_all.sum())
+    note = f" (of the {int(fin_all.sum())} with a verdict; {unknown} without one)" if unknown else ""
     if not low.any():
-        return "nowhere on the grid"
+        return "nowhere on the grid" + note
     axes = result.axes
     G2, low2 = G, low
     while G2.ndim > 2:
@@ -220,7 +225,7 @@ def lost_rank(result, G: np.ndarray, tol: float) -> str:
     if G2.ndim == 2:
         fin = np.isfinite(G2)
         for k, _other in ((1, 0), (0, 1)):
-            full = [i for i in range(G2.shape[k]) if fin.take(i, axis=k).any() and (low2.take(i, axis=k) | ~fin.take(i, axis=k)).all()]
+            full = [i for i in range(G2.shape[k]) if fin.take(i, axis=k).all() and low2.take(i, axis=k).all()]
             if full:
                 vals = ", ".join(f"{axes[k].values[i]:.4g}" for i in full[:12]) + (" ..." if len(full) > 12 else "")
                 parts.append(f"along the whole line(s) {axes[k].name} = {vals}")
@@ -230,7 +235,7 @@ def lost_rank(result, G: np.ndarray, tol: float) -> str:
     n = int(low.sum())
     if not parts and n <= 8:
         parts = ["(" + _at(result, int(f)) + ")" for f in np.flatnonzero(low)]
-    return f"at {n} grid point(s)" + (": " + "; ".join(parts) if parts else "")
+    return f"at {n} grid point(s){note}" + (": " + "; ".join(parts) if parts else "")
 
 
 def sweep_view(result, technique: str = "reference", margin: str = "pbh") -> dict:

@@ -437,3 +437,25 @@ def test_distance_metric_needs_a_rank_test():
     with pytest.raises(InputError) as e:
         run_sweep(Request("pendubot"), ["q1=0:1:2"], SweepOptions(metrics=("lel", "distance")))
     assert e.value.field == "metric"
+
+
+def test_lost_rank_counts_points_and_only_whole_lines_with_a_verdict():
+    """A 2-D map where most points have no verdict (not equilibria: NaN) and 4 lost rank: the summary says
+    4 points and names them, never "along the whole line(s)" (issue 27: pendubot over q1 x q2)."""
+    from types import SimpleNamespace
+
+    from armrank.reports.sweep import lost_rank
+
+    q1, q2 = np.linspace(-np.pi, np.pi, 41), np.linspace(-np.pi, np.pi, 41)
+    res = SimpleNamespace(axes=[SimpleNamespace(name="q1", values=q1), SimpleNamespace(name="q2", values=q2)], shape=(41, 41))
+    G = np.full((41, 41), np.nan)
+    G[:, 10] = G[:, 30] = 1.0  # the equilibria: two lines of q2 have a verdict
+    G[10, 10] = G[30, 10] = G[10, 30] = G[30, 30] = 0.0  # 4 of them lost rank
+    text = lost_rank(res, G, 1e-9)
+    assert "whole line" not in text
+    assert text.startswith("at 4 grid point(s) (of the 82 with a verdict; 1599 without one): (q1 = -1.571, q2 = -1.571)")
+    # a line counts as whole when every point on it has a verdict and lost it
+    G[:, 10] = 0.0
+    assert "along the whole line(s) q2 = -1.571" in lost_rank(res, G, 1e-9)
+    assert "q1 =" not in lost_rank(res, G, 1e-9).split("whole line(s)")[1]
+    assert lost_rank(res, np.ones((41, 41)), 1e-9) == "nowhere on the grid"
