@@ -320,3 +320,55 @@ def test_cards_per_row():
     assert cards_per_row(100, [15, 15, 24, 24]) == 2  # MIN_CARD 34: two of 50
     assert cards_per_row(100, [50, 60, 0, 0]) == 1  # 64 + 64 > 100: stacked
     assert cards_per_row(20, [90]) == 1  # one card, wider than the screen: it scrolls sideways
+
+
+@sync
+async def test_a_parameter_typed_without_enter_is_applied_or_never_used(tmp_path):
+    """Issue 27: results, 6, a value typed in m3 and Down: the field showed it while the analysis and the
+    exported JSON used the old one.  Leaving the field applies it; while the field differs from the value
+    analysed, it is marked and export refuses; escape in the field reverts it and stays on the screen."""
+    import json
+
+    from armrank.tui.screens.modals import ConfirmScreen
+    from armrank.tui.screens.results import ResultsScreen
+
+    app = make_app(export_dir=str(tmp_path))
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        await pilot.press("6")
+        k = scr.param_names.index("m3")
+        inp = scr.query_one(f"#param-{k}")
+        inp.focus()
+        await pilot.pause()
+        await pilot.press("ctrl+a", "ctrl+k", "0", ".", "9")
+        await pilot.pause()
+        assert inp.value == "0.9"
+        assert "not applied yet" in str(scr.query_one(f"#param-err-{k}").render())
+        scr.action_export()  # (e types into the field; the palette's Export runs this)
+        await pilot.pause()
+        assert app.screen is scr and any("m3: typed but not applied" in n.message for n in app._notifications)
+        await pilot.press("down")  # leaving the field applies it
+        scr = await wait_analysis(pilot)
+        assert {s.name: v for s, v in scr.analysis.model.params.items()}["m3"] == 0.9
+        assert str(scr.query_one(f"#param-err-{k}").render()) == ""
+        scr.action_export()
+        await pilot.pause()
+        app.screen.query_one("#path-input").value = str(tmp_path / "s.json")
+        await pilot.press("enter")
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        assert '"m3": 0.9' in (tmp_path / "s.json").read_text().replace(" ", " ")
+        json.loads((tmp_path / "s.json").read_text())
+        # escape in a field: the text goes back to the value in force, the screen stays
+        inp.focus()
+        await pilot.press("ctrl+a", "ctrl+k", "5", "escape")
+        await pilot.pause()
+        assert app.screen is scr and inp.value == "0.9" and not inp.has_focus
+        # escape again: the edited parameter would be lost (a preset keeps none), so the screen asks
+        await pilot.press("escape")
+        await pilot.pause()
+        assert isinstance(app.screen, ConfirmScreen)
+        await pilot.press("n")
+        await pilot.pause()
+        assert isinstance(app.screen, ResultsScreen)

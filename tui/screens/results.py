@@ -86,6 +86,7 @@ class ResultsScreen(Screen):
                  **kw: Any) -> None:
         super().__init__(**kw)
         self.request = request
+        self.first = request  # as opened: leaving with other choices asks first
         self.show_timings = show_timings  # the latency in the context line (off in snapshot tests: timings vary)
         # hears every accepted Parameters-tab edit (a ParamsEdited message): the editor that opened this screen
         # carries them back to its arm; a preset or a file has none, and its edits stay on this screen
@@ -205,6 +206,14 @@ class ResultsScreen(Screen):
         self.query_one("#status", Label).update(text)
 
     def action_back(self) -> None:
+        """Escape: in a Parameters field, leave the field (its text back to the value in force); else cancel a
+        running analysis; else back, asking first when this screen's choices would be lost."""
+        if isinstance(self.focused, Input) and self.focused.has_class("param-input"):
+            self._revert(self.focused)
+            from textual.widgets import Tabs
+
+            self.set_focus(self.query_one("#tabs", TabbedContent).query_one(Tabs))
+            return
         if self.running:
             self.generation += 1  # the worker's result will not be shown
             self.running = False
@@ -214,7 +223,30 @@ class ResultsScreen(Screen):
             if self.analysis is None:
                 self.app.pop_screen()
             return
-        self.app.pop_screen()
+        lost = self.lost_choices()
+        if not lost:
+            self.app.pop_screen()
+            return
+        from armrank.tui.screens.modals import ConfirmScreen
+
+        def done(leave: bool | None) -> None:
+            if leave:
+                self.app.pop_screen()
+
+        self.app.push_screen(ConfirmScreen("Leave the results?", f"{lost} changed here will be lost.", "Leave", "Stay"), done)
+
+    def lost_choices(self) -> str:
+        """What leaving would lose: the choices changed on this screen that nothing keeps (the editor that
+        opened it keeps the parameter edits), as the user reads them; empty when nothing."""
+        r, f = self.request, self.first
+        lost = []
+        if r.params != f.params and self.params_to is None:
+            lost.append("the parameters")
+        if r.at != f.at:
+            lost.append("the operating point")
+        if (r.actuated, r.sensed) != (f.actuated, f.sensed):
+            lost.append("the motors and sensors")
+        return (", ".join(lost[:-1]) + " and " + lost[-1] if len(lost) > 1 else "".join(lost)).capitalize()
 
     def action_rerun(self) -> None:
         self.start()
@@ -362,21 +394,58 @@ class ResultsScreen(Screen):
             err.update(describe(e))
             err.add_class("-shown")
             event.input.add_class("-bad")
+            return
+        if self._pending(event.input):
+            err.update("not applied yet: enter or leaving the field analyses it, escape reverts")
+            err.add_class("-shown")
+
+    def _pending(self, inp: Input) -> bool:
+        """The field's text differs from the value in force (typed, not applied)."""
+        name = self.param_names[int((inp.id or "").removeprefix("param-"))]
+        return inp.value.strip() != f"{self._param_values().get(name, float('nan')):g}"
+
+    def _revert(self, inp: Input) -> None:
+        name = self.param_names[int((inp.id or "").removeprefix("param-"))]
+        inp.value = f"{self._param_values()[name]:g}"
+        inp.remove_class("-bad")
+        err = self.query_one(f"#param-err-{(inp.id or '').removeprefix('param-')}", Label)
+        err.update("")
+        err.remove_class("-shown")
 
     @on(Input.Submitted, ".param-input")
     def _param_submitted(self, event: Input.Submitted) -> None:
+        self._apply(event.input, quiet=False)
+
+    @on(Input.Blurred, ".param-input")
+    def _param_blurred(self, event: Input.Blurred) -> None:
+        """A value typed and left (Tab, up/down, a click) is applied as enter applies it; a bad one stays red."""
+        if self._pending(event.input):
+            self._apply(event.input, quiet=True)
+
+    def _apply(self, inp: Input, quiet: bool) -> bool:
+        """Analyse with the field's value; False (and the field left marked) when it is not valid."""
         from armrank.core.errors import InputError
 
-        name = self.param_names[int((event.input.id or "").removeprefix("param-"))]
+        name = self.param_names[int((inp.id or "").removeprefix("param-"))]
         try:
-            v = check_param(name, event.value, self._param_values(), strict=self._strict())
+            v = check_param(name, inp.value, self._param_values(), strict=self._strict())
         except InputError as e:
-            self.app.notify(describe(e), severity="error", title="not applied")
-            return
+            if not quiet:
+                self.app.notify(describe(e), severity="error", title="not applied")
+            return False
         self.request = self.request.with_params({**dict(self.request.params), name: v})
+        err = self.query_one(f"#param-err-{(inp.id or '').removeprefix('param-')}", Label)
+        err.update("")
+        err.remove_class("-shown")
         if self.params_to is not None:
             self.params_to.post_message(self.ParamsEdited(dict(self.request.params)))
         self.start()
+        return True
+
+    def pending_params(self) -> list[str]:
+        """The parameters whose field shows a value that is not the one analysed."""
+        return [self.param_names[int((w.id or "").removeprefix("param-"))]
+                for w in self.query(".param-input").results(Input) if self._pending(w)]
 
     def _strict(self) -> bool:
         """The paper's printed models take positive parameters only (the rule --set applies to them)."""
@@ -408,6 +477,14 @@ class ResultsScreen(Screen):
         """The analysis on the screen and the arm it was built from; None (and a warning) before there is one."""
         if self.analysis is None or self.arm is None:
             self.app.notify("no analysis yet", severity="warning")
+            return None
+        pending = self.pending_params()
+        if pending:  # never export, sweep or compare an analysis that is not what the fields show
+            self.app.notify(f"{', '.join(pending)}: typed but not applied; enter applies (and analyses), escape reverts",
+                            severity="warning", title="not applied")
+            return None
+        if self.running:
+            self.app.notify("the analysis of the values shown is still running", severity="warning")
             return None
         return self.analysis, self.arm
 
