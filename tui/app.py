@@ -78,7 +78,38 @@ class ArmrankApp(App[int]):
         if not path.lower().endswith((".urdf", ".toml")):
             self.notify(f"arm file {os.path.basename(path)!r} is neither a URDF nor a TOML spec (allowed: .urdf, .toml)", severity="error")
             return
+        if path.lower().endswith(".toml") and self._fix_in_editor(path):
+            return
         self.open_results(Request(path, base=base, tip=tip))
+
+    def _fix_in_editor(self, path: str) -> bool:
+        """A TOML spec the spec's validator refuses: its planar arm opens in the editor, the message in its status
+        line (not an empty results screen whose keys all answer "no analysis yet"); True when it did, or when the
+        file cannot be read at all (then the message alone)."""
+        import tomllib
+
+        from armrank.core.arms.spec import load_spec
+        from armrank.core.errors import InputError
+
+        try:
+            load_spec(path)
+            return False
+        except InputError as e:
+            problem = str(e)
+        try:
+            with open(path, "rb") as f:
+                raw = tomllib.load(f)
+            if raw.get("kind", "planar") != "planar":
+                raise InputError("kind", "only planar arms open in the editor")
+            arm = EditorArm.from_dict(raw)
+        except (OSError, ValueError, TypeError, KeyError):  # tomllib's and InputError are ValueErrors
+            self.notify(f"{problem}; fix the file and open it again", title="not opened", severity="error", timeout=10)
+            return True
+        from armrank.tui.screens.editor import EditorScreen
+
+        self.push_screen(EditorScreen(arm, problem=f"{problem}: fix it here, then f5 analyses and ctrl+s saves"))
+        self.notify(f"{problem}; opened in the editor to fix it", title="the file is not valid", severity="error", timeout=10)
+        return True
 
     def open_results(self, request: Request, params_to: MessagePump | None = None) -> None:
         from armrank.tui.screens.results import ResultsScreen
@@ -188,7 +219,14 @@ class ArmrankApp(App[int]):
         from armrank.tui.screens.results import ResultsScreen
 
         if isinstance(screen, ResultsScreen):
-            yield SystemCommand("Export the analysis", "PDF / HTML / JSON / LaTeX through the report engine", screen.action_export)
+            from armrank.reports.render import REPORTERS
+
+            names = " / ".join(f"{r.name} ({r.suffix})" for r in REPORTERS)  # every format the report engine registers
+            yield SystemCommand("Export the analysis", f"{names}: the format from the path's suffix", screen.action_export)
+            yield SystemCommand("Sweep", "a coordinate or parameter over a range (or a map over two), a margin plotted",
+                                screen.action_sweep)
+            yield SystemCommand("Which motors?", "every motor set and sensor set at this point, the minimal ones first",
+                                screen.action_placement)
             yield SystemCommand("Operating point", "origin, a typed configuration, or an equilibrium", screen.action_oppoint)
             yield SystemCommand("Actuated joints and sensed outputs", "which joints have a motor, what is measured", screen.action_io)
             yield SystemCommand("More digits", "show one more significant digit", lambda: self.call_later(screen.action_digits, 1))

@@ -123,3 +123,33 @@ def test_no_color_is_honoured(monkeypatch):
     # without colour the badge still reads: a mark and a word
     assert badge(True, "controllable", "uncontrollable").plain.strip() == "✔ controllable"
     assert badge(False, "controllable", "uncontrollable").plain.strip() == "✘ uncontrollable"
+
+
+@sync
+async def test_a_spec_file_the_validator_refuses_opens_in_the_editor(tmp_path):
+    """Issue 27: ``armrank tui bad.toml`` (a negative mass) showed the message, then an empty results screen
+    whose keys all answered "no analysis yet"; the file could not be fixed in the editor."""
+    from armrank.tui.screens.editor import EditorScreen
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "bad"\nkind = "planar"\n[[links]]\njoint = "R"\nmass = -1.0\nlength = 0.5\n')
+    app = make_app(target=str(bad))
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        scr = app.screen
+        assert isinstance(scr, EditorScreen) and scr.arm.name == "bad" and scr.arm.links[0].mass == -1.0
+        assert "links.1.mass: -1 is negative" in str(scr.query_one("#editor-status").render())
+        mass = scr.query_one("#in-link-mass")
+        mass.focus()
+        await pilot.press("ctrl+a", "ctrl+k", "2")
+        await pilot.pause()
+        assert scr.arm.links[0].mass == 2.0
+    # a file that is not TOML at all: the message, and the arm list stays
+    (tmp_path / "worse.toml").write_text("links = [")
+    app = make_app(target=str(tmp_path / "worse.toml"))
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        from armrank.tui.screens.presets import PresetScreen
+
+        assert isinstance(app.screen, PresetScreen)
+        assert any("fix the file and open it again" in n.message for n in app._notifications)

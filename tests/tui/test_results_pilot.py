@@ -372,3 +372,47 @@ async def test_a_parameter_typed_without_enter_is_applied_or_never_used(tmp_path
         await pilot.press("n")
         await pilot.pause()
         assert isinstance(app.screen, ResultsScreen)
+
+
+@sync
+async def test_the_verdict_in_one_line_and_the_reference_column_first_at_80x24():
+    """Issue 27: the verdict was only in the reference column, cut at 80 columns (``reference (exa``)."""
+    from textual.widgets import DataTable
+
+    app = make_app()
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        a = scr.analysis
+        line = str(scr.query_one("#headline").render())
+        from armrank.reports.view import summaries
+
+        ref = next(s for s in summaries(a) if s.is_reference)
+        off = [s.short for s in summaries(a) if s.agrees is False]
+        assert line.startswith(f"reference (exact): {ref.verdict}")
+        assert (f"disagreeing: {', '.join(off)}" in line) == bool(off)
+        table = scr.query_one("#summary-table", DataTable)
+        assert [str(c.label) for c in table.ordered_columns][:2] == ["", "reference (exact)"]
+        # the reference column is on screen: the label column and it fit in the table's visible width
+        first_two = sum(c.get_render_width(table) for c in table.ordered_columns[:2])
+        assert table.region.x + first_two <= 80
+
+
+@sync
+async def test_the_palette_offers_every_footer_action_and_every_export_format():
+    """Issue 27: the command palette had no Sweep and no "Which motors?" and its Export omitted Markdown."""
+    from armrank.reports.render import REPORTERS
+
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("enter")
+        scr = await wait_analysis(pilot)
+        cmds = {c.title: c for c in app.get_system_commands(scr)}
+        assert {"Sweep", "Which motors?", "Export the analysis", "Operating point"} <= set(cmds)
+        assert all(r.suffix in cmds["Export the analysis"].help for r in REPORTERS)
+        assert ".md" in cmds["Export the analysis"].help
+        cmds["Sweep"].callback()
+        await pilot.pause()
+        from armrank.tui.screens.sweep import SweepScreen
+
+        assert isinstance(app.screen, SweepScreen)

@@ -41,3 +41,35 @@ async def test_two_axis_sweep_draws_a_map_with_the_singular_lines():
         assert len(cols) >= 3  # q2 = -pi, 0, pi: det J = l1 l2 sin q2 = 0
         summary = str(scr.query_one("#sweep-summary", Static).render())
         assert "along the whole line(s) q2 = -3.142, 0, 3.142" in summary
+
+
+@sync
+async def test_the_map_example_runs_with_the_default_points_and_a_refusal_says_what_fits():
+    """Issue 27: the example beside "map over" (then q2=-pi:pi:41) was refused with the default 61 points."""
+    from textual.widgets import Input, Label
+
+    from armrank.core.analysis.request import Request
+    from armrank.core.arms.targets import load_model
+    from armrank.tui.screens.sweep import MAX_TUI_POINTS, SweepScreen
+
+    app = make_app(show_timings=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        model = load_model("planar-chain", n=2)
+        await app.push_screen(SweepScreen(model, [0, 1], ["q1", "q2", "ee"], "origin", Request("planar-chain", n=2)))
+        await pilot.pause()
+        scr = app.screen
+        over2 = scr.query_one("#sweep-over2", Input)
+        over2.value = str(over2.placeholder)
+        scr.query_one("#sweep-count", Input).value = "61"  # the default
+        scr.action_run()
+        await pilot.pause()
+        assert str(scr.query_one("#sweep-error", Label).render()) == ""
+        assert scr.running and scr.query_one("#sweep-progress").total == 61 * 31 <= MAX_TUI_POINTS
+        await pilot.press("escape")  # stops it
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        over2.value = "q2=-pi:pi:41"
+        scr.action_run()
+        await pilot.pause()
+        assert str(scr.query_one("#sweep-error", Label).render()) == (
+            "points: 61 x 41 = 2501 points (allowed: 1..2001 here: fewer per axis, e.g. 44 x 44; the command line takes more)")

@@ -80,8 +80,9 @@ class EditorScreen(Screen):
 
     arm: var[EditorArm] = var(EditorArm.new(1), init=False)  # the arm being edited; watch_arm shows its summary and drawing
 
-    def __init__(self, spec: EditorArm | dict[str, Any] | None = None, **kw: Any) -> None:
+    def __init__(self, spec: EditorArm | dict[str, Any] | None = None, problem: str = "", **kw: Any) -> None:
         super().__init__(**kw)
+        self.problem = problem  # why the arm could not be analysed as opened (a file the validator refused)
         start = spec if isinstance(spec, EditorArm) else EditorArm.from_dict(spec) if spec else EditorArm.new(1)
         self.set_reactive(EditorScreen.arm, start)
         self.cursor = 0
@@ -136,6 +137,8 @@ class EditorScreen(Screen):
         t.add_columns("#", "joint", "mass", "length", "com", "inertia", "friction", "motor")
         self.refresh_all()
         self._summary()
+        if self.problem:
+            self._status(self.problem, error=True)
         t.focus()
 
     # ---- showing --------------------------------------------------------------------------------

@@ -33,7 +33,8 @@ techniques of Rubio et al. (IEEE Access 2022) beside an exact reference.
 
 [b]Results[/b]
   1 .. 6         tabs: summary, techniques, rank tests, audit, model,
-                 parameters (from anywhere on the screen)
+                 parameters (in a Parameters field digits type: escape
+                 leaves the field, then 1 .. 6 work)
   o              operating point: origin, q=..., an equilibrium (listed
                  from 0, as --at equilibrium:K counts; joints from 1)
   i              actuated joints and measured outputs
@@ -44,8 +45,9 @@ techniques of Rubio et al. (IEEE Access 2022) beside an exact reference.
   + / -          more / fewer significant digits
   r              analyse again
   n              number of links (presets that take it, e.g. hao)
-  Parameters tab: type a value and press enter to analyse again
-  without deriving the model again.
+  Parameters tab: type a value, then enter or leave the field (Tab,
+  up/down) to analyse again without deriving the model again; a value
+  not applied yet is marked and never exported; escape reverts it.
 
 [b]Sweep[/b]
   ctrl+r / f5    run (enter in a field runs too)

@@ -35,7 +35,7 @@ from armrank.tui.session import check_param
 from armrank.tui.widgets.armpane import WIDE, ArmPane
 from armrank.tui.widgets.model_text import model_text
 from armrank.tui.widgets.number_input import ParamInput
-from armrank.tui.widgets.verdicts import TechniqueColumn, all_warnings, cards_per_row, fill_summary, order, rank_text, short, why_text
+from armrank.tui.widgets.verdicts import TechniqueColumn, all_warnings, cards_per_row, fill_summary, headline, order, rank_text, short, why_text
 
 TABS = ("summary", "techniques", "ranks", "audit", "model", "params")
 
@@ -109,6 +109,7 @@ class ResultsScreen(Screen):
             # (its keys scroll it, focus tints it); a pane of widgets leaves the stops to them
             with TabPane("Summary", id="summary"), Horizontal(id="summary-row"):
                 with VerticalScroll(id="summary-scroll", classes="scroll-stop"):
+                    yield Static("", id="headline")  # the verdict in one line
                     yield DataTable(id="summary-table", cursor_type="none", zebra_stripes=True)
                     yield Static("", id="warnings")
                     yield Static("", id="why")  # below the warnings, which stay on an 80x24 screen
@@ -268,6 +269,7 @@ class ResultsScreen(Screen):
             ctx.append(f"   ({self.latency_ms:.0f} ms)", style="dim")
         self.query_one("#context", Static).update(ctx)
         self.sub_title = f"{m.name} at {p.label}"
+        self.query_one("#headline", Static).update(headline(a))
         fill_summary(self.query_one("#summary-table", DataTable), a)
         self.query_one("#why", Static).update(why_text(a))
         for pane in self.query(ArmPane):
@@ -357,7 +359,8 @@ class ResultsScreen(Screen):
         where = ("and goes back to the editor's arm" if self.params_to is not None else
                  "and holds on this screen (its sweep, its export), not in the preset or file")
         self.query_one("#params-intro", Static).update(
-            f"A value typed, then enter, is analysed (nothing derived again) {where}.  Tab or up/down moves.")
+            f"A value typed, then enter or leaving the field, is analysed (nothing derived again) {where}.  "
+            "Tab or up/down moves; escape reverts.")
         values = {s.name: v for s, v in m.params.items()}
         names = by_link(values)
         if form.children and self.param_names != names:

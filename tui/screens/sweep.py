@@ -9,6 +9,8 @@ arm is evaluated only on its equilibria, as on the command line.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from rich.text import Text
 from textual import on, work
@@ -31,6 +33,7 @@ from armrank.tui.widgets.lineplot import block_plot
 from armrank.tui.widgets.number_input import NumberInput, OrderedInput
 
 MAX_TUI_POINTS = 2001
+OVER2_EXAMPLE = "q2=-pi:pi:31"  # the map's example: with the default 61 points, 61 x 31 = 1891 <= MAX_TUI_POINTS
 METRICS = [(metric_name(k), k) for k in ("ctrb_pbh", "obsv_pbh", "lel_sigma_min", "ctrb_staircase", "obsv_staircase")]
 TECHNIQUE = REFERENCE_ID
 
@@ -99,7 +102,7 @@ class SweepScreen(Screen):
         with Horizontal(id="sweep-run-row"):
             yield Button("Run", id="sweep-run", variant="primary", compact=True)
             yield Label("map over", id="sweep-over2-label")
-            yield OrderedInput("", placeholder="q2=-pi:pi:41", id="sweep-over2", compact=True)
+            yield OrderedInput("", placeholder=OVER2_EXAMPLE, id="sweep-over2", compact=True)
             yield Button("Export", id="sweep-export", compact=True)
             yield Label("ctrl+r, f5 or enter runs; escape stops; ctrl+s exports; ? help", id="sweep-run-hint")
         yield Label("", id="sweep-error", classes="error", markup=False)
@@ -133,14 +136,18 @@ class SweepScreen(Screen):
         overs = [self.over_text()] + ([o] if (o := self.query_one("#sweep-over2", Input).value.strip()) else [])
         try:
             axis = parse_over(overs[0], self.model)
-            total = len(axis.values)
+            counts = [len(axis.values)]
             if len(overs) == 2:
                 try:
-                    total *= len(parse_over(overs[1], self.model).values)
+                    counts.append(len(parse_over(overs[1], self.model).values))
                 except InputError as e:
                     raise e.renamed("and over") from None
+            total = math.prod(counts)
             if total > MAX_TUI_POINTS:
-                raise InputError("points", f"{total} points", f"1..{MAX_TUI_POINTS} here (the command line takes more)")
+                per = math.isqrt(MAX_TUI_POINTS)
+                raise InputError("points", " x ".join(map(str, counts)) + f" = {total} points",
+                                 f"1..{MAX_TUI_POINTS} here" + (f": fewer per axis, e.g. {per} x {per}" if len(counts) == 2 else "")
+                                 + "; the command line takes more")
         except InputError as e:
             err.update(describe(e))
             return

@@ -36,14 +36,54 @@ def verdict_pair(r) -> tuple[str, str]:
     return r.controllability.word, r.observability.word
 
 
+def headline(a) -> Text:
+    """The verdict in one line, first on the summary: the reference's, then the techniques that disagree
+    with it (``reference (exact): controllable, observable; disagreeing: modified linear``)."""
+    from armrank.reports.view import summaries
+
+    ss = summaries(a)
+    ref = next((s for s in ss if s.is_reference), None)
+    t = Text(no_wrap=False)
+    if ref is None:
+        return t
+    t.append(f"{ref.short}: ", style="bold")
+    t.append(ref.verdict, style="bold")
+    others = [s for s in ss if not s.is_reference]
+    off = [s.short for s in others if s.agrees is False]
+    unsure = [s.short for s in others if s.agrees == "undecided"]
+    if off:
+        t.append("; disagreeing: ")
+        t.append(", ".join(off), style="bold red")
+    if unsure:
+        t.append("; undecided: " + ", ".join(unsure), style="yellow")
+    if not off and not unsure:
+        t.append("; every applicable technique agrees" if any(s.applicable for s in others) else "")
+    skipped = [s.short for s in others if not s.applicable]
+    if skipped:
+        t.append("; not applicable: " + ", ".join(skipped), style="dim")
+    return t
+
+
+def summary_order(a) -> list[str]:
+    """The summary table's columns: the reference first (always in sight at 80 columns), then the paper's order."""
+    from armrank.reports.view import summaries
+
+    ref = next((s.id for s in summaries(a) if s.is_reference), None)
+    return sorted(order(a), key=lambda tid: tid != ref)
+
+
 def fill_summary(table: DataTable, a) -> None:
-    """The comparison of results at the operating point (the paper's III.D / IV.D), one column per technique."""
+    """The comparison of results at the operating point (the paper's III.D / IV.D), one column per technique,
+    the reference first."""
     table.clear(columns=True)
     table.add_column("", key="row")
-    for tid in order(a):
+    cols = order(a)
+    shown = summary_order(a)
+    for tid in shown:
         table.add_column(short(tid), key=tid)
     for k, cells in comparison_rows(a, lambda ok, yes, no: badge(ok, "yes", "no", "undecided"), compact=True).items():
-        table.add_row(Text(k, style="bold"), *cells, key=k)
+        by = dict(zip(cols, cells, strict=True))
+        table.add_row(Text(k, style="bold"), *(by[tid] for tid in shown), key=k)
 
 
 class TechniqueColumn(VerticalScroll):
