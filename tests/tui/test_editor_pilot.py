@@ -242,7 +242,7 @@ async def test_parameters_tab_edits_of_a_preset_stay_on_its_screen():
         await pilot.press("enter")
         res = await wait_analysis(pilot)
         assert {s.name: v for s, v in res.analysis.model.params.items()}["m3"] == 0.6
-        await pilot.press("escape", "enter")  # back to the list, scara again: its own values
+        await pilot.press("escape", "escape", "y", "enter")  # out of the field, back to the list (the edit is lost: asked, yes), scara again
         res = await wait_analysis(pilot)
         assert {s.name: v for s, v in res.analysis.model.params.items()}["m3"] == 0.3
 

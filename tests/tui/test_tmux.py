@@ -74,11 +74,12 @@ def test_scara_in_tmux_80x24():
     lines = out.splitlines()
     assert "scara [verbatim] R-R-P   actuated 1, 2, 3   sensed q1, q2, q3" in out
     header = next(line for line in lines if "linearization" in line and "reference (exact)" in line)
-    assert header.split() == ["linearization", "linear", "modified", "linear", "reference", "(exact)"]
+    assert header.split() == ["reference", "(exact)", "linearization", "linear", "modified", "linear"]  # the reference first
+    assert "reference (exact): controllable, observable" in out  # the headline
     applicable = next(line for line in lines if line.strip().startswith("applicable"))
-    assert applicable.split() == ["applicable", "yes", "no", "yes", "yes"]
+    assert applicable.split() == ["applicable", "yes", "yes", "no", "yes"]
     rank = next(line for line in lines if line.strip().startswith("rank C0"))
-    assert rank.split() == ["rank", "C0", "6", "/", "6", "—", "6", "/", "6", "6", "/", "6"]
+    assert rank.split() == ["rank", "C0", "6", "/", "6", "6", "/", "6", "—", "6", "/", "6"]
     assert "Traceback" not in out
     assert all(len(line) <= 80 for line in lines)
 
