@@ -74,11 +74,12 @@ def test_scara_in_tmux_80x24():
     lines = out.splitlines()
     assert "scara [verbatim] R-R-P   actuated 1, 2, 3   sensed q1, q2, q3" in out
     header = next(line for line in lines if "linearization" in line and "reference (exact)" in line)
-    assert header.split() == ["linearization", "linear", "modified", "linear", "reference", "(exact)"]
+    assert header.split() == ["reference", "(exact)", "linearization", "linear", "modified", "linear"]  # the reference first
+    assert "reference (exact): controllable, observable" in out  # the headline
     applicable = next(line for line in lines if line.strip().startswith("applicable"))
-    assert applicable.split() == ["applicable", "yes", "no", "yes", "yes"]
+    assert applicable.split() == ["applicable", "yes", "yes", "no", "yes"]
     rank = next(line for line in lines if line.strip().startswith("rank C0"))
-    assert rank.split() == ["rank", "C0", "6", "/", "6", "—", "6", "/", "6", "6", "/", "6"]
+    assert rank.split() == ["rank", "C0", "6", "/", "6", "6", "/", "6", "—", "6", "/", "6"]
     assert "Traceback" not in out
     assert all(len(line) <= 80 for line in lines)
 
@@ -103,6 +104,36 @@ def test_editor_bad_value_in_tmux():
         p.wait_for("Quit armrank?", "not saved")
         p.keys("y")
         p.wait_for("ARMRANK-EXIT=0", timeout=20)
+    finally:
+        p.close()
+
+
+@pytest.mark.skipif(TMUX is None, reason="tmux is not installed (apt-get install tmux)")
+@pytest.mark.skipif(not os.path.exists(ARMRANK), reason=f"no armrank script beside {sys.executable}")
+def test_a_burst_of_keys_in_tmux_saves_what_was_typed(tmp_path):
+    """Issue 27: ``send-keys BSpace 4 5`` (one burst) on link 1's mass saved mass 4 with a 45 kg rod's inertia."""
+    import tomllib
+
+    p = Pane(80, 24)
+    try:
+        p.wait_for("Pick an arm")
+        p.keys("n")
+        p.wait_for("links", "sensed")
+        for _ in range(2):  # links table -> sensed list -> link 1's mass, one key at a time
+            p.keys("Tab")
+            time.sleep(0.7)
+        p.keys("BSpace", "4", "5")  # one send-keys: the terminal delivers the three keys in one read
+        time.sleep(1.0)
+        p.keys("BSpace", "7")
+        time.sleep(1.0)
+        p.keys("C-s")
+        p.wait_for("Save the arm as TOML")
+        p.keys("C-a", "C-k")
+        p.literal(str(tmp_path / "burst.toml"))
+        p.keys("Enter")
+        p.wait_for("saved")
+        link = tomllib.loads((tmp_path / "burst.toml").read_text())["links"][0]
+        assert (link["mass"], link["inertia"]) == (47.0, 47 * 0.5**2 / 12)
     finally:
         p.close()
 

@@ -12,6 +12,7 @@ from textual.widgets import Button, Input, Label, OptionList, ProgressBar, Selec
 from textual.widgets.option_list import Option
 
 from armrank.tui.fields import describe
+from armrank.tui.widgets.number_input import OrderedInput
 
 HELP = """\
 [b]armrank[/b] — controllability and observability of robotic arms: the
@@ -32,7 +33,8 @@ techniques of Rubio et al. (IEEE Access 2022) beside an exact reference.
 
 [b]Results[/b]
   1 .. 6         tabs: summary, techniques, rank tests, audit, model,
-                 parameters (from anywhere on the screen)
+                 parameters (in a Parameters field digits type: escape
+                 leaves the field, then 1 .. 6 work)
   o              operating point: origin, q=..., an equilibrium (listed
                  from 0, as --at equilibrium:K counts; joints from 1)
   i              actuated joints and measured outputs
@@ -43,8 +45,9 @@ techniques of Rubio et al. (IEEE Access 2022) beside an exact reference.
   + / -          more / fewer significant digits
   r              analyse again
   n              number of links (presets that take it, e.g. hao)
-  Parameters tab: type a value and press enter to analyse again
-  without deriving the model again.
+  Parameters tab: type a value, then enter or leave the field (Tab,
+  up/down) to analyse again without deriving the model again; a value
+  not applied yet is marked and never exported; escape reverts it.
 
 [b]Sweep[/b]
   ctrl+r / f5    run (enter in a field runs too)
@@ -123,7 +126,7 @@ class PathPrompt(ModalScreen[str | None]):
     def compose(self) -> ComposeResult:
         with Vertical(id="path-box", classes="modal-box"):
             yield Label(self.title_text, classes="modal-title")
-            yield Input(self.default, id="path-input", placeholder="path/to/file")
+            yield OrderedInput(self.default, id="path-input", placeholder="path/to/file")
             if self.hint:
                 yield Label(self.hint, classes="hint", markup=False)
             with Horizontal(classes="buttons"):
@@ -236,7 +239,7 @@ class OperatingPointScreen(ModalScreen[str | None]):
             yield Label("finding equilibria…", id="op-eq-status", classes="hint", markup=False)
             yield Label(f"or type a configuration (numbers or pi expressions, {n} values):", classes="hint")
             cur = self.current if self.current.startswith("q=") else "q=" + ",".join(["0"] * n)
-            yield Input(cur, id="op-input", placeholder="q=v1,v2,...")
+            yield OrderedInput(cur, id="op-input", placeholder="q=v1,v2,...")
             yield Label("", id="op-error", classes="error", markup=False)
 
     def on_mount(self) -> None:
