@@ -245,7 +245,10 @@ def _rest(a: dict) -> dict:
     """The fields of an analysis left to "other changes": not the techniques, nor the inputs :func:`diff_inputs` lists."""
     out = {k: v for k, v in a.items() if k not in HANDLED | {"actuated", "sensed", "armrank_version"}}
     if isinstance(out.get("arm"), dict):
-        out["arm"] = {k: v for k, v in out["arm"].items() if k not in ("parameters", "engine")}
+        arm = {k: v for k, v in out["arm"].items() if k != "parameters"}
+        if isinstance(arm.get("engine"), dict):  # its name is an input; why it was chosen is an other change
+            arm["engine"] = {k: v for k, v in arm["engine"].items() if k != "name"}
+        out["arm"] = arm
     if isinstance(out.get("operating_point"), dict):
         out["operating_point"] = {k: v for k, v in out["operating_point"].items() if k not in ("label", "q")}
     return out
