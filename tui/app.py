@@ -18,6 +18,7 @@ from rich.console import Console
 from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.message_pump import MessagePump
+from textual.notifications import SeverityLevel
 from textual.screen import Screen
 
 from armrank.core.analysis.pipeline import Request
@@ -49,6 +50,11 @@ class ArmrankApp(App[int]):
         self.last_latency_ms = 0.0  # the last analysis's, as its results screen reported it (AnalysisFinished)
         self.last_export: str | None = None
         self.last_export_stages: list[str] = []  # what the last export dialog showed, in order
+
+    def notify(self, message: str, *, title: str = "", severity: SeverityLevel = "information", timeout: float | None = None,
+               markup: bool = True) -> None:
+        """Every notification is text, never markup: its messages carry names and file contents (issue 24)."""
+        super().notify(message, title=title, severity=severity, timeout=timeout, markup=False)
 
     def on_mount(self) -> None:
         from armrank.tui.screens.presets import PresetScreen

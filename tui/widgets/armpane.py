@@ -6,6 +6,7 @@ from __future__ import annotations
 from textual import work
 from textual.app import ComposeResult
 from textual.containers import Vertical
+from textual.markup import escape
 from textual.widgets import Static
 
 from armrank.reports.armdraw import Marks
@@ -39,7 +40,7 @@ class ArmPane(Vertical):
         yield Static("", id="arm-caption", markup=False)
 
     def show_analysis(self, a) -> None:
-        self.border_title = f"{a.model.name} at {a.point.label}"
+        self.border_title = escape(f"{a.model.name} at {a.point.label}")  # a border title is markup; a name is text
         canvas = self.query_one(ArmCanvas)
         if a.model.pose(a.point.q) is None:
             canvas.show_message(f"{a.model.name} has no kinematics to draw")
