@@ -64,8 +64,9 @@ async def test_the_map_example_runs_with_the_default_points_and_a_refusal_says_w
         scr.action_run()
         await pilot.pause()
         assert str(scr.query_one("#sweep-error", Label).render()) == ""
-        assert scr.running and scr.query_one("#sweep-progress").total == 61 * 31 <= MAX_TUI_POINTS
-        await pilot.press("escape")  # stops it
+        assert scr.query_one("#sweep-progress").total == 61 * 31 <= MAX_TUI_POINTS  # started (it may be done already)
+        if scr.running:
+            await pilot.press("escape")  # stops it (a quiet machine may have finished it already)
         await app.workers.wait_for_complete()
         await pilot.pause()
         over2.value = "q2=-pi:pi:41"
