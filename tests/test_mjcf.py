@@ -247,3 +247,58 @@ def test_mjcf_file_size_is_capped(tmp_path, monkeypatch):
     monkeypatch.setattr(readcap, "URDF_MAX_BYTES", 64)
     with pytest.raises(InputError, match="larger than"):
         build(Request.parse(_write(tmp_path, _rod_xml())))
+
+
+URDF3D = """<robot name="rpr3d">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.02 0.01 0.15" rpy="0.1 0 0.2"/><mass value="1.3"/>
+    <inertia ixx="0.021" ixy="0.001" ixz="-0.002" iyy="0.018" iyz="0.0015" izz="0.009"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.1 0 0.02" rpy="0 0.3 0"/><mass value="0.7"/>
+    <inertia ixx="0.004" ixy="0" ixz="0.0005" iyy="0.011" iyz="0" izz="0.012"/></inertial></link>
+  <link name="l3"><inertial><origin xyz="0 0.05 0" rpy="0 0 0"/><mass value="0.4"/>
+    <inertia ixx="0.002" ixy="0.0002" ixz="0" iyy="0.001" iyz="0" izz="0.0025"/></inertial></link>
+  <joint name="yaw" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="reach" type="prismatic"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3" rpy="0.2 0.1 0"/>
+    <axis xyz="1 0 0"/><limit lower="0" upper="0.5" effort="10" velocity="1"/></joint>
+  <joint name="pitch" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0.2 0 0" rpy="0 0 0.4"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.oracle
+@pytest.mark.parametrize("which", ["planar chain", "3-D RPR"])
+def test_mujoco_is_an_oracle_of_the_urdf_reader(which, tmp_path):
+    """MuJoCo reads URDF too: armrank's numeric chain of a URDF file (core/arms/urdf.py, not the MJCF path) against
+    MuJoCo's own mass matrix and bias forces of the same file, at random configurations (zero velocity)."""
+    mujoco = pytest.importorskip("mujoco")
+    text = _rod_urdf(3) if which == "planar chain" else URDF3D
+    path = _write(tmp_path, text, "robot.urdf")
+    from armrank.core.arms.urdf import load_urdf
+
+    chain = load_urdf(path)
+    m = mujoco.MjModel.from_xml_path(path)
+    assert m.nv == chain.n and not np.any(m.qpos0)  # a fixed root: no free joint, URDF's zero configuration
+    m.opt.gravity[:] = (0.0, 0.0, -9.81)
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(11)
+    worst_W = worst_X = biggest = 0.0
+    for _ in range(30):
+        q = rng.uniform(-np.pi, np.pi, chain.n)
+        if which != "planar chain":
+            q[1] = rng.uniform(0, 0.5)
+        d.qpos[:] = q
+        d.qvel[:] = 0
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        if hasattr(d, "qM"):
+            mujoco.mj_fullM(m, M, d.qM)
+        else:
+            mujoco.mj_fullM(m, d, M)
+        e = chain.eval(q)
+        worst_W = max(worst_W, float(np.abs(e.W - M).max()))
+        worst_X = max(worst_X, float(np.abs(np.asarray(e.X, float).ravel() - np.asarray(d.qfrc_bias)).max()))
+        biggest = max(biggest, float(np.abs(d.qfrc_bias).max()))
+    assert worst_W < 1e-9 and worst_X < 1e-9, (worst_W, worst_X)
+    assert biggest > 0.1  # gravity acts: not zeros against zeros
