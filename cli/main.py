@@ -208,20 +208,24 @@ def cli(ctx: click.Context) -> None:
 @chain_options
 @guarded
 def tui(target, base, tip) -> None:
-    """Open the terminal UI, on TARGET (a URDF or TOML file) when given."""
+    """Open the terminal UI, on TARGET (a URDF, MJCF or TOML file) when given."""
+    from armrank.core.arms.targets import is_robot_file
     from armrank.core.errors import InputError
 
     if target is not None:
+        allowed = ".urdf, .xml (MJCF), .toml"
         if not os.path.isfile(target):
-            raise InputError("TARGET", f"file {target!r} not found", "a .urdf or .toml file")
-        if not target.lower().endswith((".urdf", ".toml")):
-            raise InputError("TARGET", f"{target!r} is neither a URDF nor a TOML spec", ".urdf, .toml")
-        if (base or tip) and not target.lower().endswith(".urdf"):
-            raise InputError("--base" if base else "--tip", "only a URDF target has links to choose", "a path ending in .urdf")
-        if target.lower().endswith(".urdf"):
-            from armrank.core.arms.urdf import load_urdf
+            raise InputError("TARGET", f"file {target!r} not found", allowed)
+        robot = is_robot_file(target)
+        if not robot and not target.lower().endswith(".toml"):
+            raise InputError("TARGET", f"{target!r} is neither a robot file nor a TOML spec", allowed)
+        if (base or tip) and not robot:
+            raise InputError("--base" if base else "--tip", "only a robot file (URDF, MJCF) has links to choose", ".urdf, .xml")
+        if robot:
+            from armrank.core.analysis.pipeline import build
+            from armrank.core.analysis.request import Request
 
-            load_urdf(target, base=base, tip=tip)  # bad files and links fail here, with exit 2
+            build(Request.parse(target, base=base, tip=tip))  # bad files and links fail here, with exit 2
     try:
         from armrank.tui.app import run_app
     except ImportError as e:

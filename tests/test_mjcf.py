@@ -302,3 +302,36 @@ def test_mujoco_is_an_oracle_of_the_urdf_reader(which, tmp_path):
         biggest = max(biggest, float(np.abs(d.qfrc_bias).max()))
     assert worst_W < 1e-9 and worst_X < 1e-9, (worst_W, worst_X)
     assert biggest > 0.1  # gravity acts: not zeros against zeros
+
+
+@pytest.mark.oracle
+def test_the_terminal_ui_opens_an_mjcf_robot(tmp_path):
+    """``armrank tui robot.xml`` as ``armrank tui robot.urdf``: a bad file exits 2 before the UI starts, naming the
+    element; a good one opens on its analysis (its actuator the motor)."""
+    pytest.importorskip("mujoco")
+    pytest.importorskip("textual")
+    import asyncio
+    import sys
+
+    from click.testing import CliRunner
+
+    from armrank.cli.main import cli
+
+    bad = _write(tmp_path, _rod_xml().replace('<joint name="joint1"', '<joint name="joint1" stiffness="3"'), "bad.xml")
+    r = CliRunner().invoke(cli, ["tui", bad])
+    assert r.exit_code == 2 and "stiffness" in r.output and r.output.count("\n") == 1, r.output
+    r = CliRunner().invoke(cli, ["tui", str(tmp_path / "none.xml")])
+    assert r.exit_code == 2 and ".xml (MJCF)" in r.output
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent / "tui"))
+    from tuihelp import make_app, wait_analysis
+
+    good = _write(tmp_path, _rod_xml())
+
+    async def run() -> None:
+        app = make_app(first=None, show_timings=False)
+        async with app.run_test(size=(120, 40)) as pilot:
+            app.open_target(good)
+            scr = await wait_analysis(pilot)
+            assert scr.analysis.model.n == 2 and scr.analysis.io.actuated == [0]
+
+    asyncio.run(run())

@@ -76,13 +76,16 @@ class ArmrankApp(App[int]):
         self.open_results(Request(name, n=n if n is not None else p.default_n))
 
     def open_target(self, path: str, base: str | None = None, tip: str | None = None) -> None:
-        """Open a URDF file (chain ``base -> tip``) or a TOML spec file; errors are notifications."""
+        """Open a robot file (URDF or MJCF, chain ``base -> tip``) or a TOML spec file; errors are notifications."""
+        from armrank.core.arms.targets import is_robot_file
+
         path = os.path.expanduser(path.strip())
         if not os.path.isfile(path):
-            self.notify(f"arm file {path!r} not found (allowed: a .urdf or .toml file)", severity="error")
+            self.notify(f"arm file {path!r} not found (allowed: a .urdf, .xml (MJCF) or .toml file)", severity="error")
             return
-        if not path.lower().endswith((".urdf", ".toml")):
-            self.notify(f"arm file {os.path.basename(path)!r} is neither a URDF nor a TOML spec (allowed: .urdf, .toml)", severity="error")
+        if not is_robot_file(path) and not path.lower().endswith(".toml"):
+            self.notify(f"arm file {os.path.basename(path)!r} is neither a robot file nor a TOML spec (allowed: .urdf, .xml, .toml)",
+                        severity="error")
             return
         if path.lower().endswith(".toml") and self._fix_in_editor(path):
             return
