@@ -19,7 +19,7 @@ test: $(STAMP)
 	$(PYTEST) -q
 
 test-slow: $(STAMP) browser
-	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin,urdf-examples,browser,mjcf,notebook,docs]'  # Pinocchio and MuJoCo (oracles) and a packaged Panda URDF
+	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin,urdf-examples,browser,mjcf,notebook,docs,drake]'  # Pinocchio, MuJoCo and Drake (oracles) and a packaged Panda URDF
 	command -v tmux >/dev/null || { command -v apt-get >/dev/null && apt-get install -y -q tmux >/dev/null; } || echo "no tmux: the tests in a real terminal skip"
 	$(PYTEST) -q -m 'slow or oracle' || [ $$? -eq 5 ]  # 5: nothing collected
 	$(MAKE) docs
