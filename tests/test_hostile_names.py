@@ -75,6 +75,8 @@ def _inline_text(tokens) -> str:
 @example("@octocat ![i](https://x/y.png)")
 @example("1. list")
 @example("- item")
+@example(" -")
+@example("    code")
 @example("===")
 @example("a|b")
 def test_markdown_is_one_paragraph_of_literal_text(s):
@@ -82,6 +84,7 @@ def test_markdown_is_one_paragraph_of_literal_text(s):
 
     md = MarkdownIt("commonmark").enable("table").enable("strikethrough")
     expected = re.sub(r"(?<![A-Za-z0-9])@", "@" + escape.WORD_JOINER, escape.visible(s))
+    expected = escape.WORD_JOINER + expected if expected[:1].isspace() else expected  # leading spaces: never a list or code
     assert "\n" not in escape.markdown(s)
     assert _inline_text(md.parse(f"Name: {escape.markdown(s)} end")) == f"Name: {expected} end"
     assert _inline_text(md.parse(f"{escape.markdown(s)} end")) == f"{expected} end".lstrip(" ")  # at a line's start

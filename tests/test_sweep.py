@@ -129,6 +129,11 @@ def test_an_interrupted_process_pool_leaves_no_worker_running():
     res = run_sweep(Request("pendubot"), ["q1=0:1:4000"], SweepOptions(techniques=("reference",), metrics=("controllability",)),
                     workers=2, chunk=20, progress=stop)
     assert res.interrupted and 0 < res.done < 4000
+    import time
+
+    deadline = time.monotonic() + 5  # a worker that started too late to be named is stopped by the stop event
+    while mp.active_children() and time.monotonic() < deadline:  # (it skips the chunks queued for it) within a chunk
+        time.sleep(0.05)
     assert mp.active_children() == []
 
 
