@@ -89,7 +89,8 @@ def markdown(s: object) -> str:
     """``s`` as one line of literal Markdown text (GitHub's, CommonMark's): the characters that start markup
     backslash-escaped (emphasis, code, links, images, raw HTML, entities, table cells, strikethrough, ``$`` math,
     headings; a list or setext marker at its start), controls visible (no newline), a word joiner after an ``@`` that
-    starts a word, so that GitHub mentions no one, and one before leading spaces (no list item, no code block).  Words, digits and ``(kg)``, ``q1..q2`` stay as they are."""
+    starts a word, so that GitHub mentions no one, and one before leading spaces (no list item, no code block).
+    Words, digits and ``(kg)``, ``q1..q2`` stay as they are."""
     out = _MD_LEAD.sub(lambda m: (m.group(1) or "") + "\\" + (m.group(2) or m.group(4)), _MD_SPECIAL.sub(r"\\\1", visible(s)))
     if out[:1].isspace():  # at a line's start, spaces then "-" make a list item and four spaces a code block
         out = WORD_JOINER + out
