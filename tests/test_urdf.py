@@ -219,7 +219,7 @@ def test_cli_analyze_urdf(tmp_path):
     bad = subprocess.run(exe + ["analyze", p, "--tip", "nope"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--tip" in bad.stderr and "Traceback" not in bad.stderr
     bad = subprocess.run(exe + ["analyze", "scara", "--tip", "x"], capture_output=True, text=True)
-    assert bad.returncode == 2 and "only a URDF target" in bad.stderr
+    assert bad.returncode == 2 and "only a URDF or MJCF target" in bad.stderr
 
 
 def _panda():

@@ -202,6 +202,8 @@ async def test_parameters_tab_edits_go_back_to_the_editor():
             res = await wait_analysis(pilot)
         analysed = {s.name: v for s, v in res.analysis.model.params.items()}
         assert analysed["m2"] == 2.5 and analysed["g"] == 3.7
+        await pilot.press("escape")  # in a Parameters field: leaves the field (issue 27), then the screen
+        await pilot.pause()
         await pilot.press("escape")
         await pilot.pause()
         assert app.screen is ed

@@ -96,7 +96,7 @@ async def test_tab_order_follows_the_screen_and_m2_is_six_tabs_into_the_paramete
         assert err.display and ">= 0" in str(err.render())
         app.focused.value = "0.1"
         await pilot.pause()
-        assert not err.display
+        assert ">= 0" not in str(err.render())  # a valid value: at most "not applied yet" (issue 27), never the error
         await _check(pilot, "results 6", seen)
     # the panes of widgets are not stops themselves; a pane that only scrolls is one
     assert seen["results 1"][1:] == ["summary-scroll"]
