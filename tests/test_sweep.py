@@ -185,7 +185,7 @@ def test_cli_sweep_writes_grid_and_figures(p2, tmp_path):
     assert "wrote" in r.output and (tmp_path / "s-lel.png").stat().st_size > 1000
     assert (tmp_path / "s-obsv-reference.png").exists() and (tmp_path / "s-ctrb-reference.png").exists()
     d = json.loads(out.read_text())
-    assert d["schema"] == "armrank.sweep/1" and d["shape"] == [5, 5] and d["complete"] is True
+    assert d["schema"] == "armrank.sweep/2" and d["shape"] == [5, 5] and d["complete"] is True
     first = out.read_bytes()
     assert run(cli, args + ["-o", str(out)]).exit_code == 0
     assert out.read_bytes() == first  # canonical: same input, same bytes

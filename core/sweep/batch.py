@@ -4,8 +4,11 @@ A group of grid points that share one model (same parameter values) is evaluated
 at every point (:meth:`~armrank.core.model.protocol.ArmDynamics.eval_batch`), the techniques'
 blocks ``A21, A22, Bq`` (the same formulas as the pointwise techniques, on stacked arrays), ``A0, B0,
 D0`` (eqs. 5, 15, 19), the Kalman matrices (eqs. 6-7) and their singular values, and the PBH margins,
-all with stacked ``numpy.linalg``.  Only SLICOT's ``AB01ND`` staircase, which decides each verdict, runs
-point by point (the margins of its blocks are stacked again).  A point where the stacked path does not
+all with stacked ``numpy.linalg``, for the rank tests asked for only.  A verdict is decided in batch where the
+Kalman matrix's smallest singular value makes full rank clear (:mod:`~armrank.core.sweep.escalate`); only at the
+other points (a rank that may be lost, a margin near the tolerance) does SLICOT's ``AB01ND`` staircase run, point
+by point (the margins of its blocks are stacked again); with ``escalate=False`` it runs at every point, as in
+the pointwise test.  A point where the stacked path does not
 apply as is (a singular or ill-conditioned ``W``, a zero ``W_ii``, non-finite numbers, the staircase's
 own error) is marked and left to the pointwise technique, so the two paths give the same verdicts and
 margins.
@@ -23,7 +26,7 @@ from armrank.core.linear.common import COND_SINGULAR
 from armrank.core.linear.linear import linear_blocks
 from armrank.core.linear.linearization import linearization_blocks
 from armrank.core.linear.modified_linear import modified_linear_blocks
-from armrank.core.linear.rank import EPS, RESOLVABLE, distinct_eigenvalues
+from armrank.core.linear.rank import EPS, RESOLVABLE
 from armrank.core.linear.reference import reference_blocks
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -36,11 +39,16 @@ BLOCKS: dict[str, BlockFn] = {"reference": reference_blocks, "linearization": li
 
 @dataclass(frozen=True)
 class StackedTest:
-    """One rank test at N points: the Kalman ``sigma_min`` and the PBH margin (NaN where the stacked
-    path cannot give the pointwise number; those points go pointwise)."""
+    """One rank test at N points: the Kalman ``sigma_min``, the PBH margin (NaN where the stacked path cannot give
+    the pointwise number; those points go pointwise), the rank and, where the staircase ran (``ran``), its margin;
+    ``ok`` is False where the pointwise test must run (the staircase's own error cases)."""
 
     sigma_min: np.ndarray  # (N,)
     pbh: np.ndarray  # (N,)
+    rank: np.ndarray  # (N,) int: the staircase's controllable dimension, or 2n where the Kalman bound made it clear
+    staircase: np.ndarray  # (N,) the staircase's margin (NaN where it did not run)
+    ran: np.ndarray  # (N,) bool: the staircase ran (else the full rank was clear, :mod:`~armrank.core.sweep.escalate`)
+    ok: np.ndarray  # (N,) bool
 
 
 def batchable(tid: str, model: ArmDynamics) -> bool:
@@ -103,13 +111,17 @@ def kalman_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return np.concatenate(blocks, axis=2)
 
 
-def stacked_test(A: np.ndarray, B: np.ndarray, observe: bool) -> StackedTest:
-    """The Kalman ``sigma_min`` and the PBH margin of ``(A, B)`` at every point.
+def stacked_test(A: np.ndarray, B: np.ndarray, observe: bool, escalate: bool = True) -> StackedTest:
+    """The Kalman ``sigma_min``, the PBH margin and the verdict of ``(A, B)`` at every point.
 
     For observability ``(A, B)`` is the dual pair ``(A0^T, D0^T)``, as the pointwise rank test takes it,
     and the Kalman matrix is ``O0``, the transpose of the dual's.  The PBH margin is
     :func:`~armrank.core.linear.rank.pbh`'s: ``sigma_min([lambda I - A, B])`` at the eigenvalue with the
-    smallest ratio to its tolerance ``max(shape) eps |.|_2``."""
+    smallest ratio to its tolerance ``max(shape) eps |.|_2``.  The verdict: with ``escalate``, full rank where
+    the Kalman bound makes it clear (:func:`~armrank.core.sweep.escalate.kalman_clear`) and SLICOT's staircase
+    at the other points only; without, the staircase at every point (as the pointwise test)."""
+    from armrank.core.sweep.escalate import kalman_clear
+
     P, N, m = B.shape
     with np.errstate(over="ignore", invalid="ignore"):
         K = kalman_matrix(A, B)
@@ -120,7 +132,47 @@ def stacked_test(A: np.ndarray, B: np.ndarray, observe: bool) -> StackedTest:
         if finite.any():
             sv[finite] = np.linalg.svd(K[finite], compute_uv=False)
     sigma = sv[:, N - 1] if sv.shape[1] >= N else np.zeros(P)
-    return StackedTest(sigma, np.where(finite, pbh_margins(A, B), np.nan))
+    pbh = np.where(finite, pbh_margins(A, B), np.nan)
+    clear = kalman_clear(A, B, sigma, sv[:, 0] if sv.shape[1] else np.zeros(P)) if escalate else np.zeros(P, dtype=bool)
+    rank, stair, ran, ok = np.full(P, N, dtype=int), np.full(P, np.nan), ~clear, clear.copy()
+    rows = np.flatnonzero(ran)
+    if rows.size:
+        dim, margin, sok = staircase_stack(A[rows], B[rows])
+        rank[rows], stair[rows], ok[rows] = dim, margin, sok
+    return StackedTest(sigma, pbh, rank, stair, ran, ok)
+
+
+def _cluster_means(ev: np.ndarray, radius: float) -> list[complex]:
+    """:func:`~armrank.core.linear.rank.distinct_eigenvalues` of one matrix from its eigenvalues ``ev`` (sorted by
+    real, then imaginary part) and its cluster radius: greedy clusters in that order, each its mean (summed in
+    order, scaled by the reciprocal; numpy's mean past 3 values), a part within the radius of zero set to zero."""
+    clusters: list[list[complex]] = []
+    for lam in ev.tolist():
+        for c in clusters:
+            if abs(lam - _mean(c)) <= radius:
+                c.append(lam)
+                break
+        else:
+            clusters.append([lam])
+    out = []
+    for c in clusters:
+        mu = _mean(c)
+        if abs(mu.imag) <= radius:
+            mu = complex(mu.real, 0.0)
+        if abs(mu.real) <= radius:
+            mu = complex(0.0, mu.imag)
+        out.append(mu)
+    return out
+
+
+def _mean(c: list[complex]) -> complex:
+    if len(c) > 3:
+        return complex(np.mean(c))
+    s = 0j
+    for z in c:
+        s += z
+    r = 1.0 / len(c)
+    return complex(s.real * r, s.imag * r)
 
 
 def pbh_margins(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -137,7 +189,9 @@ def pbh_margins(A: np.ndarray, B: np.ndarray) -> np.ndarray:
         return out
     A, B = A[ok], B[ok]
     ev = np.sort(np.linalg.eigvals(A), axis=1)  # complex sort: by real, then imaginary part, as distinct_eigenvalues
-    radius = (np.sqrt(EPS) * np.maximum(1.0, np.linalg.norm(A, 2, axis=(1, 2))))[:, None]
+    # |A|_2 from the symmetric eigenproblem of A^T A (half an SVD's cost; the same norm to a few ulps)
+    norm2 = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(A, 1, 2) @ A)[:, -1], 0.0))
+    radius = (np.sqrt(EPS) * np.maximum(1.0, norm2))[:, None]
     gap = np.abs(ev[:, :, None] - ev[:, None, :]) + np.diag(np.full(N, np.inf))[None]
     mu = np.where(np.abs(ev.imag) <= radius, ev.real + 0j, ev)
     mu = np.where(np.abs(mu.real) <= radius, 1j * mu.imag, mu)
@@ -145,7 +199,7 @@ def pbh_margins(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     # singular values, bit for bit), so it is not computed twice; the clustered rows keep all theirs
     tested = mu.imag >= 0
     for p in np.flatnonzero((gap <= radius[:, :, None]).any(axis=(1, 2))):
-        lams = distinct_eigenvalues(A[p])
+        lams = _cluster_means(ev[p], float(radius[p, 0]))
         mu[p] = lams + [lams[0]] * (N - len(lams))
         tested[p] = True
     r, k = np.nonzero(tested)
@@ -195,24 +249,23 @@ def staircase_stack(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
 @dataclass(frozen=True)
 class StackedTechnique:
-    """One technique at N points: ``A0, B0, D0`` and both stacked tests; ``pointwise[p]`` marks the points
-    the stacked path leaves to the pointwise technique."""
+    """One technique at N points: ``A0, B0, D0`` and the stacked tests asked for (None: not asked);
+    ``pointwise[p]`` marks the points the stacked path leaves to the pointwise technique."""
 
     A0: np.ndarray
     B0: np.ndarray
     D0: np.ndarray
-    ctrb: StackedTest
-    obsv: StackedTest
+    ctrb: StackedTest | None
+    obsv: StackedTest | None
     pointwise: np.ndarray  # (N,) bool
-    ctrb_dim: np.ndarray  # (N,) the staircase's controllable dimension
-    ctrb_margin: np.ndarray  # (N,) its margin
-    obsv_dim: np.ndarray
-    obsv_margin: np.ndarray
 
 
 def stacked_technique(tid: str, model: ArmDynamics, st: StackedDynamics, U: np.ndarray, D0: np.ndarray,
-                      io: IO, usable: np.ndarray) -> StackedTechnique:
-    """Technique ``tid`` (one of :data:`BLOCKS`) at every point of the stack."""
+                      io: IO, usable: np.ndarray, tests: tuple[str, ...] = ("controllability", "observability"),
+                      escalate: bool = True) -> StackedTechnique:
+    """Technique ``tid`` (one of :data:`BLOCKS`) at every point of the stack: the rank ``tests`` asked for only
+    (a sweep of ``--metric controllability`` computes no observability test), each decided in batch where the
+    Kalman bound makes full rank clear and by the staircase elsewhere (``escalate``; else everywhere)."""
     S = io.input_map(model)
     usable = usable.copy()
     if S.shape[1] == 0 or D0.shape[1] == 0:  # no motor or no output: the pointwise rank tests' own empty cases
@@ -226,12 +279,12 @@ def stacked_technique(tid: str, model: ArmDynamics, st: StackedDynamics, U: np.n
     usable &= finite
     A0, B0 = assemble_stack(np.where(usable[:, None, None], A21, 0.0), np.where(usable[:, None, None], A22, 0.0),
                             np.where(usable[:, None, None], Bq, 0.0))
-    ctrb = stacked_test(A0, B0, False)
-    obsv = stacked_test(np.swapaxes(A0, 1, 2), np.swapaxes(D0, 1, 2), True)
-    pointwise = ~usable | np.isnan(ctrb.pbh) | np.isnan(obsv.pbh) | np.isnan(ctrb.sigma_min) | np.isnan(obsv.sigma_min)
-    cd, cm, cok = staircase_stack(A0, B0)
-    od, om, ook = staircase_stack(np.swapaxes(A0, 1, 2), np.swapaxes(D0, 1, 2))
-    return StackedTechnique(A0, B0, D0, ctrb, obsv, pointwise | ~cok | ~ook, cd, cm, od, om)
-
-
-
+    pointwise = ~usable
+    ctrb = obsv = None
+    if "controllability" in tests:
+        ctrb = stacked_test(A0, B0, False, escalate)
+        pointwise |= np.isnan(ctrb.pbh) | np.isnan(ctrb.sigma_min) | ~ctrb.ok
+    if "observability" in tests:
+        obsv = stacked_test(np.swapaxes(A0, 1, 2), np.swapaxes(D0, 1, 2), True, escalate)
+        pointwise |= np.isnan(obsv.pbh) | np.isnan(obsv.sigma_min) | ~obsv.ok
+    return StackedTechnique(A0, B0, D0, ctrb, obsv, pointwise)

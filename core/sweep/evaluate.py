@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -80,27 +81,33 @@ def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indi
     free = [j for j in passive if j not in q_axes]
     groups: dict[tuple, list[tuple[int, tuple, np.ndarray, bool]]] = {}  # parameter values -> (flat, index, q, solved)
     models: dict[tuple, ArmDynamics] = {}
-    for flat in indices:
-        idx = np.unravel_index(flat, shape)
-        q = q_base.copy()
-        pvals = {}
-        for a, i in zip(axes, idx, strict=True):
-            if a.kind == "q":
-                q[a.index] = a.values[i]
-            else:
-                pvals[a.name] = float(a.values[i])
-        key = tuple(sorted(pvals.items()))
+    flat_idx = np.asarray(indices, dtype=np.int64)
+    idx_cols = np.unravel_index(flat_idx, shape) if len(indices) else tuple(np.zeros(0, np.int64) for _ in shape)
+    Q = np.broadcast_to(q_base, (len(indices), base_model.n)).copy()
+    for a, col in zip(axes, idx_cols, strict=True):
+        if a.kind == "q":
+            Q[:, a.index] = a.values[col]
+    idx_rows = np.stack(idx_cols, axis=1).tolist() if len(indices) else []
+    p_axes = [(k, a) for k, a in enumerate(axes) if a.kind == "param"]
+    solve = bool(passive and free and opts.hold == "equilibria")
+    if not p_axes and not solve:  # one model, no equilibria to solve: the points as they are
+        groups[()] = list(zip(flat_idx.tolist(), map(tuple, idx_rows), Q, itertools.repeat(False)))
+        models[()] = base_model
+    for r, flat in enumerate(flat_idx.tolist() if p_axes or solve else ()):
+        idx = tuple(idx_rows[r])
+        key = tuple(sorted((a.name, float(a.values[idx[k]])) for k, a in p_axes))
         m = models.get(key)
         if m is None:
-            m = models[key] = base_model.with_params(pvals) if pvals else base_model
+            m = models[key] = base_model.with_params(dict(key)) if key else base_model
+        q = Q[r]
         solved = False
-        if passive and free and opts.hold == "equilibria":
+        if solve:
             qs, ok = follow_branch(m, q_base, q, free)
             if ok:
                 qs = _wrap(qs, base_model.joint_types)
                 solved = bool(np.abs(qs - q).max() > 1e-12)
                 q = qs
-        groups.setdefault(key, []).append((flat, tuple(int(i) for i in idx), q, solved))
+        groups.setdefault(key, []).append((flat, idx, q, solved))
     out: list[tuple[int, SweepPoint]] = []
     for key, pts in groups.items():
         evaluate = _points_batched if batched else _points_pointwise
@@ -133,7 +140,6 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> li
     """All points of one model at once (:mod:`~armrank.core.sweep.batch`); the staircase and the points the
     stacked path leaves out run pointwise."""
     from armrank.core.errors import ComputationError
-    from armrank.core.linear.rank import DECIDER
     from armrank.core.linear.registry import REGISTRY
     from armrank.core.operating.point import held_inputs, operating_point
     from armrank.core.sweep import batch
@@ -157,37 +163,76 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> li
         except ComputationError:
             D0 = None
         if D0 is not None:
+            tests = tuple(t for t in ("controllability", "observability") if t in opts.metrics)
             for tid in opts.techniques:
                 if batch.batchable(tid, m):
-                    stacked[tid] = batch.stacked_technique(tid, m, sub, U[sel], D0, io, usable)
-    row_of = {int(p): r for r, p in enumerate(sel)}
+                    stacked[tid] = batch.stacked_technique(tid, m, sub, U[sel], D0, io, usable, tests,
+                                                           escalate=opts.staircase == "unclear")
+    row_of = np.full(len(pts), -1, dtype=np.int64)
+    row_of[sel] = np.arange(sel.size)
     technique_fn = {t.id: t.run for t in REGISTRY}
+    dist = "distance" in opts.metrics
+    N2 = 2 * m.n
+    made: dict[str, list[TechniquePoint | None]] = {}  # per technique and stacked row: its point (None: pointwise)
+    for tid, s in stacked.items():
+        pws = s.pointwise.tolist()
+        c, o = _test_margins(s.ctrb, N2, dist, s.A0, s.B0, False, pws), _test_margins(s.obsv, N2, dist, s.A0, s.D0, True, pws)
+        made[tid] = [None if pw else _made(TechniquePoint, {"applicable": True, "reason": None, "controllability": c[r],
+                                                            "observability": o[r]})
+                     for r, pw in enumerate(pws)]
+    lel_list = [None] * len(pts) if lel is None else [float(x) for x in lel]
+    held_list, run_list, rows = held.tolist(), run.tolist(), row_of.tolist()
     out = []
     for p, (flat, idx, q, solved) in enumerate(pts):
         techs: dict[str, TechniquePoint] | None = None
-        if run[p]:
+        if run_list[p]:
             techs = {}
             pt = None
+            r = rows[p]
             for tid in opts.techniques:
-                s, r = stacked.get(tid), row_of[p]
-                if s is None or s.pointwise[r]:
+                tp = made[tid][r] if tid in made else None
+                if tp is None:
                     pt = pt or operating_point(m, q, io, "sweep point")
-                    techs[tid] = _technique_point(technique_fn[tid], m, pt, io, opts.metrics)
-                    continue
-                N2 = 2 * m.n
-                dist = "distance" in opts.metrics
-                techs[tid] = TechniquePoint(
-                    True, None,
-                    TestMargins(bool(s.ctrb_dim[r] >= N2), int(s.ctrb_dim[r]), DECIDER, float(s.ctrb.sigma_min[r]),
-                                float(s.ctrb.pbh[r]), float(s.ctrb_margin[r]),
-                                **(distance_bracket(None, s.A0[r], s.B0[r], False) if dist else {})) if "controllability" in opts.metrics else None,
-                    TestMargins(bool(s.obsv_dim[r] >= N2), int(s.obsv_dim[r]), DECIDER, float(s.obsv.sigma_min[r]),
-                                float(s.obsv.pbh[r]), float(s.obsv_margin[r]),
-                                **(distance_bracket(None, s.A0[r], s.D0[r], True) if dist else {})) if "observability" in opts.metrics else None,
-                )
-        out.append((flat, SweepPoint(list(idx), q, U[p], bool(held[p]), bool(solved),
-                                     None if lel is None else float(lel[p]), techs)))
+                    tp = _technique_point(technique_fn[tid], m, pt, io, opts.metrics)
+                techs[tid] = tp
+        out.append((flat, _made(SweepPoint, {"index": list(idx), "q": q, "u": U[p], "equilibrium": held_list[p],
+                                             "solved_passive": solved, "lel_sigma_min": lel_list[p], "techniques": techs})))
     return out
+
+
+def _test_margins(t, N2: int, dist: bool, A0: np.ndarray, M: np.ndarray, observe: bool,
+                  pointwise: list[bool]) -> list[TestMargins | None]:
+    """A stacked test's :class:`TestMargins` at every stacked row (all None when the test was not asked for), made
+    from Python lists (one conversion per chunk, not a numpy scalar per point); with ``dist`` the distance bracket
+    of each row's pair (``M`` is ``B0``, or ``D0`` for observability) but the rows left to the pointwise path."""
+    from armrank.core.linear.rank import DECIDER
+    from armrank.core.sweep.escalate import KALMAN_BOUND
+
+    if t is None:
+        return [None] * len(A0)
+    ranks, ran = t.rank.tolist(), t.ran.tolist()
+    stair = [float(x) if r else None for x, r in zip(t.staircase.tolist(), ran, strict=True)]
+    out: list[TestMargins | None] = []
+    for r, (k, sig, pbh) in enumerate(zip(ranks, t.sigma_min.tolist(), t.pbh.tolist(), strict=True)):
+        fields = {"full": k >= N2, "rank": k, "method": DECIDER if ran[r] else KALMAN_BOUND, "sigma_min": sig, "pbh": pbh,
+                  "staircase": stair[r], "tau": None, "tau_lower": None}
+        if dist and not pointwise[r]:
+            fields.update(distance_bracket(None, A0[r], M[r], observe))
+        out.append(_made(TestMargins, fields))
+    return out
+
+
+def _made(cls, fields: dict):
+    """An instance of the frozen dataclass ``cls`` from all its fields, without its ``__init__``'s
+    ``object.__setattr__`` per field (a sweep makes three objects per point: 7 us of 30 on the 2R grid); the same
+    object ``cls(**fields)`` makes (``tests/test_sweep.py`` checks the field names)."""
+    o = object.__new__(cls)
+    _set_dict(o, fields)
+    return o
+
+
+def _set_dict(o, fields: dict) -> None:
+    object.__setattr__(o, "__dict__", fields)
 
 
 def _select(st, rows: np.ndarray):

@@ -22,7 +22,8 @@ from armrank.core.numbers import number
 from armrank.core.operating.point import At
 from armrank.core.sweep.margins import TechniquePoint
 
-SCHEMA = "armrank.sweep/1"
+SCHEMA = "armrank.sweep/2"
+READ_SCHEMAS = ("armrank.sweep/1", SCHEMA)  # /1: a staircase at every point, no "kalman bound" method
 TECHNIQUE_IDS = IDS
 METRICS = ("controllability", "observability", "lel", "distance")
 DEFAULT_METRICS = ("controllability", "observability", "lel")  # "distance" is opt-in: a Gu test per rank test and point
@@ -118,11 +119,16 @@ class SweepPoint:
 class SweepOptions:
     """What each point records: the techniques and metrics, and ``hold``: ``"equilibria"`` solves the passive
     joints off the axes for an equilibrium and gives a point that is not one no verdicts; ``"any"`` evaluates it
-    anyway (the linearization of a moving arm).  The motors, outputs and ``--at`` point are the request's."""
+    anyway (the linearization of a moving arm).  ``staircase``: ``"every"`` runs SLICOT's staircase at every point (each
+verdict decided as the pointwise rank test decides it, its margin recorded everywhere); ``"unclear"`` decides in
+batch where the Kalman bound makes full rank clear and runs it only at the other points
+(:mod:`~armrank.core.sweep.escalate`; ``ctrb_method`` says which decided, ``ctrb_staircase`` is recorded only where
+it ran).  The motors, outputs and ``--at`` point are the request's."""
 
     techniques: tuple[str, ...] = TECHNIQUE_IDS
     metrics: tuple[str, ...] = DEFAULT_METRICS
     hold: str = "equilibria"  # "equilibria" | "any"
+    staircase: str = "every"  # "every" point, or only where the full rank is "unclear" (core/sweep/escalate.py)
 
 
 @dataclass

@@ -1,4 +1,6 @@
-"""A sweep file (``armrank.sweep/1``) read back: validated field by field, then a :class:`SweepResult`.
+"""A sweep file (``armrank.sweep/2``, or ``/1`` of earlier armranks) read back: validated field by field, then a
+:class:`SweepResult`.  The two schemas have the same fields; ``/2`` may record a rank test's ``method`` as
+``kalman bound`` and leave out its ``staircase`` margin where no staircase ran (:mod:`~armrank.core.sweep.escalate`).
 
 The inverse of :meth:`~armrank.core.sweep.grid.SweepResult.as_dict` on the parsed JSON (the command line
 reads the file): a hand-edited grid is refused with the field named (``InputError`` on ``target <field>``),
@@ -17,7 +19,7 @@ import numpy as np
 from armrank.core.analysis.request import Request
 from armrank.core.errors import InputError
 from armrank.core.operating.point import parse_point
-from armrank.core.sweep.grid import MAX_POINTS, METRICS, SCHEMA, TECHNIQUE_IDS, Axis, SweepOptions, SweepPoint, SweepResult
+from armrank.core.sweep.grid import MAX_POINTS, METRICS, READ_SCHEMAS, SCHEMA, TECHNIQUE_IDS, Axis, SweepOptions, SweepPoint, SweepResult
 from armrank.core.sweep.margins import TEST_PREFIXES
 
 
@@ -95,10 +97,11 @@ def _check_point(p: Any, i: int, shape: tuple[int, ...], n: int, techniques: set
 
 
 def check_sweep_dict(d: Any) -> None:
-    """Validate a sweep file (``armrank.sweep/1``) before use: a hand-edited grid is refused with the
+    """Validate a sweep file (``armrank.sweep/2`` or ``/1``) before use: a hand-edited grid is refused with the
     field named (``InputError`` on ``target <field>``), never reported as computed."""
-    if not isinstance(d, dict) or d.get("schema") != SCHEMA:
-        raise InputError("target", f"not an armrank sweep (schema {d.get('schema') if isinstance(d, dict) else None!r})", SCHEMA)
+    if not isinstance(d, dict) or d.get("schema") not in READ_SCHEMAS:
+        raise InputError("target", f"not an armrank sweep (schema {d.get('schema') if isinstance(d, dict) else None!r})",
+                         ", ".join(READ_SCHEMAS))
     arm = d.get("arm")
     if not isinstance(arm, dict) or not isinstance(arm.get("name"), str) or not _is_int(arm.get("n")) or not 1 <= arm["n"] <= 30:
         raise _bad("arm", "is not {name, n} with n in 1..30")
@@ -157,7 +160,7 @@ def check_sweep_dict(d: Any) -> None:
 
 
 def result_from_dict(d: dict) -> SweepResult:
-    """A :class:`SweepResult` back from its canonical JSON (``armrank.sweep/1``), e.g. to report it;
+    """A :class:`SweepResult` back from its canonical JSON (``armrank.sweep/2`` or ``/1``), e.g. to report it;
     validated first (:func:`check_sweep_dict`)."""
     check_sweep_dict(d)
     try:

@@ -27,6 +27,9 @@ from armrank.core.sweep.executors import CHUNK_TIMEOUT_S, ChunkTimeout, check_sc
 from armrank.core.sweep.grid import MAX_POINTS, METRICS, TECHNIQUE_IDS, SweepOptions, SweepResult, chunks_of, parse_over
 from armrank.core.sweep.models import arm_for, model_for
 
+IN_PROCESS_CHUNK = 16384
+"""Points per chunk of a sweep run in this process (at most; :func:`~armrank.core.sweep.grid.chunks_of` else)."""
+
 
 def check_param_axes(axes, model) -> None:
     """Every value of a parameter axis passes the rule ``--set`` applies (:func:`check_param_value`: ``m2 = 0`` is
@@ -117,7 +120,11 @@ def run_sweep(
                else "points that are not equilibria are evaluated anyway (a moving arm)"))
     if m0.ee is None and "lel" in opts.metrics:
         res.notes.append("the model has no end-effector kinematics: no LEL Jacobian")
-    parts = chunks_of(total, 1 if scheduler is None and workers <= 1 else workers, chunk)
+    in_process = scheduler is None and workers <= 1
+    # in this process a chunk is only the unit of progress and of what an interrupt loses: larger chunks spend
+    # less on each chunk's set-up (about 4 ms: the model, the point, the stacks) and give the stacked LAPACK calls
+    # longer runs; pools and clusters keep the small chunks that balance their workers
+    parts = chunks_of(total, 1 if in_process else workers, chunk or (IN_PROCESS_CHUNK if in_process else None))
     done = 0
 
     def take(chunk_out):
