@@ -387,14 +387,19 @@ def _placement_for_report(request, sensors, every_equilibrium: bool, own_point: 
 
 
 def _sweep_file(target: str):
-    """A sweep result when TARGET is a sweep JSON (``armrank.sweep/1``), else None."""
-    if not target.lower().endswith(".json") or not os.path.isfile(target):
+    """A sweep result when TARGET is a sweep grid file (``.json``, ``.npz``; ``armrank.sweep/2`` or ``/1``), else None."""
+    if not target.lower().endswith((".json", ".npz")) or not os.path.isfile(target):
         return None
     import json
 
     from armrank.core.errors import InputError
-    from armrank.core.readcap import read_capped_json_text
+    from armrank.core.readcap import read_capped, read_capped_json_text
     from armrank.core.sweep.gridfile import result_from_dict
+
+    if target.lower().endswith(".npz"):
+        from armrank.core.sweep.gridarrays import NPZ_MAX_BYTES, from_arrays, load_npz
+
+        return from_arrays(load_npz(read_capped(target, "TARGET", NPZ_MAX_BYTES, "sweep grid")))
 
     text = read_capped_json_text(target, "TARGET", "sweep grid")
     try:
@@ -440,7 +445,7 @@ def _sweep_report(res, path: str, technique: str | None, margin: str, timestamp:
 @click.option("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on a Dask distributed cluster")
 @click.option("--chunk-timeout", "chunk_timeout", type=click.FloatRange(min=0, min_open=True, max=1e9), default=900, show_default=True,
               metavar="SECONDS", help="Dask: stop when no chunk finishes for SECONDS (a hung worker); the points done are kept")
-@click.option("-o", "--output", "output", required=True, help="grid output: .json (canonical) or .parquet")
+@click.option("-o", "--output", "output", required=True, help="grid output: .json (canonical), .npz (typed arrays, large grids) or .parquet")
 @click.option("--plot", "plot", default=None, metavar="PREFIX.png|.svg", help="figures: PREFIX-lel.png, PREFIX-obsv-TECH.png, ...")
 @click.option("--plot-technique", default=REFERENCE_ID, show_default=True,
               type=click.Choice(list(TECHNIQUE_IDS)), help="technique whose margins are drawn")
@@ -459,8 +464,8 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
     from armrank.core.sweep.run import run_sweep
 
     out_suffix = os.path.splitext(output)[1].lower()
-    if out_suffix not in (".json", ".parquet"):
-        raise InputError("-o", f"unknown sweep output format {out_suffix or '(no suffix)'!r}", ".json, .parquet")
+    if out_suffix not in (".json", ".npz", ".parquet"):
+        raise InputError("-o", f"unknown sweep output format {out_suffix or '(no suffix)'!r}", ".json, .npz, .parquet")
     if plot is not None and os.path.splitext(plot)[1].lower() not in (".png", ".svg"):
         raise InputError("--plot", f"unknown figure format {os.path.splitext(plot)[1] or '(no suffix)'!r}", ".png, .svg")
     if report_path is not None and os.path.splitext(report_path)[1].lower() not in (".html", ".pdf"):
@@ -483,7 +488,9 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
     if plot is not None and plot_technique not in techs:
         raise InputError("--plot-technique", f"{plot_technique!r} is not among the techniques run", ", ".join(techs))
     request = Request.parse(target, n=n, sets=sets, base=base, tip=tip, actuated=actuated, sensed=sensed, at=at)
-    opts = SweepOptions(techniques=techs, metrics=mets, hold=hold)
+    # decide in batch, the staircase only where full rank is not clear (core/sweep/escalate.py); at every point when
+    # its margin is what the figures and the report draw
+    opts = SweepOptions(techniques=techs, metrics=mets, hold=hold, staircase="every" if margin == "staircase" else "unclear")
     cores = _cores()
     if scheduler is None and workers > cores:  # more interpreters than cores only add memory (16 x 75 MB on 2 cores)
         click.echo(f"note: --workers {workers} is more than the {cores} cores here: using {cores}", err=True)

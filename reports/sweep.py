@@ -1,4 +1,4 @@
-"""Sweep output: canonical JSON (schema ``armrank.sweep/1``), optional Parquet, and figures.
+"""Sweep output: canonical JSON (schema ``armrank.sweep/2``), typed arrays (``.npz``), optional Parquet, and figures.
 
 Figures are matplotlib heatmaps (two axes) or line plots (one axis) of a margin, drawn on a log
 scale; points that were not evaluated (not an equilibrium of an under-actuated arm, or an
@@ -29,13 +29,70 @@ def sweep_json(result) -> str:
         return json.dumps(plain(sweep_dict(result)), sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
 
 
+def sweep_header(result) -> dict:
+    """The grid file's object without its points (the ``header`` of the ``.npz``), JSON-ready."""
+    from dataclasses import replace
+
+    d = sweep_dict(replace(result, points=[]))
+    del d["points"]
+    d["done"], d["complete"] = result.done, result.done == len(result.points)
+    return plain(d)
+
+
+def rounded(x: np.ndarray) -> np.ndarray:
+    """A float array rounded as the canonical JSON rounds each number (``float(f"{v:.12g}")``,
+    :data:`~armrank.reports.canonical.DIGITS` significant digits, ``-0.0`` as ``0.0``; NaN kept: an absent value).
+
+    Vectorized and the same bits: ``v`` scaled by an exact power of ten ``10^k`` (``|k| <= 22``) to 12 integer digits,
+    rounded to the integer, scaled back by one correctly rounded division (or product), which is the correctly
+    rounded decimal; where that is not certain (the scaled value within 1e-3 of a half, ``v`` within 1e-9 of a
+    power of ten, ``|k| > 22``) the string itself decides, as for the JSON.  A million margins: 0.1 s, not 3."""
+    from armrank.reports.canonical import DIGITS
+
+    flat = np.array(x, dtype=np.float64).ravel()
+    out = flat + 0.0
+    fin = np.flatnonzero(np.isfinite(flat) & (flat != 0.0))
+    v = flat[fin]
+    with np.errstate(all="ignore"):
+        lg = np.log10(np.abs(v))
+        e = np.floor(lg)
+        k = (DIGITS - 1) - e
+        ok = (np.abs(lg - np.rint(lg)) > 1e-9) & (np.abs(k) <= 22)
+        p = 10.0 ** np.abs(np.where(ok, k, 0.0))  # exact: a power of ten up to 1e22
+        y = np.where(k >= 0, v * p, v / p)
+        n = np.rint(y)
+        ok &= np.abs(np.abs(y - np.floor(y)) - 0.5) > 1e-3
+        r = np.where(k >= 0, n / p, n * p)
+    res = np.where(ok, r, 0.0)
+    fmt = f"{{:.{DIGITS}g}}".format
+    for j in np.flatnonzero(~ok).tolist():
+        res[j] = float(fmt(float(v[j])))
+    out[fin] = res
+    return out.reshape(np.shape(x)) + 0.0
+
+
+def sweep_npz(result) -> bytes:
+    """The grid as typed arrays (:mod:`~armrank.core.sweep.gridarrays`), the JSON's numbers, zip-compressed."""
+    import io
+
+    from armrank.core.sweep.gridarrays import to_arrays
+
+    with paused_gc():
+        arrays = to_arrays(result, sweep_header(result), rounded)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, allow_pickle=False, **arrays)
+    return buf.getvalue()
+
+
 def write_sweep(result, path: str, cancel: Cancellation | None = None) -> str:
-    """Write the grid to ``path`` (``.json``, or ``.parquet`` with pyarrow installed); nothing after ``cancel``."""
+    """Write the grid to ``path`` (``.json``, ``.npz``, or ``.parquet`` with pyarrow installed); nothing after ``cancel``."""
     from armrank.core.errors import InputError
 
     suffix = os.path.splitext(path)[1].lower()
     if suffix == ".json":
         return str(write_atomic(path, sweep_json(result), cancel))
+    if suffix == ".npz":
+        return str(write_atomic(path, sweep_npz(result), cancel))
     if suffix == ".parquet":
         try:
             import pyarrow as pa
@@ -49,7 +106,7 @@ def write_sweep(result, path: str, cancel: Cancellation | None = None) -> str:
         buf = io.BytesIO()
         pq.write_table(table, buf)
         return str(write_atomic(path, buf.getvalue(), cancel))
-    raise InputError("output", f"unknown sweep output format {suffix or '(no suffix)'!r}", ".json, .parquet")
+    raise InputError("output", f"unknown sweep output format {suffix or '(no suffix)'!r}", ".json, .npz, .parquet")
 
 
 def flat_rows(result) -> list[dict]:
