@@ -11,6 +11,7 @@ coordinates: results do not depend on the chunking.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import gc
 import itertools
 import math
@@ -177,9 +178,7 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> li
     for tid, s in stacked.items():
         pws = s.pointwise.tolist()
         c, o = _test_margins(s.ctrb, N2, dist, s.A0, s.B0, False, pws), _test_margins(s.obsv, N2, dist, s.A0, s.D0, True, pws)
-        made[tid] = [None if pw else _made(TechniquePoint, {"applicable": True, "reason": None, "controllability": c[r],
-                                                            "observability": o[r]})
-                     for r, pw in enumerate(pws)]
+        made[tid] = [None if pw else _technique_point_of(True, None, c[r], o[r]) for r, pw in enumerate(pws)]
     lel_list = [None] * len(pts) if lel is None else [float(x) for x in lel]
     held_list, run_list, rows = held.tolist(), run.tolist(), row_of.tolist()
     out = []
@@ -195,8 +194,7 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> li
                     pt = pt or operating_point(m, q, io, "sweep point")
                     tp = _technique_point(technique_fn[tid], m, pt, io, opts.metrics)
                 techs[tid] = tp
-        out.append((flat, _made(SweepPoint, {"index": list(idx), "q": q, "u": U[p], "equilibrium": held_list[p],
-                                             "solved_passive": solved, "lel_sigma_min": lel_list[p], "techniques": techs})))
+        out.append((flat, _sweep_point_of(list(idx), q, U[p], held_list[p], solved, lel_list[p], techs)))
     return out
 
 
@@ -214,25 +212,33 @@ def _test_margins(t, N2: int, dist: bool, A0: np.ndarray, M: np.ndarray, observe
     stair = [float(x) if r else None for x, r in zip(t.staircase.tolist(), ran, strict=True)]
     out: list[TestMargins | None] = []
     for r, (k, sig, pbh) in enumerate(zip(ranks, t.sigma_min.tolist(), t.pbh.tolist(), strict=True)):
-        fields = {"full": k >= N2, "rank": k, "method": DECIDER if ran[r] else KALMAN_BOUND, "sigma_min": sig, "pbh": pbh,
-                  "staircase": stair[r], "tau": None, "tau_lower": None}
+        tau = tau_lower = None
         if dist and not pointwise[r]:
-            fields.update(distance_bracket(None, A0[r], M[r], observe))
-        out.append(_made(TestMargins, fields))
+            b = distance_bracket(None, A0[r], M[r], observe)
+            tau, tau_lower = b["tau"], b["tau_lower"]
+        out.append(_test_margins_of(k >= N2, k, DECIDER if ran[r] else KALMAN_BOUND, sig, pbh, stair[r], tau, tau_lower))
     return out
 
 
-def _made(cls, fields: dict):
-    """An instance of the frozen dataclass ``cls`` from all its fields, without its ``__init__``'s
-    ``object.__setattr__`` per field (a sweep makes three objects per point: 7 us of 30 on the 2R grid); the same
-    object ``cls(**fields)`` makes (``tests/test_sweep.py`` checks the field names)."""
-    o = object.__new__(cls)
-    _set_dict(o, fields)
-    return o
+def _maker(cls):
+    """A fast constructor of the frozen, slotted dataclass ``cls``: its fields' values in order, each set through its
+    slot (what the generated ``__init__`` does through ``object.__setattr__``, at half the cost; a sweep makes three
+    records per point)."""
+    setters = tuple(getattr(cls, f.name).__set__ for f in dataclasses.fields(cls))
+    new = object.__new__
+
+    def make(*values):
+        o = new(cls)
+        for put, v in zip(setters, values, strict=True):
+            put(o, v)
+        return o
+
+    return make
 
 
-def _set_dict(o, fields: dict) -> None:
-    object.__setattr__(o, "__dict__", fields)
+_test_margins_of = _maker(TestMargins)
+_technique_point_of = _maker(TechniquePoint)
+_sweep_point_of = _maker(SweepPoint)
 
 
 def _select(st, rows: np.ndarray):

@@ -84,7 +84,7 @@ def parse_over(text: str, model: ArmDynamics) -> Axis:
     return Axis(name, kind, values, index)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)  # slots: 10^6 of them in a large sweep (1.7 GB with a dict each)
 class SweepPoint:
     """One evaluated grid point: where (``index`` into the axes, ``q``, the holding ``u``), whether it is
     an equilibrium, and per technique its tests (``techniques`` None: not evaluated, not an equilibrium)."""

@@ -29,7 +29,7 @@ from armrank.core.linear.distance import Distance
 from armrank.core.linear.result import RankTest
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)  # slots: a 10^6-point sweep holds 10^6 of each
 class TestMargins:
     """One rank test at one grid point: the verdict and its margins (see the module docstring)."""
 
@@ -73,7 +73,7 @@ def metric_name(key: str) -> str:
     return key
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TechniquePoint:
     """One technique at one grid point: not applicable (with the reason) or its rank tests."""
 
