@@ -6,17 +6,21 @@ parameters of armrank's ``planar-chain --n 2`` preset, read from its model), the
 input that holds each point (eq. 19: ``A21 = -W^-1 dX/dq``, ``A22 = -W^-1 F``, ``B2 = W^-1``; the held input
 makes the acceleration, hence the ``dW`` term, zero), the Kalman matrix ``[B AB A^2B A^3B]`` and its smallest
 singular value, all on stacked arrays.  armrank: ``run_sweep`` of ``planar-chain --n 2`` over the same grid
-with ``--technique reference --metric controllability`` (which also decides each verdict by the staircase and
-records the PBH and staircase margins), one worker, in this process, after a 2-point sweep has built the model
-(points/s past start-up).  Alternating runs, the median of ``--repeat``; ``--load`` runs one ``nice -n 10``
-busy loop per core beside.  The whole ``armrank sweep ... -o grid.json`` process is timed too.
+with ``--technique reference --metric controllability`` (which also decides each verdict and records the PBH
+margin), one worker, in this process, after a 2-point sweep has built the model
+(points/s past start-up), as ``armrank sweep`` runs it (verdicts decided in batch where the Kalman bound makes
+them clear, the staircase elsewhere: :mod:`armrank.core.sweep.escalate`) and with a staircase at every point.
+Alternating runs, the median of ``--repeat``; ``--load`` runs one ``nice -n 10`` busy loop per core beside.
+``--whole`` times the whole ``armrank sweep ... -o grid.json`` and ``-o grid.npz`` processes (and their sizes),
+``--million`` the whole process of a 1000 x 1000 grid written as ``.npz``.
 
-    python bench/kernel_peer.py [--grid 181] [--repeat 3] [--load] [--md bench/results/kernel_peer.md]
+    python bench/kernel_peer.py [--grid 181] [--repeat 3] [--load] [--whole] [--million] [--md FILE.md]
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import platform
 import statistics
@@ -77,7 +81,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--grid", type=int, default=181)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--load", action="store_true", help="one nice -n 10 busy loop per core beside the run")
-    ap.add_argument("--whole", action="store_true", help="also time the whole armrank sweep process (writes the JSON)")
+    ap.add_argument("--whole", action="store_true", help="also time the whole armrank sweep process (-o .json and .npz)")
+    ap.add_argument("--million", action="store_true", help="also time the whole process of a 1000 x 1000 grid (-o .npz)")
     ap.add_argument("--md", default=None)
     a = ap.parse_args(argv)
 
@@ -89,7 +94,8 @@ def main(argv: list[str] | None = None) -> None:
     req = Request("planar-chain", n=2)
     model = model_for(req)
     params = {str(k): float(v) for k, v in model.param_values().items()}
-    opts = SweepOptions(techniques=("reference",), metrics=("controllability",))
+    opts = SweepOptions(techniques=("reference",), metrics=("controllability",), staircase="unclear")  # as `armrank sweep`
+    every = SweepOptions(techniques=("reference",), metrics=("controllability",), staircase="every")  # a staircase per point
     overs = [f"q1=-pi:pi:{a.grid}", f"q2=-pi:pi:{a.grid}"]
     total = a.grid * a.grid
     Q = _grid(a.grid)
@@ -98,42 +104,66 @@ def main(argv: list[str] | None = None) -> None:
     lines = [f"machine: {platform.machine()}, {os.cpu_count()} cores (shared), Python {platform.python_version()}, numpy "
              f"{np.__version__}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}; grid {a.grid} x {a.grid} = "
              f"{total} points; median of {a.repeat} alternating runs", ""]
+    exe = os.path.join(os.path.dirname(sys.executable), "armrank")
+
+    def whole_run(k: int, out: str) -> tuple[float, int, float]:
+        """The whole `armrank sweep` process over a k x k grid writing ``out``: its median wall time, the file's size
+        and the median CPU time (user + system) of the process, which a shared machine's load changes far less."""
+        import resource
+
+        with tempfile.TemporaryDirectory() as d:
+            cmd = [exe, "sweep", "planar-chain", "--n", "2", "--over", f"q1=-pi:pi:{k}", "--over", f"q2=-pi:pi:{k}",
+                   "--technique", "reference", "--metric", "controllability", "-o", os.path.join(d, out)]
+            ws, cs = [], []
+            for _ in range(a.repeat if k <= 400 else 1):
+                r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                t = time.perf_counter()
+                subprocess.run(cmd, check=True, capture_output=True)
+                ws.append(time.perf_counter() - t)
+                r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cs.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+            return statistics.median(ws), os.path.getsize(os.path.join(d, out)), statistics.median(cs)
+
     with busy(None if a.load else 0) as loops:
-        tk, ta = [], []
+        tk, ta, te = [], [], []
+        res = None
         for _ in range(a.repeat):
             t = time.perf_counter()
             sig = kernel(Q, params)
             tk.append(time.perf_counter() - t)
-            t = time.perf_counter()
-            res = run_sweep(req, overs, opts, model=model)
-            ta.append(time.perf_counter() - t)
+            for o, times in ((every, te), (opts, ta)):
+                res = None  # the previous run's points freed first, as in one `armrank sweep` process
+                gc.collect()
+                t = time.perf_counter()
+                res = run_sweep(req, overs, opts if o is opts else every, model=model)
+                times.append(time.perf_counter() - t)
+        assert res is not None
         assert res.done == total
         mine = np.array([p.techniques["reference"].controllability.sigma_min for p in res.points])  # type: ignore[union-attr]
-        whole = None
-        if a.whole:
-            exe = os.path.join(os.path.dirname(sys.executable), "armrank")
-            with tempfile.TemporaryDirectory() as d:
-                cmd = [exe, "sweep", "planar-chain", "--n", "2", *(x for o in overs for x in ("--over", o)),
-                       "--technique", "reference", "--metric", "controllability", "-o", os.path.join(d, "grid.json")]
-                ws = []
-                for _ in range(a.repeat):
-                    t = time.perf_counter()
-                    subprocess.run(cmd, check=True, capture_output=True)
-                    ws.append(time.perf_counter() - t)
-                whole = statistics.median(ws), os.path.getsize(os.path.join(d, "grid.json"))
+        methods = sorted({p.techniques["reference"].controllability.method for p in res.points})  # type: ignore[union-attr]
+        wholes = [(out, whole_run(a.grid, out)) for out in ("grid.json", "grid.npz")] if a.whole else []
+        million = whole_run(1000, "grid.npz") if a.million else None
         load = describe(loops)
-    k_rate, a_rate = total / statistics.median(tk), total / statistics.median(ta)
+    k_rate, a_rate, e_rate = total / statistics.median(tk), total / statistics.median(ta), total / statistics.median(te)
     rel = float(np.max(np.abs(mine - sig) / np.abs(sig)))
     ratio = a_rate / k_rate
     lines += ["| what | median (s) | points/s | / kernel |", "|---|---|---|---|",
               f"| numpy kernel (closed-form W, dX/dq; A, B; Kalman sigma_min; batched) | {statistics.median(tk):.3f} | "
               f"{k_rate:,.0f} | 1 |",
-              f"| armrank `run_sweep` (reference, controllability: staircase verdict, Kalman sigma_min, PBH and "
-              f"staircase margins), past start-up | {statistics.median(ta):.3f} | {a_rate:,.0f} | {ratio:.3f} |"]
-    if whole is not None:
-        lines.append(f"| whole `armrank sweep planar-chain --n 2 ... -o grid.json` process ({whole[1] / 1e6:.1f} MB JSON) | "
-                     f"{whole[0]:.2f} | {total / whole[0]:,.0f} | {total / whole[0] / k_rate:.3f} |")
-    lines += ["", f"Kalman sigma_min, armrank against the kernel: largest relative difference {rel:.1e}",
+              f"| armrank `run_sweep`, a staircase at every point (`staircase=\"every\"`, the old path), past start-up | "
+              f"{statistics.median(te):.3f} | {e_rate:,.0f} | {e_rate / k_rate:.3f} |",
+              f"| armrank `run_sweep` as `armrank sweep` runs it (decided in batch: Kalman sigma_min, PBH margin, verdict by "
+              f"the Kalman bound, staircase where unclear), past start-up | {statistics.median(ta):.3f} | {a_rate:,.0f} | "
+              f"{ratio:.3f} |"]
+    for out, (w, size, c) in wholes:
+        lines.append(f"| whole `armrank sweep planar-chain --n 2 ... -o {out}` process ({size / 1e6:.2f} MB; CPU {c:.2f} s) | "
+                     f"{w:.2f} | {total / w:,.0f} | {total / w / k_rate:.3f} |")
+    if million is not None:
+        lines.append(f"| whole `armrank sweep ... --over q1=-pi:pi:1000 --over q2=-pi:pi:1000 -o grid.npz` process, "
+                     f"10^6 points ({million[1] / 1e6:.1f} MB; CPU {million[2]:.1f} s) | {million[0]:.1f} | "
+                     f"{1e6 / million[0]:,.0f} | {1e6 / million[0] / k_rate:.3f} |")
+    lines += ["", f"Kalman sigma_min, armrank against the kernel: largest relative difference {rel:.1e}; how the verdicts "
+              f"were decided: {', '.join(methods)}",
               f"armrank / kernel points/s: **{ratio:.3f}** (target >= {TARGET:.2f}: "
               f"{'met' if ratio >= TARGET else f'missed by {TARGET / ratio:.1f}x'})", "", load]
     text = "\n".join(lines) + "\n"
