@@ -49,7 +49,7 @@ _FIELDS = operator.attrgetter("full", "rank", "method", *FLOATS)  # a TestMargin
 
 
 def _bad(where: str, why: str, allowed: str | None = None) -> InputError:
-    return InputError(f"target {where}", why, allowed)
+    return InputError(f"target {where}" if where else "target", why, allowed)
 
 
 def to_arrays(res: SweepResult, header: dict, rounded: Callable[[np.ndarray], np.ndarray]) -> dict[str, np.ndarray]:
