@@ -146,8 +146,10 @@ def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuate
           sensed: str | Sequence[str] | None = None, n: int | None = None, sets: Mapping[str, str] | None = None,
           engine: str = "auto", base: str | None = None, tip: str | None = None,
           techniques: Sequence[str] | None = None, metrics: Sequence[str] | None = None, hold: str = "equilibria",
-          workers: int = 1) -> SweepResult:
+          workers: int = 1, staircase: str = "unclear") -> SweepResult:
     """The verdicts and margins over a grid (``armrank sweep``): ``over`` is one or more ``NAME=a:b:N`` axes.
+    ``staircase="unclear"`` (as the command line) runs SLICOT's staircase only where the batch leaves a verdict
+    unclear; ``"every"`` runs it at every point and records its margin everywhere (``--margin staircase``).
 
     ```pycon
     >>> import armrank
@@ -163,7 +165,8 @@ def sweep(target: str, over: str | Sequence[str], *, at: str = "origin", actuate
 
     overs = [over] if isinstance(over, str) else list(over)
     request = Request.parse(target, n=n, sets=sets or (), base=base, tip=tip, engine=engine, actuated=actuated, sensed=sensed, at=at)
-    opts = SweepOptions(techniques=tuple(techniques or TECHNIQUE_IDS), metrics=tuple(metrics or DEFAULT_METRICS), hold=hold)
+    opts = SweepOptions(techniques=tuple(techniques or TECHNIQUE_IDS), metrics=tuple(metrics or DEFAULT_METRICS), hold=hold,
+                        staircase=staircase)
     return run_sweep(request, overs, opts, workers=workers)
 
 

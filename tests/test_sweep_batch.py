@@ -235,3 +235,17 @@ def test_npz_rounding_is_the_json_rounding_bit_for_bit():
     want = np.array([_num(v) for v in x.tolist()], dtype=float)
     assert rounded(x).view(np.int64).tolist() == want.view(np.int64).tolist()
     assert np.isnan(rounded(np.array([np.nan, 1.0])))[0]
+
+
+def test_the_api_decides_as_the_command_line_and_names_a_wrong_rule():
+    import armrank
+    from armrank.core.errors import InputError
+
+    fast = armrank.sweep("two-link", "q2=-pi/2:pi/2:3")
+    every = armrank.sweep("two-link", "q2=-pi/2:pi/2:3", staircase="every")
+    assert [p.techniques["reference"].controllability.method for p in fast.points] == ["kalman bound"] * 3
+    assert [p.techniques["reference"].controllability.method for p in every.points] == ["staircase"] * 3
+    assert [p.techniques["reference"].controllability.full for p in fast.points] == \
+        [p.techniques["reference"].controllability.full for p in every.points]
+    with pytest.raises(InputError, match=r"staircase.*allowed: every, unclear"):
+        armrank.sweep("two-link", "q2=0:1:2", staircase="sometimes")

@@ -119,16 +119,23 @@ class SweepPoint:
 class SweepOptions:
     """What each point records: the techniques and metrics, and ``hold``: ``"equilibria"`` solves the passive
     joints off the axes for an equilibrium and gives a point that is not one no verdicts; ``"any"`` evaluates it
-    anyway (the linearization of a moving arm).  ``staircase``: ``"every"`` runs SLICOT's staircase at every point (each
-verdict decided as the pointwise rank test decides it, its margin recorded everywhere); ``"unclear"`` decides in
-batch where the Kalman bound makes full rank clear and runs it only at the other points
-(:mod:`~armrank.core.sweep.escalate`; ``ctrb_method`` says which decided, ``ctrb_staircase`` is recorded only where
-it ran).  The motors, outputs and ``--at`` point are the request's."""
+    anyway (the linearization of a moving arm).  ``staircase``: ``"every"`` runs SLICOT's staircase at every
+    point (each verdict decided as the pointwise rank test decides it, its margin recorded everywhere);
+    ``"unclear"`` decides in batch where the Kalman bound makes full rank clear and runs it only at the other
+    points (:mod:`~armrank.core.sweep.escalate`; ``ctrb_method`` says which decided, ``ctrb_staircase`` is
+    recorded only where it ran).  The motors, outputs and ``--at`` point are the request's."""
 
     techniques: tuple[str, ...] = TECHNIQUE_IDS
     metrics: tuple[str, ...] = DEFAULT_METRICS
     hold: str = "equilibria"  # "equilibria" | "any"
     staircase: str = "every"  # "every" point, or only where the full rank is "unclear" (core/sweep/escalate.py)
+
+    def __post_init__(self) -> None:
+        if self.staircase not in STAIRCASE:
+            raise InputError("staircase", f"unknown staircase rule {self.staircase!r}", ", ".join(STAIRCASE))
+
+
+STAIRCASE = ("every", "unclear")
 
 
 @dataclass
