@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -116,20 +116,29 @@ def nonlinear_tests(model: ArmDynamics, point: OperatingPoint, io: IO, ref: Tech
 def at_input_precision(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> None:
     """Decide ``r``'s full verdicts at the input's precision (:mod:`armrank.core.linear.inputs`): only where one
     is close enough to losing rank for the inputs' 16 digits to matter."""
+    at_inputs_precision([(run, r)], model, point, io)
+
+
+def at_inputs_precision(probed: Sequence[tuple[TechniqueFn, TechniqueResult]], model: ArmDynamics, point: OperatingPoint,
+                        io: IO) -> None:
+    """:func:`at_input_precision` of several techniques' results at once: the ones that need it are probed
+    together (:func:`~armrank.core.linear.inputs.perturbations`: each moved input's model built and evaluated
+    once for all of them)."""
     from armrank.core.linear import inputs, rank
 
-    if not inputs.needs_probe(r):
+    probed = [(run, r) for run, r in probed if inputs.needs_probe(r)]
+    if not probed:
         return
-    pert = inputs.perturbation(run, model, point, io, r)
-    A, B, D = r.system()
-    ctr, obs = r.tests()
     hint = exact_hint(point.q)
-    for t, (P, Q), delta, roundoff in ((ctr, (A, B), pert.controllability, pert.roundoff_controllability),
-                                       (obs, (A.T, D.T), pert.observability, pert.roundoff_observability)):
-        rank.at_input_precision(t, P, Q, delta, pert.inexact, pert.failed, roundoff, hint)
-        typed = point.exact is not None and all(x.exact for x in point.exact)
-        if not t.decided and not typed and all(parse_number(x, "at").exact for x in hint[2:].split(",")):
-            t.warnings.append(f"{t.kind}: undecided at {point.label}; typed exactly, as {hint}, the point itself may be decided")
+    typed = point.exact is not None and all(x.exact for x in point.exact)
+    for (_, r), pert in zip(probed, inputs.perturbations(probed, model, point, io), strict=True):
+        A, B, D = r.system()
+        ctr, obs = r.tests()
+        for t, (P, Q), delta, roundoff in ((ctr, (A, B), pert.controllability, pert.roundoff_controllability),
+                                           (obs, (A.T, D.T), pert.observability, pert.roundoff_observability)):
+            rank.at_input_precision(t, P, Q, delta, pert.inexact, pert.failed, roundoff, hint)
+            if not t.decided and not typed and all(parse_number(x, "at").exact for x in hint[2:].split(",")):
+                t.warnings.append(f"{t.kind}: undecided at {point.label}; typed exactly, as {hint}, the point itself may be decided")
 
 
 def _compare(tid: str, r: TechniqueResult, ref: TechniqueResult) -> Comparison:
@@ -161,8 +170,7 @@ def analyze(model: ArmDynamics, point: OperatingPoint | None = None, io: IO | No
             results[t.id] = t.run(model, point, io)
         except ComputationError as e:
             results[t.id] = TechniqueResult(t.id, t.id, "", False, f"cannot be evaluated: {e}")
-            continue
-        at_input_precision(t.run, model, point, io, results[t.id])
+    at_inputs_precision([(t.run, results[t.id]) for t in REGISTRY], model, point, io)  # after all: probed together
     ref = results[REFERENCE_ID]
     comps = []
     for tid in COMPARED:

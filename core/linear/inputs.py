@@ -27,7 +27,8 @@ only, no rank tests): only those runs' ``A0, B0, D0`` are read.  A technique nev
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -105,34 +106,65 @@ def needs_probe(r: TechniqueResult) -> bool:
 def perturbation(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> Perturbation:
     """``delta`` for both tests of ``r``: the technique ``run`` at each inexact input moved by ``+-STEP``
     (relative), with ``options=PROBE`` (float64 only, the matrices without their rank tests)."""
-    A, B, D = r.system()
-    N, m, p = A.shape[0], B.shape[1], D.shape[0]
-    round_c = (N + m) * EPS * _pair_norm(A, B)
-    round_o = (N + p) * EPS * _pair_norm(A.T, D.T)
-    dc = do = 0.0
-    names, failed = [], []
+    return perturbations([(run, r)], model, point, io)[0]
+
+
+def perturbations(probed: Sequence[tuple[TechniqueFn, TechniqueResult]], model: ArmDynamics, point: OperatingPoint,
+                  io: IO) -> list[Perturbation]:
+    """:func:`perturbation` of several techniques at once, in the same order of inputs: each moved input's model and
+    operating point are built once and shared by every technique, so the model is evaluated there once (its
+    evaluations are cached on the model) instead of once per technique; the perturbed model is dropped before the
+    next input's.  ``armrank analyze planar-chain --n 30`` probes 121 inputs for four techniques: 968 evaluations of
+    the 30-link chain became 242."""
+    sums = [_Sums.of(r) for _, r in probed]
     for x in inexact_inputs(model, point):
         h = STEP * max(abs(x.value), 1.0 if x.name.startswith("q") else 0.0)
         try:
-            lo, hi = (_system(run, model, point, io, x, x.value + s * h) for s in (-1.0, 1.0))
+            moved = [_moved(model, point, io, x, x.value + s * h) for s in (-1.0, 1.0)]
         except Exception:  # noqa: BLE001 - a probe off a singular W or out of a spec's range: that input is not propagated
-            failed.append(x.name)
+            for acc in sums:
+                acc.failed.append(x.name)
             continue
-        dA, dB, dD = ((b - a) / (2 * h) for a, b in zip(lo, hi, strict=True))
-        dc += x.uncertainty * _pair_norm(dA, dB)
-        do += x.uncertainty * _pair_norm(dA.T, dD.T)
-        names.append(x.name)
-    return Perturbation(dc + round_c, do + round_o, round_c, round_o, tuple(names), tuple(failed))
+        for (run, _), acc in zip(probed, sums, strict=True):
+            try:
+                lo, hi = (run(m, at, io, options=PROBE_OPTIONS).system() for m, at in moved)
+            except Exception:  # noqa: BLE001 - as above, for this technique
+                acc.failed.append(x.name)
+                continue
+            dA, dB, dD = ((b - a) / (2 * h) for a, b in zip(lo, hi, strict=True))
+            acc.dc += x.uncertainty * _pair_norm(dA, dB)
+            acc.do += x.uncertainty * _pair_norm(dA.T, dD.T)
+            acc.names.append(x.name)
+    return [acc.result() for acc in sums]
 
 
-def _system(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, x: Inexact,
-            value: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(A0, B0, D0)`` of ``run`` with input ``x`` at ``value``, float64 only and without distances."""
+@dataclass
+class _Sums:
+    """One technique's running sums of :func:`perturbations`."""
+
+    round_c: float
+    round_o: float
+    dc: float = 0.0
+    do: float = 0.0
+    names: list[str] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)
+
+    @classmethod
+    def of(cls, r: TechniqueResult) -> _Sums:
+        A, B, D = r.system()
+        N, m, p = A.shape[0], B.shape[1], D.shape[0]
+        return cls((N + m) * EPS * _pair_norm(A, B), (N + p) * EPS * _pair_norm(A.T, D.T))
+
+    def result(self) -> Perturbation:
+        return Perturbation(self.dc + self.round_c, self.do + self.round_o, self.round_c, self.round_o, tuple(self.names),
+                            tuple(self.failed))
+
+
+def _moved(model: ArmDynamics, point: OperatingPoint, io: IO, x: Inexact, value: float) -> tuple[ArmDynamics, OperatingPoint]:
+    """The model and the operating point with input ``x`` at ``value``."""
     if x.name.startswith("q") and x.name[1:].isdigit():
         q = np.array(point.q, dtype=float)
         q[int(x.name[1:]) - 1] = value
-        m, at = model, operating_point(model, q, io, "probe")
-    else:
-        m = model.with_params({x.name: value})
-        at = operating_point(m, point.q, io, "probe")
-    return run(m, at, io, options=PROBE_OPTIONS).system()
+        return model, operating_point(model, q, io, "probe")
+    m = model.with_params({x.name: value})
+    return m, operating_point(m, point.q, io, "probe")
