@@ -18,12 +18,11 @@ from typing import NoReturn
 
 import click
 
-from armrank.cli import signals, threads
+from armrank.cli import collector, signals, threads
 from armrank.cli.exitcodes import Exit
 from armrank.core.linear.info import IDS as TECHNIQUE_IDS
 from armrank.core.linear.info import REFERENCE_ID
 from armrank.reports.escape import terminal
-from armrank.reports.render import FORMATS as REPORT_FORMATS
 
 
 def _fail(code: Exit, msg: str) -> NoReturn:
@@ -128,6 +127,18 @@ def option_for(field: str) -> str:
 def input_message(e) -> str:
     """An ``InputError`` in the command line's words."""
     return str(e.renamed(option_for(e.field)))
+
+
+class _FormatsHelp(click.Option):
+    """An option whose help names the report formats (``{formats}``), read from reports/render.py only when the help
+    is shown: importing it loads the PDF writer's modules, which ``armrank analyze`` never uses."""
+
+    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
+        from armrank.reports.render import FORMATS
+
+        if self.help is not None and "{formats}" in self.help:
+            self.help = self.help.format(formats=" ".join(FORMATS))
+        return super().get_help_record(ctx)
 
 
 def guarded(f):
@@ -273,13 +284,15 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
     _check_n(n)
     from armrank.cli.progress import stages
 
+    collector.starting()  # no garbage collection while the libraries load and the model is built (cli/collector.py)
     with stages(quiet) as st:
-        from armrank.core.analysis.pipeline import analyze_request
+        from armrank.core.analysis.pipeline import TECHNIQUES_STEP, analyze_request
         from armrank.core.analysis.request import Request
 
         request = Request.parse(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip, engine=engine)
         st.target(1, 1, target)
-        a = analyze_request(request, progress=st.pipeline)
+        a = analyze_request(request, progress=collector.settling(st.pipeline, TECHNIQUES_STEP))
+    collector.settle()  # also when the pipeline stopped early
     if fmt == "json":
         from armrank.reports.canonical import analysis_json
 
@@ -293,8 +306,8 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
 @cli.command()
 @click.argument("targets", nargs=-1, required=True)
 @arm_options
-@click.option("-o", "--output", "outputs", required=True, multiple=True,
-              help="output file; the format comes from the suffix: " + " ".join(REPORT_FORMATS) + " (repeat -o for several formats)")
+@click.option("-o", "--output", "outputs", required=True, multiple=True, cls=_FormatsHelp,
+              help="output file; the format comes from the suffix: {formats} (repeat -o for several formats)")
 @click.option("--timestamp", is_flag=True, help="PDF: record the creation time (default none; SOURCE_DATE_EPOCH is honoured)")
 @click.option("--placement", "placement_at", is_flag=False, flag_value="", default=None, metavar="[POINT|equilibria]",
               help="add 'which motors and sensors suffice' (armrank placement) to each arm: at the report's --at, "

@@ -34,7 +34,7 @@ def test_same_points_as_scipy_on_distance_problems(seed):
     assert np.array_equal(ours.x, theirs.x) and ours.fun == theirs.fun
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3, 5])
+@pytest.mark.parametrize("dim", [1, 2, 3, 5, 9])
 def test_same_points_as_scipy_on_rosenbrock(dim):
     rng = np.random.default_rng(dim)
     simplex = rng.normal(size=(dim + 1, dim))

@@ -29,6 +29,7 @@ if TYPE_CHECKING:  # the stages import sympy and numpy when they run: stating a 
 
 Progress = Callable[[int, int, str], None]
 STAGES = 4  # build, compile, operating point, techniques: the steps ``progress`` counts
+TECHNIQUES_STEP = 3  # the step at which the techniques run (the libraries are loaded and the model is built by then)
 
 
 @dataclass(frozen=True)
@@ -156,8 +157,8 @@ def run(request: Request, *, arm: Arm | None = None, progress: Progress | None =
     step(2, f"operating point {request.at}")
     io = choose_io(request, arm)
     point = choose_point(request, model, io)
-    step(3, "running the techniques and the reference")
-    analysis = analyze(model, point, io, on_stage=lambda text: step(3, text))
+    step(TECHNIQUES_STEP, "running the techniques and the reference")
+    analysis = analyze(model, point, io, on_stage=lambda text: step(TECHNIQUES_STEP, text))
     t2 = time.perf_counter()
     progress(4, STAGES, "done")
     return Run(analysis, arm, t1 - t0, t2 - t1, built, compiling)
@@ -174,7 +175,7 @@ def build_analysis(target: str, **options) -> Analysis:
     return analyze_request(Request(target, **options))
 
 
-__all__ = ["STAGES", "Arm", "Progress", "Request", "Run", "analyze_request", "build", "build_analysis", "choose_io",
+__all__ = ["STAGES", "TECHNIQUES_STEP", "Arm", "Progress", "Request", "Run", "analyze_request", "build", "build_analysis", "choose_io",
            "choose_point", "compile_kernels", "label", "run", "with_params"]
 
 

@@ -43,16 +43,10 @@ from armrank.core.errors import InputError
 from armrank.core.model.numeric import ChainJoint, EndEffector, NumericChainModel, vec3
 
 INSTALL = "pip install 'armrank[mjcf]'"
-SUFFIXES = (".xml", ".mjcf")
-"""The suffixes of an MJCF target (a ``.xml`` whose root is ``<robot>`` is pointed at the URDF reader)."""
 # mjtJoint, mjtTrn, mjtDisableBit values (stable across MuJoCo 2 and 3)
 FREE, BALL, SLIDE, HINGE = 0, 1, 2, 3
 TRN_JOINT = 0
 DISABLE_GRAVITY = 1 << 6
-
-
-def is_mjcf(target: str) -> bool:
-    return target.lower().endswith(SUFFIXES)
 
 
 def import_mujoco() -> Any:

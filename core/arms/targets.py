@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 
+from armrank.core.arms.robot_files import is_mjcf
+from armrank.core.arms.robot_files import is_robot_file as is_robot_file  # where the front ends ask it
 from armrank.core.errors import InputError
 from armrank.core.model.protocol import ArmDynamics
 from armrank.core.numbers import MAX_PHYSICAL, number
@@ -48,8 +50,6 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
         model = _apply_params(urdf.model, sets, target)
         model.engine_reason = "URDF: numeric chain" if eng == "auto" else "requested (--engine numeric)"
         return model, urdf.actuated, None
-    from armrank.core.arms.mjcf import is_mjcf
-
     if is_mjcf(target):
         if n is not None:
             raise InputError("n", "an MJCF file fixes the number of joints", "omit --n (choose the chain with --base/--tip)")
@@ -86,13 +86,6 @@ def resolve(target: str, n: int | None = None, sets: dict[str, str] | None = Non
     model.engine_reason = "the paper's printed model: symbolic" + (" (requested)" if eng == "symbolic" else "")
     act = [j - 1 for j in p.default_actuated] if p.default_actuated is not None else None
     return model, act, None
-
-
-def is_robot_file(target: str) -> bool:
-    """Whether TARGET names a robot description (URDF or MJCF), built by the numeric engine only, with links to choose."""
-    from armrank.core.arms.mjcf import is_mjcf
-
-    return target.lower().endswith(".urdf") or is_mjcf(target)
 
 
 def is_path(target: str) -> bool:

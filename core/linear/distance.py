@@ -60,6 +60,14 @@ import numpy as np
 
 from .simplex import nelder_mead
 
+_SVD_VALUES: Callable | None
+try:  # the kernel of np.linalg.svd(M, compute_uv=False), the same numbers without its checks (half of its 18 us)
+    from numpy.linalg import _umath_linalg
+
+    _SVD_VALUES = _umath_linalg.svd
+except (ImportError, AttributeError):  # pragma: no cover - a numpy without it: np.linalg.svd
+    _SVD_VALUES = None
+
 REL = 2e-2  # certified relative accuracy: upper <= (1 + REL) * lower
 QUICK = 2_000  # sigma_min evaluations of the branch and bound tried before Gu's test (0 to go straight to it)
 MAX_ORDER = 288  # Gu's eigenproblem (order 2N^2) is solved by default up to this order: N <= 12 states
@@ -254,6 +262,16 @@ def _starts(ev: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([ev, ev.real.astype(complex), [0.0]]), grid
 
 
+def _distinct(z: np.ndarray) -> np.ndarray:
+    """``np.unique(z)`` of complex points, the same array bit for bit (sorted; of equal values, such as ``0.0`` and
+    ``-0.0``, the first): numpy 2's ``unique`` imports ``numpy.ma`` on its first call, 15 ms of ``armrank analyze``."""
+    z = np.asarray(z).ravel()
+    if z.size == 0 or np.isnan(z).any():
+        return np.unique(z)
+    s = z[np.argsort(z, kind="stable")]
+    return s[np.concatenate(([True], s[1:] != s[:-1]))]
+
+
 def _grid_minima(grid: np.ndarray, f: np.ndarray, k: int) -> np.ndarray:
     """Up to ``k`` nodes of the polar ``grid`` (values ``f``, same shape) below their 4 neighbours, best first."""
     pad = np.pad(f, 1, constant_values=np.inf)
@@ -296,7 +314,7 @@ def _upper(A: np.ndarray, B: np.ndarray, ev: np.ndarray, scale: float) -> tuple[
     starts, grid = _starts(ev, scale)
     fg = sigma_min(A, B, grid.ravel()).reshape(grid.shape)
     starts = np.concatenate([starts, _grid_minima(grid, fg, STARTS)])
-    starts = np.unique(np.round(starts.real, 12) + 1j * np.round(np.abs(starts.imag), 12))
+    starts = _distinct(np.round(starts.real, 12) + 1j * np.round(np.abs(starts.imag), 12))
     f0 = sigma_min(A, B, starts)
     count = grid.size + starts.size
     s, f, h, n = _compass(A, B, starts, f0, scale)
@@ -388,7 +406,7 @@ def _distance(A: np.ndarray, B: np.ndarray, rel: float, budget: int | None, max_
                            "the round-off of sigma_min is above the accuracy asked", tests)
         improved = False
         z = np.array([z0 for z1, z2 in t.pairs for z0 in (z1, (z1 + z2) / 2, z2)])
-        z = np.unique(z.real + 1j * np.abs(z.imag))
+        z = _distinct(z.real + 1j * np.abs(z.imag))
         fz = sigma_min(A, B, z)
         count += z.size
         for i in np.argsort(fz)[:PAIR_STARTS]:  # the lowest points of the pairs restart the local minimisation
@@ -521,7 +539,12 @@ def _polish(A: np.ndarray, B: np.ndarray, s0: complex, scale: float, step: float
     eye = np.hstack([np.eye(A.shape[0]), np.zeros(B.shape)])
 
     def fun(p: np.ndarray) -> float:  # sigma_min(A, B, [s]) for one s, without its batching
-        return float(np.linalg.svd(base - (p[0] + 1j * abs(p[1])) * eye, compute_uv=False)[-1])
+        M = base - (p[0] + 1j * abs(p[1])) * eye
+        if _SVD_VALUES is not None:
+            s = _SVD_VALUES(M, signature="D->d")[-1]
+            if s == s:  # else (no convergence: NaN) numpy's own call below raises LinAlgError
+                return float(s)
+        return float(np.linalg.svd(M, compute_uv=False)[-1])
 
     simplex = np.array([[s0.real, s0.imag], [s0.real + step, s0.imag], [s0.real, s0.imag + step]])
     r = nelder_mead(fun, simplex, xatol=1e-12 * max(scale, 1.0), fatol=1e-16, maxfev=200)

@@ -30,42 +30,56 @@ class _Budget(Exception):
 
 
 def nelder_mead(fun: Callable[[np.ndarray], float], simplex: np.ndarray, xatol: float, fatol: float, maxfev: int) -> Minimum:
-    """Minimise ``fun`` from ``simplex`` (``N + 1`` vertices of ``N`` coordinates)."""
-    sim = np.array(simplex, dtype=float)
-    N = sim.shape[1]
+    """Minimise ``fun`` from ``simplex`` (``N + 1`` vertices of ``N`` coordinates).
+
+    The vertices are lists of floats and the steps are taken coordinate by coordinate: the same float64 operations
+    as scipy's arrays (the centroid summed vertex by vertex, as numpy's reduction along the first axis does), in
+    a third of the time for the distance's two coordinates, where numpy's per-call overhead was most of it."""
+    sim = [[float(v) for v in row] for row in np.array(simplex, dtype=float)]
+    N = len(sim[0])
     calls = 0
 
-    def f(x: np.ndarray) -> float:
+    def f(x: list[float]) -> float:
         nonlocal calls
         if calls >= maxfev:
             raise _Budget
         calls += 1
-        return float(fun(np.copy(x)))
+        return float(fun(np.array(x)))
 
-    fsim = np.full(N + 1, np.inf)
+    fsim = [np.inf] * (N + 1)
     with contextlib.suppress(_Budget):  # out of evaluations: the simplex as far as it was evaluated
         for k in range(N + 1):
             fsim[k] = f(sim[k])
-    order = np.argsort(fsim)
-    sim, fsim = sim[order], fsim[order]
+    sim, fsim = _sorted(sim, fsim)
     while calls < maxfev:
-        if np.max(np.abs(sim[1:] - sim[0])) <= xatol and np.max(np.abs(fsim[0] - fsim[1:])) <= fatol:
+        best, fbest = sim[0], fsim[0]
+        if (all(abs(v[j] - best[j]) <= xatol for v in sim[1:] for j in range(N))
+                and all(abs(fbest - fv) <= fatol for fv in fsim[1:])):  # np.max(...) <= tol: false as well for a NaN
             break
         with contextlib.suppress(_Budget):  # the step ran out of evaluations: calls == maxfev ends the loop
             _step(f, sim, fsim, N)
-        order = np.argsort(fsim)
-        sim, fsim = sim[order], fsim[order]
-    return Minimum(sim[0], float(np.min(fsim)), calls)
+        sim, fsim = _sorted(sim, fsim)
+    return Minimum(np.array(sim[0]), float(np.min(fsim)), calls)
 
 
-def _step(f: Callable[[np.ndarray], float], sim: np.ndarray, fsim: np.ndarray, N: int) -> None:
+def _sorted(sim: list[list[float]], fsim: list[float]) -> tuple[list[list[float]], list[float]]:
+    """The vertices by value, ordered by ``np.argsort`` as scipy orders them (ties and NaNs included)."""
+    order = np.argsort(fsim)
+    return [sim[i] for i in order], [fsim[i] for i in order]
+
+
+def _step(f: Callable[[list[float]], float], sim: list[list[float]], fsim: list[float], N: int) -> None:
     """One iteration on the sorted simplex, in place: reflect the worst vertex through the centroid of
     the others; expand, accept, contract (outside or inside) or shrink towards the best vertex."""
-    xbar = np.add.reduce(sim[:-1], 0) / N
-    xr = 2 * xbar - sim[-1]
+    total = sim[0]
+    for row in sim[1:-1]:
+        total = [a + b for a, b in zip(total, row, strict=True)]
+    xbar = [a / N for a in total]
+    worst = sim[-1]
+    xr = [2 * a - b for a, b in zip(xbar, worst, strict=True)]
     fxr = f(xr)
     if fxr < fsim[0]:
-        xe = 3 * xbar - 2 * sim[-1]
+        xe = [3 * a - 2 * b for a, b in zip(xbar, worst, strict=True)]
         fxe = f(xe)
         sim[-1], fsim[-1] = (xe, fxe) if fxe < fxr else (xr, fxr)
         return
@@ -73,17 +87,17 @@ def _step(f: Callable[[np.ndarray], float], sim: np.ndarray, fsim: np.ndarray, N
         sim[-1], fsim[-1] = xr, fxr
         return
     if fxr < fsim[-1]:
-        xc = 1.5 * xbar - 0.5 * sim[-1]
+        xc = [1.5 * a - 0.5 * b for a, b in zip(xbar, worst, strict=True)]
         fxc = f(xc)
         if fxc <= fxr:
             sim[-1], fsim[-1] = xc, fxc
             return
     else:
-        xcc = 0.5 * xbar + 0.5 * sim[-1]
+        xcc = [0.5 * a + 0.5 * b for a, b in zip(xbar, worst, strict=True)]
         fxcc = f(xcc)
         if fxcc < fsim[-1]:
             sim[-1], fsim[-1] = xcc, fxcc
             return
     for j in range(1, N + 1):
-        sim[j] = sim[0] + 0.5 * (sim[j] - sim[0])
+        sim[j] = [a + 0.5 * (b - a) for a, b in zip(sim[0], sim[j], strict=True)]
         fsim[j] = f(sim[j])
