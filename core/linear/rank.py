@@ -129,8 +129,9 @@ def staircase(A: np.ndarray, B: np.ndarray, rtol: float | None = None) -> Stairc
 
     The tolerance reported is ``N^2 eps max(|A|_F, |B|_F)``: the absolute size of what AB01ND's
     relative default tolerance ``N^2 eps`` drops (``rtol``, when given and larger, in its place)."""
-    from slycot import ab01nd
+    from armrank.core.linear import slicot
 
+    ab01nd = slicot.ab01nd()
     N = A.shape[0]
     m = B.shape[1]
     normA = float(np.linalg.norm(A, "fro"))
