@@ -4,7 +4,7 @@ The machine is shared, so each round runs every command once, one after the othe
 is taken between medians of the same rounds.  Cases:
 
 - ``analyze``: ``armrank analyze scara`` (table view) against ``python -c "import numpy, sympy"``
-  (target <= 1.5x);
+  (target <= 1.5x), warm (bytecode written by an untimed first round) and cold (no bytecode, empty disk cache);
 - ``sweep2r``: ``armrank sweep <2R URDF> --over q1=-pi:pi:181 --over q2=-pi:pi:181 --technique
   reference --sensed ee --workers 1 -o sweep.json`` (the bench's 2R arm; target <= 5 s), beside
   the same sweep of the symbolic ``planar-chain --n 2`` preset;
@@ -44,11 +44,17 @@ ARMRANK = os.path.join(BIN, "armrank")
 
 CPU: dict[str, list[float]] = {}  # user + system seconds of each command's runs, beside the wall times
 
+# The commands run as a user's do: with bytecode.  PYTHONDONTWRITEBYTECODE (set in some shells and CI images) would
+# leave an editable checkout without any, and every run would compile armrank's ~70 modules again (0.2 s of a
+# 0.75 s `armrank analyze scara`); the untimed first round writes them.  The cold rows of the analyze case say what
+# a run without any bytecode costs.
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
-def timed(cmd: list[str]) -> float:
+
+def timed(cmd: list[str], env: dict[str, str] | None = None) -> float:
     c = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=ENV if env is None else env)
     wall = time.perf_counter() - t
     d = resource.getrusage(resource.RUSAGE_CHILDREN)
     CPU.setdefault(" ".join(cmd), []).append(d.ru_utime + d.ru_stime - c.ru_utime - c.ru_stime)
@@ -80,16 +86,42 @@ HEAD = ["| command | median wall (s) | best (s) | worst (s) | median CPU, user +
         "|---|---|---|---|---|---|"]
 
 
-def analyze_case(runs: int) -> list[str]:
+def analyze_case(runs: int, before: str | None = None) -> list[str]:
+    """``before``: a checkout of an earlier commit whose ``armrank analyze scara`` runs in the same rounds (``PYTHONPATH``)."""
     cmds = {"armrank analyze scara": [ARMRANK, "analyze", "scara"],
             "python -c 'import numpy, sympy'": [sys.executable, "-c", "import numpy, sympy"]}
-    t = rounds(cmds, runs)
-    a, b = (statistics.median(v) for v in t.values())
-    lines = HEAD + [row(f"`{k}`", v, cmds[k]) for k, v in t.items()]
+    old = {} if before is None else {"before: armrank analyze scara": ["env", f"PYTHONPATH={before}", sys.executable, "-m",
+                                                                        "armrank", "analyze", "scara"]}
+    t = rounds({**cmds, **old}, runs)
+    a, b = (statistics.median(t[k]) for k in cmds)
+    lines = HEAD + [row(f"`{k}`", v, {**cmds, **old}[k]) for k, v in t.items()]
+    if before is not None:
+        lines += ["", f"before / now (wall-time medians): {statistics.median(t['before: armrank analyze scara']) / b:.2f}x "
+                      f"`import numpy, sympy` before, {a / b:.2f}x now"]
     ratio = a / b
     cpu = cpu_median(cmds["armrank analyze scara"]) / cpu_median(cmds["python -c 'import numpy, sympy'"])
     lines += ["", f"ratio of the wall-time medians: **{ratio:.2f}x** (target <= 1.5x: "
                   f"{'met' if ratio <= 1.5 else f'missed by {ratio - 1.5:.2f}x'}); of the CPU-time medians {cpu:.2f}x"]
+    return lines + [""] + cold_case(cmds, min(runs, 3))
+
+
+def cold_case(cmds: dict[str, list[str]], runs: int) -> list[str]:
+    """The same commands on a fresh machine: no bytecode of any module (each run with an empty
+    ``PYTHONPYCACHEPREFIX``: numpy, sympy and armrank compiled from source, as after ``pip install --no-compile``) and
+    an empty armrank disk cache (``ARMRANK_CACHE_DIR``: the typeset equations of reports; ``analyze`` reads none).
+    Interleaved like the warm rounds, without a warm-up."""
+    out: dict[str, list[float]] = {k: [] for k in cmds}
+    CPU.clear()
+    for _ in range(runs):
+        for k, cmd in cmds.items():
+            with tempfile.TemporaryDirectory(prefix="armrank-cold-") as d:
+                os.mkdir(os.path.join(d, "cache"))
+                out[k].append(timed(cmd, {**ENV, "PYTHONPYCACHEPREFIX": os.path.join(d, "pyc"),
+                                          "ARMRANK_CACHE_DIR": os.path.join(d, "cache")}))
+    a, b = (statistics.median(v) for v in out.values())
+    lines = ["Cold (first run on a fresh machine: no bytecode anywhere, empty disk cache):", ""]
+    lines += HEAD + [row(f"`{k}`, cold", v, cmds[k]) for k, v in out.items()]
+    lines += ["", f"cold ratio of the wall-time medians: **{a / b:.2f}x**"]
     return lines
 
 
@@ -150,7 +182,10 @@ def chain_case(runs: int, before: str | None = None) -> list[str]:
             ["env", "-u", "OPENBLAS_NUM_THREADS", "-u", "OMP_NUM_THREADS", "-u", "MKL_NUM_THREADS", f"PYTHONPATH={before}",
              sys.executable, *six],
         "before, OPENBLAS_NUM_THREADS=1: armrank analyze planar-chain --n 6 --format json":
-            ["env", "OPENBLAS_NUM_THREADS=1", f"PYTHONPATH={before}", sys.executable, *six]}
+            ["env", "OPENBLAS_NUM_THREADS=1", f"PYTHONPATH={before}", sys.executable, *six],
+        "before, thread variables unset: armrank analyze planar-chain --n 30 --format json":
+            ["env", "-u", "OPENBLAS_NUM_THREADS", "-u", "OMP_NUM_THREADS", "-u", "MKL_NUM_THREADS", f"PYTHONPATH={before}",
+             sys.executable, *six[:-3], "30", "--format", "json"]}
     cmds = {**old, "armrank analyze planar-chain --n 6 --format json": [ARMRANK, "analyze", "planar-chain", "--n", "6", "--format", "json"],
             "armrank analyze planar-chain --n 30 --format json": [ARMRANK, "analyze", "planar-chain", "--n", "30", "--format", "json"],
             "OPENBLAS_NUM_THREADS=2 armrank analyze planar-chain --n 6 --format json":
@@ -177,7 +212,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--load", action="store_true", help="one nice -n 10 busy loop per core beside the run (bench/load.py)")
     ap.add_argument("--runs", type=int, default=7)
     ap.add_argument("--md", default=None, help="write the tables to this markdown file")
-    ap.add_argument("--before", default=None, help="chain: a checkout of an earlier commit to time beside (PYTHONPATH)")
+    ap.add_argument("--before", default=None, help="analyze, chain: a checkout of an earlier commit to time beside (PYTHONPATH)")
     a = ap.parse_args(argv)
     with busy(None if a.load else 0) as loops:
         lines = _cases(a)
@@ -193,7 +228,7 @@ def _cases(a) -> list[str]:
     lines = [f"machine: {platform.machine()}, {os.cpu_count()} cores (shared), Python {platform.python_version()}, "
              f"load average {os.getloadavg()[0]:.2f} at the start; median of {a.runs} interleaved runs", ""]
     if a.case in ("analyze", "all"):
-        lines += ["### Start-up", ""] + analyze_case(a.runs) + [""]
+        lines += ["### Start-up", ""] + analyze_case(a.runs, a.before) + [""]
     if a.case in ("sweep2r", "all"):
         lines += ["### The 181 x 181 2R sweep, whole process, one worker", ""] + sweep_case(a.runs) + [""]
     if a.case in ("dh", "all"):
