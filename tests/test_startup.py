@@ -18,10 +18,9 @@ from conftest import REPO
 
 # Loaded by `armrank analyze scara` before this issue, never needed by it: the URDF and MJCF readers (and XML) to
 # tell a preset name from a robot file, the PDF writer's modules (logging) for `report --help`'s list of formats,
-# numpy.ma for np.unique's first call, slycot's package init (importlib.metadata) for one routine.
+# numpy.ma for np.unique's first call.
 NOT_FOR_A_PRESET = ("armrank.core.arms.mjcf", "armrank.core.arms.urdf", "armrank.core.arms.urdf_xml", "xml.etree.ElementTree",
-                    "armrank.reports.render", "armrank.reports.pdf", "logging", "numpy.ma", "scipy", "slycot",
-                    "importlib.metadata")
+                    "armrank.reports.render", "armrank.reports.pdf", "logging", "numpy.ma", "scipy")
 
 PROBE = """
 import atexit, gc, sys
@@ -129,30 +128,3 @@ def test_json_of_a_preset_is_unchanged_by_the_start_up_work():
     _, _, out = _probe("analyze", "two-link", "--format", "json")
     assert json.loads(out) == json.loads(analysis_json(build_analysis("two-link")))
     assert out == analysis_json(build_analysis("two-link"))
-
-
-SLYCOT_AFTER = """
-import sys
-import numpy as np
-from armrank.core.linear import slicot
-from armrank.core.linear.rank import staircase
-routine = slicot.ab01nd()
-assert "slycot" not in sys.modules and "_armrank_slycot.analysis" in sys.modules
-A, B = np.array([[0.0, 1.0], [-2.0, -0.1]]), np.array([[0.0], [1.0]])
-st = staircase(A, B)
-import slycot, control  # the package whole, as if armrank had not loaded anything of it
-assert slycot.__version__ and slycot.ab01nd is not routine and slycot.analysis.ab01nd is not routine
-ours = routine(2, 1, np.array(A, order="F"), np.array(B, order="F"), jobz="I", tol=0.0)
-theirs = slycot.ab01nd(2, 1, np.array(A, order="F"), np.array(B, order="F"), jobz="I", tol=0.0)
-assert all(np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(ours, theirs, strict=True))
-assert st.dim == 2 and int(np.linalg.matrix_rank(control.ctrb(A, B))) == 2
-print("ok")
-"""
-
-
-def test_slycot_routine_is_slycots_and_leaves_the_package_alone():
-    """core/linear/slicot.py: AB01ND without slycot's package init; a later `import slycot` (python-control's) loads it whole."""
-    pytest.importorskip("control")
-    r = subprocess.run([sys.executable, "-c", SLYCOT_AFTER], capture_output=True, text=True, cwd=REPO, timeout=300,
-                       env={"PYTHONSAFEPATH": "1", "PATH": "/usr/bin:/bin", "HOME": "/tmp"})
-    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr

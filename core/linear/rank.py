@@ -129,9 +129,8 @@ def staircase(A: np.ndarray, B: np.ndarray, rtol: float | None = None) -> Stairc
 
     The tolerance reported is ``N^2 eps max(|A|_F, |B|_F)``: the absolute size of what AB01ND's
     relative default tolerance ``N^2 eps`` drops (``rtol``, when given and larger, in its place)."""
-    from armrank.core.linear import slicot
+    from slycot import ab01nd
 
-    ab01nd = slicot.ab01nd()
     N = A.shape[0]
     m = B.shape[1]
     normA = float(np.linalg.norm(A, "fro"))
