@@ -43,7 +43,7 @@ def main(path: str) -> None:
             "u": {"type": "array", "items": num}, "equilibrium": {"type": "boolean"}, "solved_passive": {"type": "boolean"},
             "lel_sigma_min": nonneg, "techniques": {"anyOf": [{"type": "null"}, {"type": "object", "additionalProperties": tech}]}}}
         schema = {"type": "object", "required": ["schema", "arm", "axes", "points"], "properties": {
-            "schema": {"const": "armrank.sweep/1"},
+            "schema": {"enum": ["armrank.sweep/1", "armrank.sweep/2"]},
             "arm": {"type": "object", "properties": {"name": {"type": "string"}, "n": {"type": "integer", "minimum": 1, "maximum": 30}}},
             "axes": {"type": "array", "minItems": 1, "items": {"type": "object", "properties": {
                 "name": {"type": "string"}, "kind": {"enum": ["q", "param"]}, "values": {"type": "array", "items": num}}}},
@@ -80,7 +80,7 @@ def main(path: str) -> None:
             name: str
             n: Annotated[int, Meta(ge=1, le=30)]
 
-        Grid = msgspec.defstruct("Grid", [("schema", Literal["armrank.sweep/1"]), ("arm", Arm), ("axes", list[Axis]),
+        Grid = msgspec.defstruct("Grid", [("schema", Literal["armrank.sweep/1", "armrank.sweep/2"]), ("arm", Arm), ("axes", list[Axis]),
                                           ("points", list[Point | None])])  # type: ignore[valid-type]
         t0 = time.perf_counter()
         msgspec.json.decode(text, type=Grid)

@@ -263,7 +263,7 @@ def nonlinear_dict(r: AccessibilityResult | LELResult | NotComputed) -> dict:
             "closed_loop_check": None if r.closed_loop_check is None else _closed_loop_dict(r.closed_loop_check)}
 
 
-# --- sweeps (core/sweep): the grid file armrank.sweep/1 ---------------------------------------------------------
+# --- sweeps (core/sweep): the grid file armrank.sweep/2 ---------------------------------------------------------
 def margins_dict(m: TestMargins, prefix: str) -> dict:
     """One rank test at a grid point as the flat keys of the sweep JSON: ``ctrb_full``, ``ctrb_rank`` ... (``prefix``
     ctrb | obsv); the staircase margin and the distance only where they were computed."""
@@ -295,7 +295,7 @@ def sweep_point_dict(p: SweepPoint) -> dict:
 
 
 def sweep_dict(res: SweepResult) -> dict:
-    """The grid file (``armrank.sweep/1``, read back by :mod:`armrank.core.sweep.gridfile`): the target as the command
+    """The grid file (``armrank.sweep/2``, read back by :mod:`armrank.core.sweep.gridfile`): the target as the command
     line builds it (none for an arm that lives only in the editor, or with parameter values set on the model), the
     axes, motors, outputs and point, and every point in grid order (``null``: not computed)."""
     from armrank.core.sweep.grid import SCHEMA
