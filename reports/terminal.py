@@ -113,20 +113,24 @@ def distance_cell(rt) -> Text:
 
 
 def modes_cell(rt, n: int) -> Text:
-    """The uncontrollable (unobservable) modes of a rank test and the states they live in: ``0: q2 and dq2``."""
+    """The uncontrollable (unobservable) modes of a rank test and the states they move: ``s = 0: moves q2, dq2``."""
     modes = test_view(rt).modes
     return Text(modes, style="" if modes != "none" else "dim")
 
 
 def why_text(a) -> Text:
-    """Why the techniques disagree, one entry per applicable technique (the reference last): what it says,
-    whether the reference says the same, the modes it loses and the states they move, and the blocks of
-    ``A0, B0`` it changed (the comparison rows "uncontr. modes", "unobs. modes", "vs reference" as lines,
-    for the terminal UI's summary, where a table of them would not fit 80 columns)."""
+    """Why the techniques disagree, one entry per technique (the reference last): what it says, whether the
+    reference says the same, the modes it loses and the states they move, and the blocks of ``A0, B0`` it
+    changed (the comparison rows "uncontr. modes", "unobs. modes", "vs reference" as lines, for the terminal
+    UI's summary, where a table of them would not fit 80 columns); a technique that does not apply says so
+    and why (its own reason: the linear technique's Remark 2 for a prismatic joint)."""
     t = Text()
     t.append("why the techniques disagree\n", style="bold")
     for s in summaries(a):
         if not s.applicable or s.controllability is None or s.observability is None:
+            t.append(f"• {s.short}", style="bold")
+            t.append(": not applicable", style="yellow")
+            t.append(f": {s.reason}\n" if s.reason else "\n")
             continue
         t.append(f"• {s.short}", style="bold")
         t.append(f": {s.verdict}")
@@ -134,9 +138,9 @@ def why_text(a) -> Text:
             t.append({True: " (agrees)", False: " (disagrees with the reference)", "undecided": " (undecided)"}[s.agrees],
                      style={True: "green", False: "bold red", "undecided": "yellow"}[s.agrees])
         t.append("\n")
-        for label, tv in (("uncontrollable modes", s.controllability), ("unobservable modes", s.observability)):
+        for label, tv in (("uncontrollable", s.controllability), ("unobservable", s.observability)):
             if tv.modes != "none":
-                t.append(f"  {label}: {tv.modes}\n")
+                t.append(f"  {label} mode{'s' if ';' in tv.modes else ''} {tv.modes}\n")
         if not s.is_reference:
             t.append("  changed: " + ("; ".join(s.dropped) or "same A0, B0") + "\n", style="" if s.dropped else "dim")
     return t

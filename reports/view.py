@@ -36,7 +36,7 @@ class TestView:
     gap: float | None
     distance: str | None  # the bracket in a few characters (None: not computed)
     distance_certified: bool | None
-    modes: str  # "0: dq1 and dq2", or "none"
+    modes: str  # "s = 0: moves dq1, dq2", or "none" (:func:`modes_words`)
     warnings: tuple[str, ...]
     singular_values: tuple[float, ...] = ()  # of C0 (O0), those at round-off written as the JSON writes them
 
@@ -124,9 +124,38 @@ def distance_text(d: Distance | None) -> tuple[str | None, bool | None]:
     return bracket_text(up, lo, bool(d.certified)), bool(d.certified)
 
 
-def test_view(rt) -> TestView:
-    from armrank.core.linear.modes import modes_text
+def modes_words(modes, n: int) -> str:
+    """A rank test's ``modes_moved`` (each an eigenvalue ``[re, im]`` and the 0-based states its PBH vector lives in,
+    ``z = (q, dq)``) as the views write them: ``s = 0: moves dq1, dq2; s = ±7.004j: moves q1, q2, dq1, dq2``;
+    ``none`` when there is no such mode."""
+    from armrank.core.linear.modes import eigenvalue_text
 
+    if not modes:
+        return "none"
+    names = [", ".join(f"q{i + 1}" if i < n else f"dq{i - n + 1}" for i in m.states) for m in modes]
+    return "; ".join(f"s = {eigenvalue_text(*m.eigenvalue)}: moves {w}" for m, w in zip(modes, names, strict=True))
+
+
+CORE_UNITS = "in the units of the state: rad, rad/s, m, m/s"  # the distance sentence of core/linear/distance.py
+
+
+def state_units(joint_types) -> str:
+    """The units of the state ``z = (q, dq)`` of an arm with these joints (``R`` revolute, ``P`` prismatic):
+    ``rad, rad/s`` for revolute joints only, ``m, m/s`` for prismatic only, both for a mix."""
+    prismatic, revolute = "P" in joint_types, any(t != "P" for t in joint_types)
+    return ", ".join((["rad, rad/s"] if revolute else []) + (["m, m/s"] if prismatic else []))
+
+
+def arm_words(text: str, joint_types) -> str:
+    """A core sentence as the arm reads it: the distance's "units of the state" names only the units of the
+    arm's joints (the core writes all four; the canonical JSON keeps the core's text)."""
+    if CORE_UNITS not in text or not joint_types:
+        return text
+    return text.replace(CORE_UNITS, "in the units of the state: " + state_units(joint_types))
+
+
+def test_view(rt, joint_types=()) -> TestView:
+    """One rank test as the views show it; ``joint_types`` (the arm's) word its warnings' units (:func:`arm_words`)."""
     det = rt.details
     dist, certified = distance_text(det.distance)
     from armrank.reports.precision import to_quantum
@@ -134,8 +163,8 @@ def test_view(rt) -> TestView:
     tol = float(rt.tolerance)
     sv = tuple(to_quantum(float(x), tol) if tol > 0 else float(x) for x in rt.singular_values)
     return TestView(rt.kind, rt.rank, rt.required, rt.full, rt.verdict, rt.word, rt.method, det.decision or "",
-                    rt.tolerance, rt.gap, dist, certified, modes_text(det.modes_moved, rt.required // 2),
-                    tuple(rt.warnings), sv)
+                    rt.tolerance, rt.gap, dist, certified, modes_words(det.modes_moved, rt.required // 2),
+                    tuple(arm_words(w, joint_types) for w in rt.warnings), sv)
 
 
 def _difference(x: float | None, M) -> float | None:
@@ -154,18 +183,19 @@ def _difference(x: float | None, M) -> float | None:
 def summaries(a) -> list[TechniqueSummary]:
     """Every technique of ``a`` in :func:`order`, the reference last."""
     comps = {c.technique: c for c in a.comparisons}
+    joints = tuple(a.model.joint_types)
     out = []
     for tid in order(a):
         r = a.techniques[tid]
         cp = comps.get(tid)
         compared = cp is not None and cp.max_abs_diff_A0 is not None
-        ctr = test_view(r.controllability) if r.applicable and r.controllability is not None else None
-        obs = test_view(r.observability) if r.applicable and r.observability is not None else None
+        ctr = test_view(r.controllability, joints) if r.applicable and r.controllability is not None else None
+        obs = test_view(r.observability, joints) if r.applicable and r.observability is not None else None
         out.append(TechniqueSummary(
             tid, r.title, short(tid), r.equations, cp is None, r.applicable, r.reason, r.verdict, ctr, obs, compared,
             _difference(cp.max_abs_diff_A0 if cp else None, r.A0), _difference(cp.max_abs_diff_B0 if cp else None, r.B0),
             agreement(cp.same_controllability, cp.same_observability) if compared and cp is not None else None,
-            tuple(cp.dropped) if cp else (), tuple(r.warnings)))
+            tuple(cp.dropped) if cp else (), tuple(arm_words(w, joints) for w in r.warnings)))
     return out
 
 
@@ -183,15 +213,18 @@ class Warning_:
         return f"[{self.source_short}] {self.text}" if self.source else self.text
 
     def titled(self) -> str:
-        """``Title, kind: text`` (the reports)."""
+        """``Title, kind: text`` (the reports); a rank test's text that already starts with its kind
+        (``observability: the nearest ...``) is not prefixed twice."""
         if not self.source:
             return self.text
+        if self.kind and self.text.startswith(self.kind + ": "):
+            return f"{self.source}, {self.text}"
         return f"{self.source}{', ' + self.kind if self.kind else ''}: {self.text}"
 
 
 def warnings(a) -> list[Warning_]:
     """The analysis's warnings, then each technique's and its rank tests'."""
-    out = [Warning_(w) for w in a.warnings]
+    out = [Warning_(arm_words(w, tuple(a.model.joint_types))) for w in a.warnings]
     for s in summaries(a):
         out += [Warning_(w, s.title, s.short) for w in s.warnings]
         if s.applicable and s.controllability is not None and s.observability is not None:

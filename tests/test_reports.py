@@ -447,3 +447,60 @@ def test_figure_one_without_inputs_starts_with_a_velocity():
     assert ex.caption.startswith("an initial velocity of 0.05 (rad/s or m/s) on every joint")
     assert not _moves(sim.nonlinear, 0.1 * OFFSET)
     assert not any(_moves(z, 0.1 * OFFSET) for z in sim.linear.values())
+
+
+@pytest.fixture(scope="module")
+def pendubot():
+    """The pendubot at the origin: its rank tests' warnings start with their kind (``observability: the nearest ...``)."""
+    from armrank.core.analysis.pipeline import Request, analyze_request
+
+    return analyze_request(Request("pendubot"))
+
+
+def _kind_warnings(a) -> list[str]:
+    """The core's rank-test warnings that begin with their own kind (the words a report must not repeat)."""
+    return [w for r in a.techniques.values() if r.applicable for t in (r.controllability, r.observability)
+            for w in t.warnings if w.startswith(t.kind + ": ")]
+
+
+def test_reports_name_a_rank_test_once_and_only_the_arms_units(pendubot):
+    """Issue 27: the PDF read "Linear technique, observability: observability: the nearest ..." and named
+    "rad, rad/s, m, m/s" on an all-revolute arm; every format takes its words from reports/view.py."""
+    from armrank.reports.html import render_html
+    from armrank.reports.latex import render_latex
+    from armrank.reports.markdown import render_markdown
+
+    core = _kind_warnings(pendubot)
+    nearest = next(w for w in core if w.startswith("observability: the nearest unobservable arm"))
+    assert nearest.endswith("in the units of the state: rad, rad/s, m, m/s)")  # the core's sentence, kept in the JSON
+    for text in (render_html([pendubot]), render_markdown([pendubot], stamp="x"), render_latex([pendubot], stamp="x")):
+        for kind in ("controllability", "observability"):
+            assert f"{kind}: {kind}:" not in text
+        assert "Linear technique, observability: the nearest unobservable arm" in text
+        assert "units of the state: rad, rad/s)" in text and "rad/s, m, m/s" not in text
+    md = render_markdown([pendubot], stamp="x")
+    assert "| Modified linear technique | uncontrollable, observable | no | s = 0: moves dq1, dq2 | none |" in md
+
+
+def test_state_units_follow_the_joints():
+    from armrank.reports.view import CORE_UNITS, arm_words, state_units
+
+    assert state_units(["R", "R"]) == "rad, rad/s"
+    assert state_units(["P"]) == "m, m/s"
+    assert state_units(("R", "R", "P")) == "rad, rad/s, m, m/s"
+    assert arm_words(f"a perturbation away ({CORE_UNITS})", ("P", "P")) == "a perturbation away (in the units of the state: m, m/s)"
+    assert arm_words("no units here", ("R",)) == "no units here"
+
+
+@pytest.mark.slow  # a WeasyPrint rendering of the pendubot's report (seconds)
+def test_pdf_names_a_rank_test_once(pendubot):
+    """The PDF itself (the text a reader sees, through pypdf): no "observability: observability:"."""
+    from armrank.reports.html import render_html
+    from armrank.reports.pdf import html_to_pdf
+
+    text = " ".join(pdf_text(html_to_pdf(render_html([pendubot])))[0].split())
+    for kind in ("controllability", "observability"):
+        assert f"{kind}: {kind}" not in text
+    assert "Linear technique, observability: the nearest unobservable arm" in text
+    assert "Modified linear technique, controllability: the float64 staircase" in text
+    assert "units of the state: rad, rad/s)" in text

@@ -76,6 +76,7 @@ def fill_summary(table: DataTable, a) -> None:
     """The comparison of results at the operating point (the paper's III.D / IV.D), one column per technique,
     the reference first."""
     table.clear(columns=True)
+    table.fixed_columns = 2  # the row names and the reference stay when the techniques' columns scroll sideways
     table.add_column("", key="row")
     cols = order(a)
     shown = summary_order(a)
@@ -125,7 +126,10 @@ class TechniqueColumn(VerticalScroll):
                 b.append("\n")
         self.matrix_width = max((len(line) for line in b.plain.splitlines()), default=0)
         self.query_one(f"#body-{self.tid}", Static).update(b)
-        ws = list(r.warnings) + (r.controllability.warnings + r.observability.warnings if r.applicable else [])
+        from armrank.reports.view import summaries
+
+        sv = next(x for x in summaries(a) if x.id == self.tid)  # the warnings as every view words them
+        ws = list(sv.warnings) + ([w for t in sv.tests() for w in t.warnings] if sv.controllability and sv.observability else [])
         w = Text()
         if ws:
             w.append("warnings\n", style="bold yellow")
