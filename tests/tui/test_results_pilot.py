@@ -416,3 +416,56 @@ async def test_the_palette_offers_every_footer_action_and_every_export_format():
         from armrank.tui.screens.sweep import SweepScreen
 
         assert isinstance(app.screen, SweepScreen)
+
+
+@sync
+async def test_after_an_io_change_the_summary_comes_back_at_its_headline():
+    """Issue 27: read down to the warnings, `i` -> apply: the new analysis was shown scrolled where the old one
+    was read (and its table scrolled sideways); a new analysis is read from its verdict."""
+    from textual.widgets import DataTable
+
+    app = make_app(first="pendubot")
+    async with app.run_test(size=(80, 24)) as pilot:
+        scr = await wait_analysis(pilot)
+        pane = scr.query_one("#summary-scroll")
+        table = scr.query_one("#summary-table", DataTable)
+        await pilot.press("tab")  # the summary pane
+        await pilot.pause()
+        assert scr.focused is pane and pane.max_scroll_y > 10
+        pane.scroll_to(y=pane.max_scroll_y, animate=False)  # down to the warnings
+        table.scroll_to(x=table.max_scroll_x, animate=False)
+        await pilot.pause()
+        assert pane.scroll_y > 10
+        await pilot.press("i")
+        await pilot.pause()
+        await pilot.press("tab", "down", "space", "ctrl+s")  # untick the sensor q2, apply
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.io.sensed == ["q1"]
+        assert pane.scroll_y == 0 and table.scroll_x == 0
+        assert scr.query_one("#headline").region.y == pane.region.y  # the verdict is the first line in sight
+
+
+@sync
+async def test_the_summary_lists_a_technique_that_does_not_apply_and_the_arms_own_units():
+    """Issue 27: "why the techniques disagree" skipped the SCARA's linear technique without its reason, and the
+    pendubot (revolute joints only) was told its distances are in "rad, rad/s, m, m/s"."""
+    from textual.widgets import Static
+
+    from armrank.tui.widgets.verdicts import TechniqueColumn
+
+    app = make_app()
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("enter")  # scara
+        scr = await wait_analysis(pilot)
+        why = str(scr.query_one("#why", Static).render())
+        assert f"• linear: not applicable: {scr.analysis.techniques['linear'].reason}" in why
+        await pilot.press("escape")
+        await pilot.pause()
+        await pilot.press(*["down"] * 6, "enter")  # pendubot
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.model.name == "pendubot" and set(scr.analysis.model.joint_types) == {"R"}
+        warns = str(scr.query_one("#warnings", Static).render())
+        assert "in the units of the state: rad, rad/s)" in warns and "m/s" not in warns
+        card = str(scr.query_one("#col-reference", TechniqueColumn).query_one("#warn-reference", Static).render())
+        assert "in the units of the state: rad, rad/s)" in card and "m/s" not in card
+        assert "uncontrollable mode s = 0: moves dq1, dq2" in str(scr.query_one("#why", Static).render())

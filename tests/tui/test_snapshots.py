@@ -107,3 +107,32 @@ def test_parameters_tab_planar_chain(snap_compare, size):
         await pilot.pause()
 
     assert snap_compare(make_app(show_timings=False), terminal_size=size, run_before=run_before)
+
+
+def test_model_tab_pendubot_80x24(snap_compare):
+    """Issue 27: the Model tab's heading wraps at 80 columns (it was cut), the W matrix drawn whole beside the
+    scrollbar the pane's keys move, the keys named under the heading."""
+
+    async def run_before(pilot):
+        await _open(["down"] * 6 + ["enter"])(pilot)
+        await pilot.press("5")
+        await pilot.pause()
+
+    assert snap_compare(make_app(show_timings=False), terminal_size=(80, 24), run_before=run_before)
+
+
+def test_summary_pendubot_off_equilibrium_80x24(snap_compare):
+    """The pendubot at q = pi/2, 0 at 80 columns: the headline, the reference column first and whole, the
+    technique columns beyond the screen scrolled to by ctrl+pagedown in the summary pane (the row names and
+    the reference column stay)."""
+
+    async def run_before(pilot):
+        await _open(["down"] * 6 + ["enter"])(pilot)
+        scr = pilot.app.screen
+        scr.request = scr.request.with_choice(at="q=pi/2,0")  # as the operating-point dialog applies it
+        scr.start()
+        await wait_analysis(pilot)
+        await pilot.press("tab", "ctrl+pagedown")
+        await pilot.pause()
+
+    assert snap_compare(make_app(show_timings=False), terminal_size=(80, 24), run_before=run_before)

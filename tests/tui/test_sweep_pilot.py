@@ -53,7 +53,7 @@ async def test_open_urdf_and_sweep_the_elbow(urdf2):
         assert scr.query_one("#col-reference", TechniqueColumn).verdict == ("controllable", "observable")
         await pilot.press("5")  # the model tab of a numeric chain: W and X at the point, no symbolic terms
         await pilot.pause()
-        assert "numeric model" in str(scr.query_one("#model-text", Static).render())
+        assert "numeric model" in str(scr.query_one("#model-head", Static).render())
         await pilot.press("s")
         await pilot.pause()
         sw = app.screen

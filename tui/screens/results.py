@@ -33,11 +33,37 @@ from armrank.tui.fields import describe
 from armrank.tui.messages import ExportReport
 from armrank.tui.session import check_param
 from armrank.tui.widgets.armpane import WIDE, ArmPane
-from armrank.tui.widgets.model_text import model_text
+from armrank.tui.widgets.model_text import model_parts
 from armrank.tui.widgets.number_input import ParamInput
 from armrank.tui.widgets.verdicts import TechniqueColumn, all_warnings, cards_per_row, fill_summary, headline, order, rank_text, short, why_text
 
 TABS = ("summary", "techniques", "ranks", "audit", "model", "params")
+
+
+class SummaryScroll(VerticalScroll):
+    """The summary pane: up/down scroll it, left/right (ctrl+pageup / ctrl+pagedown a page) scroll its
+    comparison table's technique columns sideways, the row names and the reference column staying (a table
+    wider than the screen: the pendubot at q=pi/2,0 at 80 columns); home goes back to the headline."""
+
+    def _table(self) -> DataTable:
+        return self.query_one("#summary-table", DataTable)
+
+    def action_scroll_left(self) -> None:
+        self._table().scroll_left(animate=False)
+
+    def action_scroll_right(self) -> None:
+        self._table().scroll_right(animate=False)
+
+    def action_page_left(self) -> None:
+        self._table().scroll_page_left(animate=False)
+
+    def action_page_right(self) -> None:
+        self._table().scroll_page_right(animate=False)
+
+    def to_top(self) -> None:
+        """Back to the headline and the table's first columns (a new analysis is read from its verdict)."""
+        self.scroll_home(animate=False)
+        self._table().scroll_to(x=0, animate=False)
 
 
 class ResultsScreen(Screen):
@@ -108,7 +134,7 @@ class ResultsScreen(Screen):
             # one focus stop per thing on the screen, in screen order: a pane that only scrolls is a stop
             # (its keys scroll it, focus tints it); a pane of widgets leaves the stops to them
             with TabPane("Summary", id="summary"), Horizontal(id="summary-row"):
-                with VerticalScroll(id="summary-scroll", classes="scroll-stop"):
+                with SummaryScroll(id="summary-scroll", classes="scroll-stop"):
                     yield Static("", id="headline")  # the verdict in one line
                     yield DataTable(id="summary-table", cursor_type="none", zebra_stripes=True)
                     yield Static("", id="warnings")
@@ -123,7 +149,9 @@ class ResultsScreen(Screen):
                 yield Static("", id="audit-intro")
                 yield DataTable(id="audit-table", cursor_type="row")
             with TabPane("Model W V X", id="model"):
-                yield ScrollableContainer(Static("", id="model-text"), id="model-scroll", classes="scroll-stop")
+                # the heading and notes wrap to the screen; the matrices are never wrapped: the pane scrolls them
+                yield ScrollableContainer(Static("", id="model-head", classes="pane-prose"), Static("", id="model-text"),
+                                          Static("", id="model-notes", classes="pane-prose"), id="model-scroll", classes="scroll-stop")
             with TabPane("Parameters", id="params"):
                 yield VerticalScroll(Static("", id="params-intro"), Vertical(id="params-form"), id="params-scroll", can_focus=False)
         yield Footer(show_command_palette=False)  # every key fits 80 columns; ctrl+p still opens the palette (help)
@@ -179,6 +207,7 @@ class ResultsScreen(Screen):
 
     async def watch_analysis(self) -> None:
         await self.show()
+        self.query_one("#summary-scroll", SummaryScroll).to_top()  # a new analysis reads from its headline
         self.running = False
 
     async def watch_digits(self) -> None:
@@ -296,7 +325,10 @@ class ResultsScreen(Screen):
             rt.append_text(rank_text(a, tid, self.digits))
         self.query_one("#ranks-text", Static).update(rt)
         self._show_audit(a)
-        self.query_one("#model-text", Static).update(model_text(a, self.digits))
+        head, body, notes = model_parts(a, self.digits)
+        self.query_one("#model-head", Static).update(head)
+        self.query_one("#model-text", Static).update(body)
+        self.query_one("#model-notes", Static).update(notes)
         await self._show_params(a)
 
     def _show_columns(self, a) -> None:

@@ -104,7 +104,8 @@ class SweepScreen(Screen):
             yield Label("map over", id="sweep-over2-label")
             yield OrderedInput("", placeholder=OVER2_EXAMPLE, id="sweep-over2", compact=True)
             yield Button("Export", id="sweep-export", compact=True)
-            yield Label("ctrl+r, f5 or enter runs; escape stops; ctrl+s exports; ? help", id="sweep-run-hint")
+            # what the footer does not say, short enough for 80 columns beside the map field (ctrl+r, ctrl+s and ? are there)
+            yield Label("enter or f5 runs; escape stops", id="sweep-run-hint")
         yield Label("", id="sweep-error", classes="error", markup=False)
         with Horizontal(id="sweep-progress-row"):
             yield ProgressBar(total=1, show_eta=False, id="sweep-progress")
