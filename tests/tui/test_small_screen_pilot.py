@@ -173,6 +173,10 @@ async def test_model_tab_heading_wraps_and_its_matrices_scroll_by_keys_at_80x24(
         await pilot.press("ctrl+pageup", "left", "left")
         await pilot.pause()
         assert pane.scroll_x == 0
+        await pilot.press("3", "tab")  # the rank tests: C0 and O0 drawn whole in a pane that scrolls, the same keys named
+        await pilot.pause()
+        ranks = scr.query_one("#ranks-scroll")
+        assert scr.focused is ranks and str(scr.query_one("#ranks-text", Static).render()).startswith(SCROLL_KEYS)
 
 
 @sync

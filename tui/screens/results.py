@@ -33,7 +33,7 @@ from armrank.tui.fields import describe
 from armrank.tui.messages import ExportReport
 from armrank.tui.session import check_param
 from armrank.tui.widgets.armpane import WIDE, ArmPane
-from armrank.tui.widgets.model_text import model_parts
+from armrank.tui.widgets.model_text import SCROLL_KEYS, model_parts
 from armrank.tui.widgets.number_input import ParamInput
 from armrank.tui.widgets.verdicts import TechniqueColumn, all_warnings, cards_per_row, fill_summary, headline, order, rank_text, short, why_text
 
@@ -321,6 +321,7 @@ class ResultsScreen(Screen):
         self.query_one("#warnings", Static).update(wt)
         self._show_columns(a)
         rt = Text()
+        rt.append(SCROLL_KEYS + "\n\n", style="dim")  # C0 and O0 are drawn whole: wider than 80 columns from n = 2
         for tid in order(a):
             rt.append_text(rank_text(a, tid, self.digits))
         self.query_one("#ranks-text", Static).update(rt)
