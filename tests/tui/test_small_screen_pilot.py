@@ -104,8 +104,8 @@ async def test_question_mark_opens_help_from_every_screen():
 
 @sync
 async def test_sweep_hint_and_which_motors_progress_fit_80_columns():
-    """Issue 27: at 80 columns the sweep view's hint ended in "escape" and the Which-motors progress line lost
-    "(escape stops)"."""
+    """Issue 27: at 80 columns the sweep view's hint ended in "escape", its progress line in "keeps what is",
+    and the Which-motors progress line lost "(escape stops)"."""
     from textual.widgets import Label
 
     app = make_app(first="pendubot")
@@ -115,6 +115,15 @@ async def test_sweep_hint_and_which_motors_progress_fit_80_columns():
         await pilot.pause()
         hint = app.screen.query_one("#sweep-run-hint", Label)
         assert _text(hint) == "enter or f5 runs; escape stops" and _fits(hint) and hint.region.right <= 80
+        app.screen.query_one("#sweep-count").value = "2001"  # long enough to be caught running
+        await pilot.press("ctrl+r")
+        await pilot.pause()
+        status = app.screen.query_one("#sweep-status", Label)
+        assert _text(status) == "sweeping…  (escape stops and keeps what is done)"
+        assert _fits(status) and status.region.right <= 80 and status.region.height == 1
+        await pilot.press("escape")  # stops the sweep
+        await app.workers.wait_for_complete()
+        await pilot.pause()
         await pilot.press("escape")
         await pilot.pause()
         await pilot.press("m")

@@ -321,7 +321,7 @@ class ResultsScreen(Screen):
         self.query_one("#warnings", Static).update(wt)
         self._show_columns(a)
         rt = Text()
-        rt.append(SCROLL_KEYS + "\n\n", style="dim")  # C0 and O0 are drawn whole: wider than 80 columns from n = 2
+        rt.append(SCROLL_KEYS + "\n\n", style="dim")  # C0 and O0 are drawn whole: a wide one (more joints, digits) scrolls
         for tid in order(a):
             rt.append_text(rank_text(a, tid, self.digits))
         self.query_one("#ranks-text", Static).update(rt)
