@@ -469,3 +469,29 @@ async def test_the_summary_lists_a_technique_that_does_not_apply_and_the_arms_ow
         card = str(scr.query_one("#col-reference", TechniqueColumn).query_one("#warn-reference", Static).render())
         assert "in the units of the state: rad, rad/s)" in card and "m/s" not in card
         assert "uncontrollable mode s = 0: moves dq1, dq2" in str(scr.query_one("#why", Static).render())
+
+
+@sync
+async def test_motors_and_sensors_chosen_back_as_opened_lose_nothing():
+    """Found trying issue 27 in tmux: `i`, untick q2, apply, `i`, tick it again, apply, escape asked "The motors
+    and sensors changed here will be lost" though they were the pendubot's own again; a real change still asks."""
+    from armrank.tui.screens.modals import ConfirmScreen
+    from armrank.tui.screens.results import ResultsScreen
+
+    app = make_app(first="pendubot")
+    async with app.run_test(size=(80, 24)) as pilot:
+        scr = await wait_analysis(pilot)
+        assert scr.first.sensed is None and scr.first_io == ((0,), ("q1", "q2"))
+        await pilot.press("i")
+        await pilot.pause()
+        await pilot.press("tab", "down", "space", "ctrl+s")  # untick q2
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.io.sensed == ["q1"] and scr.lost_choices() == "The motors and sensors"
+        await pilot.press("i")
+        await pilot.pause()
+        await pilot.press("tab", "down", "space", "ctrl+s")  # tick it again
+        scr = await wait_analysis(pilot)
+        assert scr.analysis.io.sensed == ["q1", "q2"] and scr.lost_choices() == ""
+        await pilot.press("escape")
+        await pilot.pause()
+        assert not isinstance(app.screen, (ConfirmScreen, ResultsScreen))  # left without a question

@@ -113,6 +113,7 @@ class ResultsScreen(Screen):
         super().__init__(**kw)
         self.request = request
         self.first = request  # as opened: leaving with other choices asks first
+        self.first_io: tuple[tuple[int, ...], tuple[str, ...]] | None = None  # its motors and sensors, as analysed
         self.show_timings = show_timings  # the latency in the context line (off in snapshot tests: timings vary)
         # hears every accepted Parameters-tab edit (a ParamsEdited message): the editor that opened this screen
         # carries them back to its arm; a preset or a file has none, and its edits stay on this screen
@@ -202,6 +203,9 @@ class ResultsScreen(Screen):
             return
         self.arm = message.run.arm
         self.last = message.run
+        if self.first_io is None:  # the request as opened left them to the arm: what it chose is the first choice
+            io = message.run.analysis.io
+            self.first_io = (tuple(io.actuated), tuple(io.sensed))
         self.latency_ms = message.latency_ms
         self.analysis = message.run.analysis  # shown by watch_analysis, which then clears the busy flag
 
@@ -274,7 +278,7 @@ class ResultsScreen(Screen):
             lost.append("the parameters")
         if r.at != f.at:
             lost.append("the operating point")
-        if (r.actuated, r.sensed) != (f.actuated, f.sensed):
+        if (r.actuated, r.sensed) not in ((f.actuated, f.sensed), self.first_io):  # chosen back as opened: nothing lost
             lost.append("the motors and sensors")
         return (", ".join(lost[:-1]) + " and " + lost[-1] if len(lost) > 1 else "".join(lost)).capitalize()
 
