@@ -292,12 +292,15 @@ def comparison_rows(a) -> list[dict]:
 
 
 def why_rows(a) -> list[dict]:
-    """Why the techniques disagree, one row per applicable technique (the reference last): the modes it
-    finds uncontrollable and unobservable with the states they move (core/linear/modes.py) and the blocks of
-    ``A0, B0`` it changed against the reference (core/analysis/why.py), from the view model."""
+    """Why the techniques disagree, one row per technique (the reference last): the modes it finds
+    uncontrollable and unobservable with the states they move (core/linear/modes.py) and the blocks of
+    ``A0, B0`` it changed against the reference (core/analysis/why.py), from the view model; a technique that
+    does not apply says so, with its own reason, in the last column."""
     rows = []
     for s in summaries(a):
         if not s.applicable or s.controllability is None or s.observability is None:
+            rows.append({"id": s.id, "title": s.title, "is_reference": s.is_reference, "agrees": None,
+                         "verdict": s.verdict, "modes_c": "—", "modes_o": "—", "dropped": s.reason or s.verdict})
             continue
         rows.append({"id": s.id, "title": s.title, "is_reference": s.is_reference, "agrees": s.agrees,
                      "verdict": s.verdict, "modes_c": s.controllability.modes, "modes_o": s.observability.modes,
