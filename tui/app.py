@@ -50,6 +50,7 @@ class ArmrankApp(App[int]):
         self.last_latency_ms = 0.0  # the last analysis's, as its results screen reported it (AnalysisFinished)
         self.last_export: str | None = None
         self.last_export_stages: list[str] = []  # what the last export dialog showed, in order
+        self.last_path: str | None = None  # the file last opened: the Open dialog starts from it
 
     def notify(self, message: str, *, title: str = "", severity: SeverityLevel = "information", timeout: float | None = None,
                markup: bool = True) -> None:
@@ -77,16 +78,12 @@ class ArmrankApp(App[int]):
 
     def open_target(self, path: str, base: str | None = None, tip: str | None = None) -> None:
         """Open a robot file (URDF or MJCF, chain ``base -> tip``) or a TOML spec file; errors are notifications."""
-        from armrank.core.arms.targets import is_robot_file
-
         path = os.path.expanduser(path.strip())
-        if not os.path.isfile(path):
-            self.notify(f"arm file {path!r} not found (allowed: a .urdf, .xml (MJCF) or .toml file)", severity="error")
+        problem = target_problem(path)
+        if problem:
+            self.notify(problem, severity="error")
             return
-        if not is_robot_file(path) and not path.lower().endswith(".toml"):
-            self.notify(f"arm file {os.path.basename(path)!r} is neither a robot file nor a TOML spec (allowed: .urdf, .xml, .toml)",
-                        severity="error")
-            return
+        self.last_path = path
         if path.lower().endswith(".toml") and self._fix_in_editor(path):
             return
         self.open_results(Request(path, base=base, tip=tip))
@@ -114,9 +111,13 @@ class ArmrankApp(App[int]):
         except (OSError, ValueError, TypeError, KeyError):  # tomllib's and InputError are ValueErrors
             self.notify(f"{problem}; fix the file and open it again", title="not opened", severity="error", timeout=10)
             return True
+        from armrank.tui.editor_arm import stated
         from armrank.tui.screens.editor import EditorScreen
 
-        self.push_screen(EditorScreen(arm, problem=f"{problem}: fix it here, then f5 analyses and ctrl+s saves"))
+        # the derived fields the file leaves out (a link's com, inertia) follow its mass and length, as the spec
+        # computes them: a mass fixed here gives the inertia the fixed file would
+        self.push_screen(EditorScreen(arm, problem=f"{problem}: fix it here, then f5 analyses and ctrl+s saves",
+                                      given=stated(raw), path=path))
         self.notify(f"{problem}; opened in the editor to fix it", title="the file is not valid", severity="error", timeout=10)
         return True
 
@@ -132,7 +133,11 @@ class ArmrankApp(App[int]):
             if path:
                 self.open_target(path)
 
-        self.push_screen(PathPrompt("Open a robot file", os.path.join(self.export_dir, ""), "a URDF (.urdf) or an armrank spec (.toml)"), done)
+        def check(path: str) -> str | None:  # a missing file keeps the dialog open, with the message
+            return target_problem(os.path.expanduser(path.strip()))
+
+        self.push_screen(PathPrompt("Open a robot file", self.last_path or os.path.join(self.export_dir, ""),
+                                    "a URDF (.urdf), MJCF (.xml) or an armrank spec (.toml)", accept=check), done)
 
     def open_editor(self, spec: EditorArm | None = None) -> None:
         from armrank.tui.screens.editor import EditorScreen
@@ -240,6 +245,17 @@ class ArmrankApp(App[int]):
             yield SystemCommand("Actuated joints and sensed outputs", "which joints have a motor, what is measured", screen.action_io)
             yield SystemCommand("More digits", "show one more significant digit", lambda: self.call_later(screen.action_digits, 1))
             yield SystemCommand("Fewer digits", "show one fewer significant digit", lambda: self.call_later(screen.action_digits, -1))
+
+
+def target_problem(path: str) -> str | None:
+    """Why ``path`` cannot be opened as an arm (not a file, not a robot file or spec), or None."""
+    from armrank.core.arms.targets import is_robot_file
+
+    if not os.path.isfile(path):
+        return f"arm file {path!r} not found (allowed: a .urdf, .xml (MJCF) or .toml file)"
+    if not is_robot_file(path) and not path.lower().endswith(".toml"):
+        return f"arm file {os.path.basename(path)!r} is neither a robot file nor a TOML spec (allowed: .urdf, .xml, .toml)"
+    return None
 
 
 def internal_error(text: str) -> str:

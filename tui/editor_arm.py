@@ -26,6 +26,22 @@ def derived(mass: float, length: float) -> dict[str, float]:
     return {"com": length / 2, "inertia": mass * length**2 / 12}
 
 
+def stated(d: dict[str, Any]) -> list[set[str]]:
+    """Per link of a spec dict as written, the derived fields it states: those keep the file's values, the
+    others follow the link's mass and length as the spec computes them (a file without ``inertia`` means
+    the uniform rod's, so its mass typed again moves the inertia)."""
+    links = d.get("links", [])
+    return [{f for f in DERIVED if isinstance(lk, dict) and f in lk} for lk in (links if isinstance(links, list) else [])]
+
+
+def stated_in(path: str) -> list[set[str]]:
+    """:func:`stated` of a spec file (one :func:`load_editable` has read)."""
+    import tomllib
+
+    with open(path, "rb") as f:
+        return stated(tomllib.load(f))
+
+
 @dataclass(frozen=True)
 class LinkRow:
     """One row of the links table: the joint, the link's numbers and its motor."""

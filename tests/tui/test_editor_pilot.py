@@ -102,16 +102,23 @@ async def test_save_and_load_toml(tmp_path):
         await pilot.press("enter")
         await pilot.pause()
         assert [l.joint for l in scr2.arm.links] == ["R", "R", "P"]
-        # a file that is not TOML is a notification, not a traceback
+        # a file that is not TOML is a message in the dialog, which stays open to correct the path (no traceback)
         bad = tmp_path / "bad.toml"
         bad.write_text("links = [")
         await pilot.press("ctrl+o")
         await pilot.pause()
+        assert app.screen.query_one("#path-input").value == str(path)  # the dialog remembers the file loaded
         app.screen.query_one("#path-input").value = str(bad)
         await pilot.press("enter")
         await pilot.pause()
-        assert any("bad.toml: TOML syntax error: Invalid value (at end of document)" in n.message for n in app._notifications)
-        assert app.screen is scr2
+        from armrank.tui.screens.modals import PathPrompt
+
+        assert isinstance(app.screen, PathPrompt)
+        err = app.screen.query_one("#path-error")
+        assert err.display and "not loaded: bad.toml: TOML syntax error: Invalid value (at end of document)" in str(err.render())
+        await pilot.press("escape")
+        await pilot.pause()
+        assert app.screen is scr2 and [l.joint for l in scr2.arm.links] == ["R", "R", "P"]
 
 
 @sync

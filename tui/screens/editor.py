@@ -9,6 +9,7 @@ one validator, a bad one refused with the allowed range shown.
 
 from __future__ import annotations
 
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from rich.text import Text
@@ -22,9 +23,11 @@ from textual.widgets import Button, DataTable, Footer, Header, Input, Label, Sel
 
 from armrank.core.arms.spec import ANGLES, KINDS, PLANES, ZEROS, check_field, field_path
 from armrank.core.errors import InputError
-from armrank.tui.editor_arm import DERIVED, LINK_FIELDS, EditorArm, LinkRow, check_planar, derived, load_editable
+from armrank.tui.editor_arm import DERIVED, LINK_FIELDS, EditorArm, LinkRow, check_planar, derived, load_editable, stated, stated_in
+from armrank.tui.fields import describe
 from armrank.tui.messages import OpenResults
 from armrank.tui.widgets.armpane import WIDE, SpecArmPane
+from armrank.tui.widgets.checklist import CheckList
 from armrank.tui.widgets.links_table import LinksTable
 from armrank.tui.widgets.number_input import NumberInput, OrderedInput
 
@@ -60,13 +63,9 @@ SHORT_UNIT = {"mass": "kg", "length": "m", "com": "m", "inertia": "kg m²", "fri
 FIELD_LABEL = {"mass": "mass", "length": "length", "com": "com", "inertia": "inertia", "friction": "friction"}
 
 
-def fit_label(name: str, allowed: str, unit: str, room: int) -> str:
-    """``inertia ≥0 kg m²`` when it fits in ``room`` columns, else ``inertia kg m²`` (the range is
-    still checked as the user types and named in the message), else the name alone."""
-    for text in (f"{name} {allowed} {unit}", f"{name} {unit}"):
-        if len(text) <= room:
-            return text
-    return name
+def label_text(name: str, allowed: str, unit: str, two_lines: bool) -> str:
+    """A field's label: ``inertia ≥0 kg m²``, or the name above the limits and unit."""
+    return f"{name}\n{allowed} {unit}" if two_lines else f"{name} {allowed} {unit}"
 
 
 class EditorScreen(Screen):
@@ -80,17 +79,23 @@ class EditorScreen(Screen):
 
     arm: var[EditorArm] = var(EditorArm.new(1), init=False)  # the arm being edited; watch_arm shows its summary and drawing
 
-    def __init__(self, spec: EditorArm | dict[str, Any] | None = None, problem: str = "", **kw: Any) -> None:
+    def __init__(self, spec: EditorArm | dict[str, Any] | None = None, problem: str = "", *,
+                 given: list[set[str]] | None = None, path: str | None = None, **kw: Any) -> None:
+        """``spec``: the arm to edit (a new one-link arm when None); ``problem``: why it could not be analysed
+        as opened (a file the validator refused); ``given``: per link, the derived fields (com, inertia) the
+        spec states (default: all of an ``EditorArm``'s, those a dict has); ``path``: the file it came from."""
         super().__init__(**kw)
-        self.problem = problem  # why the arm could not be analysed as opened (a file the validator refused)
+        self.problem = problem
         start = spec if isinstance(spec, EditorArm) else EditorArm.from_dict(spec) if spec else EditorArm.new(1)
         self.set_reactive(EditorScreen.arm, start)
         self.cursor = 0
         self._filling = False
         self.errors: dict[str, str] = {}  # input id -> the inline message of its bad value
-        # per link, the derived fields the user has typed (those stop following mass and length);
-        # a given spec's values are its own
-        self.typed: list[set[str]] = [set(DERIVED) if spec else set() for _ in start.links]
+        # per link, the derived fields typed or stated (those stop following mass and length)
+        if given is None:
+            given = stated(spec) if isinstance(spec, dict) else [set(DERIVED) if spec else set() for _ in start.links]
+        self.typed: list[set[str]] = [set(g) for g in given]
+        self.path = path  # the file last opened, loaded or saved here: the save and load dialogs start from it
         self.saved = start  # the arm as last opened, loaded or saved
         self.analysed: EditorArm | None = None  # the arm of the results screen opened from here
 
@@ -105,11 +110,11 @@ class EditorScreen(Screen):
                     with Vertical(classes="field"):
                         yield Label(key)
                         yield Select([(c, c) for c in CHOICES[key]], value=getattr(a, key), allow_blank=False, id=f"sel-{key}", compact=True)
-                yield self._field("gravity", fit_label("gravity", "≥0", "m/s²", self._room(6)), shown(a.gravity))
+                yield self._field("gravity", "gravity", shown(a.gravity))  # its limits and unit: _labels
             yield Label("", id="err-arm", classes="error", markup=False)
             with Horizontal(id="editor-side"):
                 yield LinksTable(id="links-table", cursor_type="row", zebra_stripes=True)
-                yield SelectionList[str](id="sensed-list")
+                yield CheckList[str](id="sensed-list")
                 yield SpecArmPane(id="spec-arm", classes="beside")
             yield Label("", id="link-title")
             with Horizontal(id="link-form"):
@@ -136,6 +141,8 @@ class EditorScreen(Screen):
         self._show_errors()
         t.add_columns("#", "joint", "mass", "length", "com", "inertia", "friction", "motor")
         self.refresh_all()
+        self._labels()
+        self._watch_fields()
         self._summary()
         if self.problem:
             self._status(self.problem, error=True)
@@ -176,34 +183,43 @@ class EditorScreen(Screen):
             for f in LINK_FIELDS:
                 inp = self.query_one(f"#in-link-{f}", Input)
                 inp.value = shown(link.value(f))
-                inp.remove_class("-bad")
-                self.errors.pop(f"link-{f}", None)
-                self._label(f)
+                self._mark(inp, link_path(i, f), link.value(f))  # a value the arm holds can be bad: a file's, refused
+            self._labels()
             self._show_errors()
         finally:
             self._filling = False
 
-    def _label(self, f: str) -> None:
+    def _labels(self) -> None:
+        """Every number field's label with its limits and unit (the centre of mass's follow the length)."""
+        self._fit_row("#arm-row", {"gravity": ("gravity", "≥0", "m/s²")}, self._room(6))
+        if self.arm.links:
+            self._fit_row("#link-form", {f"link-{f}": self._link_label(f) for f in LINK_FIELDS}, self._room(len(LINK_FIELDS)))
+
+    def _link_label(self, f: str) -> tuple[str, str, str]:
+        """The name, limits and unit of the selected link's field ``f``."""
         link = self.arm.links[self.cursor]
         allowed = ALLOWED[f] if f != "com" else f"0..{link.length:g}"
         allowed = allowed.replace(">= ", "≥").replace("> ", ">")
         unit = SHORT_UNIT[f]
         if f == "friction":
             unit = "N m s" if link.joint == "R" else "N s/m"
-        self.query_one(f"#lab-link-{f}", Label).update(fit_label(FIELD_LABEL[f], allowed, unit, self._room(len(LINK_FIELDS))))
+        return FIELD_LABEL[f], allowed, unit
+
+    def _fit_row(self, row: str, labels: dict[str, tuple[str, str, str]], room: int) -> None:
+        """The labels of one row of fields, each on one line when all fit in ``room`` columns, else each name
+        above its limits and unit (the whole row one line taller, so its inputs stay level): the limits are
+        never cut (at 80 columns ``friction ≥0 N m s`` needs 17 of the 15 a field has)."""
+        two = any(len(label_text(*text, two_lines=False)) > room for text in labels.values())
+        self.query_one(row).set_class(two, "-two-line")
+        for fid, text in labels.items():
+            self.query_one(f"#lab-{fid}", Label).update(label_text(*text, two_lines=two))
 
     def _room(self, per_row: int) -> int:
         """Columns a label has when ``per_row`` fields share the screen's width (one of padding)."""
         return max(1, self.app.size.width // per_row - 1)
 
-    def _arm_labels(self) -> None:
-        self.query_one("#lab-gravity", Label).update(fit_label("gravity", "≥0", "m/s²", self._room(6)))
-
     def on_resize(self) -> None:
-        self._arm_labels()
-        if self.arm.links:
-            for f in LINK_FIELDS:
-                self._label(f)
+        self._labels()
         self._draw()
 
     def _show_errors(self) -> None:
@@ -238,33 +254,43 @@ class EditorScreen(Screen):
             self.cursor = event.cursor_row
             self.fill_link_form()
 
-    @on(Input.Changed)
-    def _changed(self, event: Input.Changed) -> None:
-        if self._filling or not event.input.id:
+    def _watch_fields(self) -> None:
+        """Every field's text reaches the arm as it changes, before the next key is read: a value the editor
+        derives from it (a centre of mass, an inertia) is in its field before a key typed there next."""
+        for inp in self.query(Input):
+            if (inp.id or "").startswith("in-"):
+                self.watch(inp, "value", partial(self._edited, inp), init=False)
+
+    def _edited(self, inp: Input, text: str) -> None:
+        """A field's new text: checked by the spec's validator, then the arm's value (or the field marked bad)."""
+        if self._filling or not inp.id:
             return
-        if event.value != event.input.value:
-            # an intermediate text (a key of a burst, or a value the editor put there itself): the field has
-            # moved on and its own Changed follows; the arm takes the field's final text, never this one
-            return
-        fid = event.input.id.removeprefix("in-")
+        fid = inp.id.removeprefix("in-")
         if fid.startswith("link-"):
             if not self.arm.links:
                 return
             path = link_path(self.cursor, fid.removeprefix("link-"))
         else:
             path = fid
-        v = self._value(path, event.value)
+        v = self._value(path, text)
+        ok = self._mark(inp, path, v)
+        self._show_errors()
+        if ok:
+            self._set(path, v)
+
+    def _mark(self, inp: Input, path: str, v: object) -> bool:
+        """Check ``v`` for the field ``inp`` (at spec ``path``) and mark the field bad, with the message, or
+        clear it; True when it is valid."""
+        fid = (inp.id or "").removeprefix("in-")
         try:
             check_field(self.arm.to_dict(), path, v)
         except InputError as e:
             self.errors[fid] = str(e)
-            event.input.add_class("-bad")
-            self._show_errors()
-            return
+            inp.add_class("-bad")
+            return False
         self.errors.pop(fid, None)
-        event.input.remove_class("-bad")
-        self._show_errors()
-        self._set(path, v)
+        inp.remove_class("-bad")
+        return True
 
     def _value(self, path: str, text: str) -> object:
         """The value ``text`` stands for: the one held when ``text`` is how it is shown (a shown value is
@@ -288,10 +314,10 @@ class EditorScreen(Screen):
             arm = self._follow(arm)
         self.arm = arm
         if f == "length":  # the centre of mass must stay within the link
-            self._label("com")
+            self._labels()
             if "com" in self.typed[i]:
                 com = self.query_one("#in-link-com", Input)
-                self._changed(Input.Changed(com, com.value))
+                self._edited(com, com.value)
 
     def _show_cell(self, f: str, v: object) -> None:
         t = self.query_one("#links-table", LinksTable)
@@ -451,47 +477,52 @@ class EditorScreen(Screen):
         self.query_one("#in-gravity", Input).value = shown(self.arm.gravity)
         self.refresh_all()
 
+    def _default_path(self) -> str:
+        """Where the save and load dialogs start: the file last opened, loaded or saved here, else the arm's name."""
+        return self.path or f"{self.arm.name}.toml"
+
     def action_save(self) -> None:
         from armrank.tui.screens.modals import PathPrompt
 
-        def done(path: str | None) -> None:
-            if not path:
-                return
+        def write(path: str) -> str | None:
             from armrank.core.arms.spec import spec_to_toml
             from armrank.reports.files import write_atomic
 
             try:
                 out = write_atomic(path, spec_to_toml(check_planar(self.arm)))
-                self.saved = self.arm
             except InputError as e:
-                self.app.notify(str(e), title="not saved", severity="error")
-                return
+                return f"not saved: {describe(e)}"
             except OSError as e:
-                self.app.notify(f"{path}: {e.strerror}", title="not saved", severity="error")
-                return
+                return f"not saved: {path}: {e.strerror}"
+            self.saved, self.path = self.arm, path
             self.app.notify(f"saved {out}", title="saved")
+            return None
 
-        self.app.push_screen(PathPrompt("Save the arm as TOML", f"{self.arm.name}.toml"), done)
+        self.app.push_screen(PathPrompt("Save the arm as TOML", self._default_path(), accept=write))
 
     def action_load(self) -> None:
         from armrank.tui.screens.modals import PathPrompt
 
-        def done(path: str | None) -> None:
-            if not path:
-                return
+        def read(path: str) -> str | None:
             try:
                 arm = load_editable(path)
             except InputError as e:
-                self.app.notify(str(e), title="not loaded", severity="error")
-                return
-            self.load(arm)
+                return f"not loaded: {e}"
+            try:
+                given = stated_in(path)
+            except (OSError, ValueError):  # gone or changed since it was read: its values are its own
+                given = None
+            self.load(arm, given)
+            self.path = path
             self.app.notify(f"loaded {path}", title="loaded")
+            return None
 
-        self.app.push_screen(PathPrompt("Load an arm from TOML", f"{self.arm.name}.toml"), done)
+        self.app.push_screen(PathPrompt("Load an arm from TOML", self._default_path(), accept=read))
 
-    def load(self, arm: EditorArm) -> None:
+    def load(self, arm: EditorArm, given: list[set[str]] | None = None) -> None:
+        """Edit ``arm`` (as saved); ``given``: per link, the derived fields its file states (default: all)."""
         self.saved = arm
-        self.typed = [set(DERIVED) for _ in arm.links]  # a file's values are its own
+        self.typed = [set(g) for g in given] if given is not None else [set(DERIVED) for _ in arm.links]
         self.cursor = 0
         self.arm = arm
         self.query_one("#in-name", Input).value = str(arm.name)

@@ -3,7 +3,9 @@ inputs and outputs."""
 
 from __future__ import annotations
 
-from textual import on, work
+from collections.abc import Callable
+
+from textual import events, on, work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical, VerticalScroll
@@ -12,6 +14,7 @@ from textual.widgets import Button, Input, Label, OptionList, ProgressBar, Selec
 from textual.widgets.option_list import Option
 
 from armrank.tui.fields import describe
+from armrank.tui.widgets.checklist import CheckList
 from armrank.tui.widgets.number_input import OrderedInput
 
 HELP = """\
@@ -115,13 +118,16 @@ class ConfirmScreen(ModalScreen[bool]):
 
 
 class PathPrompt(ModalScreen[str | None]):
-    """Ask for a file path; dismisses with the path, or None on escape."""
+    """Ask for a file path; dismisses with the path, or None on escape.
+
+    ``accept(path)``, when given, acts on the path (opens, reads or writes the file) and returns what went wrong,
+    or None: on a problem the dialog stays open with the message under the path, to correct it."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
-    def __init__(self, title: str, default: str, hint: str = "", **kw):
+    def __init__(self, title: str, default: str, hint: str = "", accept: Callable[[str], str | None] | None = None, **kw):
         super().__init__(**kw)
-        self.title_text, self.default, self.hint = title, default, hint
+        self.title_text, self.default, self.hint, self.accept = title, default, hint, accept
 
     def compose(self) -> ComposeResult:
         with Vertical(id="path-box", classes="modal-box"):
@@ -129,17 +135,32 @@ class PathPrompt(ModalScreen[str | None]):
             yield OrderedInput(self.default, id="path-input", placeholder="path/to/file")
             if self.hint:
                 yield Label(self.hint, classes="hint", markup=False)
+            yield Label("", id="path-error", classes="error", markup=False)
             with Horizontal(classes="buttons"):
                 yield Button("OK", id="path-ok", variant="primary")
                 yield Button("Cancel", id="path-cancel")
 
     def on_mount(self) -> None:
+        self.query_one("#path-error", Label).display = False
         self.query_one(Input).focus()
 
     @on(Input.Submitted, "#path-input")
     @on(Button.Pressed, "#path-ok")
     def _ok(self) -> None:
-        self.dismiss(self.query_one("#path-input", Input).value)
+        path = self.query_one("#path-input", Input).value
+        if self.accept is not None and path.strip():
+            problem = self.accept(path)
+            if problem:
+                err = self.query_one("#path-error", Label)
+                err.update(problem)
+                err.display = True
+                self.query_one("#path-input", Input).focus()
+                return
+        self.dismiss(path)
+
+    @on(Input.Changed, "#path-input")
+    def _typed(self) -> None:
+        self.query_one("#path-error", Label).display = False  # the message was about the path before this edit
 
     @on(Button.Pressed, "#path-cancel")
     def action_cancel(self) -> None:
@@ -222,29 +243,63 @@ class ExportScreen(ModalScreen[str | None]):
         self.dismiss(None)
 
 
+APPLY_ROOM = 24  # characters of the operating point the Apply button names (the button is as wide in app.tcss)
+
+
+def q_grammar(n: int) -> str:
+    """How a configuration of ``n`` joints is typed: ``q=v1,v2`` for two joints, ``q=v1,...,v7`` for seven."""
+    if n <= 3:
+        return "q=" + ",".join(f"v{i + 1}" for i in range(max(n, 1)))
+    return f"q=v1,...,v{n}"
+
+
 class OperatingPointScreen(ModalScreen[str | None]):
-    """Origin, a typed configuration, or an enumerated equilibrium; dismisses with the ``--at`` text."""
+    """Origin, a typed configuration, or an enumerated equilibrium; dismisses with the ``--at`` text.
+
+    It opens on the current point (``current``, the ``--at`` text analysed): its entry highlighted in the list
+    (origin, or an equilibrium once they are found) and its coordinates in the field, where focus starts for a
+    typed point.  Enter on a list entry applies it, enter in the field applies what is typed; the Apply button
+    names what it applies, the entry or the text last moved to.  An empty field is refused with a message
+    rather than read as the origin: the origin is one entry above, and a field emptied to retype it is not a
+    request to analyse anything."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, model, actuated: list[int], sensed: list[str], current: str, **kw):
         super().__init__(**kw)
         self.model, self.actuated, self.sensed, self.current = model, actuated, sensed, current
+        self.n = model.n if model is not None else 0
+        typed = current.startswith("q=")
+        self.choice = "typed" if typed else current  # what Apply applies: an entry's --at text, or "typed"
+        self.edited = False  # the user has typed in the field
 
     def compose(self) -> ComposeResult:
-        n = self.model.n if self.model is not None else 0
+        typed = self.current.startswith("q=")
         with Vertical(id="op-box", classes="modal-box"):
             yield Label("Operating point", classes="modal-title")
-            yield OptionList(Option("origin  (q = 0)", id="origin"), id="op-list")
-            yield Label("finding equilibria…", id="op-eq-status", classes="hint", markup=False)
-            yield Label(f"or type a configuration (numbers or pi expressions, {n} values):", classes="hint")
-            cur = self.current if self.current.startswith("q=") else "q=" + ",".join(["0"] * n)
-            yield OrderedInput(cur, id="op-input", placeholder="q=v1,v2,...")
+            with VerticalScroll(id="op-body", can_focus=False):
+                yield OptionList(Option("origin  (q = 0)", id="origin"), id="op-list")
+                yield Label("finding equilibria…", id="op-eq-status", classes="hint", markup=False)
+                yield Label(f"or type a configuration, {q_grammar(self.n)} (numbers or pi expressions, {self.n} values):",
+                            classes="hint", markup=False)
+                yield OrderedInput(self.current if typed else "q=" + ",".join(["0"] * self.n), id="op-input",
+                                   placeholder=q_grammar(self.n))
             yield Label("", id="op-error", classes="error", markup=False)
+            yield Label("enter applies the highlighted entry or the typed point · escape cancels", classes="hint", markup=False)
+            with Horizontal(classes="buttons"):
+                yield Button("Apply", id="op-apply", variant="primary", compact=True)
+                yield Button("Cancel", id="op-cancel", compact=True)
 
     def on_mount(self) -> None:
-        self.query_one("#op-list", OptionList).focus()
+        self.query_one("#op-error", Label).display = False
+        self.set_focus(self.query_one("#op-input" if self.choice == "typed" else "#op-list"))  # where the current point is
+        self._place(0 if self.current == "origin" else None)
+        self._show_choice()
         self._find()
+
+    def _place(self, index: int | None) -> None:
+        """Highlight entry ``index`` of the list (None: none)."""
+        self.query_one("#op-list", OptionList).highlighted = index
 
     @work(thread=True, exclusive=True, group="equilibria")
     def _find(self) -> None:
@@ -252,39 +307,119 @@ class OperatingPointScreen(ModalScreen[str | None]):
 
         try:
             eqs = equilibria(self.model, self.actuated, self.sensed)
-            self.app.call_from_thread(self._show_equilibria, eqs.points, eqs.message)
+            q = self._current_q() if self.current.startswith("equilibrium:") else None
+            self.app.call_from_thread(self._show_equilibria, eqs.points, eqs.message, q)
         except Exception as e:  # noqa: BLE001 - shown, never raised to the screen
-            self.app.call_from_thread(self._show_equilibria, [], f"equilibria: {type(e).__name__}: {e}")
+            self.app.call_from_thread(self._show_equilibria, [], f"equilibria: {type(e).__name__}: {e}", None)
 
-    def _show_equilibria(self, points, message: str) -> None:
+    def _current_q(self) -> str | None:
+        """The coordinates of the current equilibrium, as they would be typed (``q=pi,0``); None if not listed."""
+        from armrank.core.model.io import IO
+        from armrank.core.operating.equilibria import find_equilibria
+        from armrank.core.operating.point import exact_hint
+
+        k = int(self.current.removeprefix("equilibrium:"))
+        points = find_equilibria(self.model, IO(list(self.actuated), list(self.sensed))).points
+        return exact_hint(points[k].q) if 0 <= k < len(points) else None
+
+    def _show_equilibria(self, points, message: str, q: str | None) -> None:
         ol = self.query_one("#op-list", OptionList)
         for label, at in points:
             ol.add_option(Option(label, id=at))
         self.query_one("#op-eq-status", Label).update(message or f"{len(points)} equilibria found")
+        ats = [at for _, at in points]
+        if self.current in ats:
+            self._place(ats.index(self.current) + 1)
+            inp = self.query_one("#op-input", Input)
+            if q is not None and not self.edited:  # the user has not typed there: show where the point is
+                inp.value = q
+        self._show_choice()
+
+    def _show_choice(self) -> None:
+        """The Apply button names what it applies."""
+        what = self.query_one("#op-input", Input).value.strip() or "(nothing typed)" if self.choice == "typed" else self.choice
+        self.query_one("#op-apply", Button).label = f"Apply {what if len(what) <= APPLY_ROOM else what[:APPLY_ROOM - 1] + '…'}"
+
+    def on_descendant_focus(self, event: events.DescendantFocus) -> None:
+        """Apply applies the list's highlighted entry when the list had focus last, else the typed point."""
+        if event.widget.id == "op-list":
+            ol = self.query_one("#op-list", OptionList)
+            if ol.highlighted is not None and (opt := ol.get_option_at_index(ol.highlighted)).id:
+                self.choice = opt.id
+        elif event.widget.id == "op-input":
+            self.choice = "typed"
+        self._show_choice()
+
+    @on(OptionList.OptionHighlighted, "#op-list")
+    def _highlighted(self, event: OptionList.OptionHighlighted) -> None:
+        """An entry highlighted while the list has focus (not one the list highlights as it is filled)."""
+        if self.focused is event.option_list and event.option.id:
+            self.choice = event.option.id
+            self._show_choice()
+
+    @on(Input.Changed, "#op-input")
+    def _edited(self) -> None:
+        if self.focused is self.query_one("#op-input", Input):
+            self.edited = True
+            self.query_one("#op-error", Label).display = False
+        self._show_choice()
 
     @on(OptionList.OptionSelected, "#op-list")
     def _picked(self, event: OptionList.OptionSelected) -> None:
         self.dismiss(event.option.id)
 
     @on(Input.Submitted, "#op-input")
-    def _typed(self, event: Input.Submitted) -> None:
-        from armrank.core.errors import InputError
-        from armrank.core.model.io import IO
-        from armrank.core.operating.point import parse_at
+    def _typed(self) -> None:
+        self.choice = "typed"
+        self._apply_typed()
 
-        text = event.value.strip()
+    @on(Button.Pressed, "#op-apply")
+    def _apply(self) -> None:
+        if self.choice == "typed":
+            self._apply_typed()
+        else:
+            self.dismiss(self.choice)
+
+    def _apply_typed(self) -> None:
+        """The typed configuration, checked against the arm; a problem is shown under the field."""
+        text = self.query_one("#op-input", Input).value.strip()
+        if text.removeprefix("q=").strip() == "":
+            self._error(f"operating point: nothing typed (allowed: {q_grammar(self.n)} with numbers or pi expressions, "
+                        "or origin or an equilibrium from the list)")
+            return
         if not text.startswith("q="):
             text = "q=" + text
-        try:
-            parse_at(text, self.model, IO(self.actuated, self.sensed))
-        except InputError as e:
-            self.query_one("#op-error", Label).update(describe(e))
-            return
-        except Exception as e:  # noqa: BLE001
-            self.query_one("#op-error", Label).update(f"{type(e).__name__}: {e}")
+        problem = self._check(text)
+        if problem:
+            self._error(problem)
             return
         self.dismiss(text)
 
+    def _check(self, text: str) -> str | None:
+        """What is wrong with the configuration ``text`` on this arm, in the dialog's words, or None."""
+        from armrank.core.errors import InputError
+        from armrank.core.model.io import IO
+        from armrank.core.operating.point import Configuration, parse_at, parse_point
+
+        try:
+            at = parse_point(text)
+            if isinstance(at, Configuration) and len(at.q) != self.n:
+                return (f"operating point: {len(at.q)} values typed, the arm has {self.n} joints "
+                        f"(allowed: {q_grammar(self.n)} with numbers or pi expressions)")
+            parse_at(at, self.model, IO(self.actuated, self.sensed))
+        except InputError as e:
+            return describe(e)
+        except Exception as e:  # noqa: BLE001
+            return f"{type(e).__name__}: {e}"
+        return None
+
+    def _error(self, text: str) -> None:
+        err = self.query_one("#op-error", Label)
+        err.update(text)
+        err.display = True
+        self.query_one("#op-input", Input).focus()
+
+    @on(Button.Pressed, "#op-cancel")
     def action_cancel(self) -> None:
         self.dismiss(None)
 
@@ -307,9 +442,9 @@ class IOScreen(ModalScreen[tuple[list[int], list[str]] | None]):
         with Vertical(id="io-box", classes="modal-box"):
             yield Label("Actuated joints and measured outputs (space toggles, ctrl+s applies)", classes="modal-title")
             with Horizontal(id="io-lists"):
-                yield SelectionList[int](*[(f"{i + 1} {self.model.joint_types[i]} {labels[i]}", i, i in self.actuated) for i in range(n)],
+                yield CheckList[int](*[(f"{i + 1} {self.model.joint_types[i]} {labels[i]}", i, i in self.actuated) for i in range(n)],
                                          id="io-actuated")
-                yield SelectionList[str](*[(o, o, o in self.sensed) for o in outs], id="io-sensed")
+                yield CheckList[str](*[(o, o, o in self.sensed) for o in outs], id="io-sensed")
             with Horizontal(classes="buttons"):
                 yield Button("Apply", id="io-ok", variant="primary")
                 yield Button("Cancel", id="io-cancel")

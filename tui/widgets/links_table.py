@@ -1,4 +1,5 @@
-"""The editor's links table: one row per link; its keys run the editor's actions on the highlighted link."""
+"""The editor's links table: one row per link; its keys run the editor's actions on the highlighted link, in the
+order they were typed."""
 
 from __future__ import annotations
 
@@ -7,8 +8,10 @@ from typing import ClassVar
 from textual.binding import Binding, BindingType
 from textual.widgets import DataTable
 
+from armrank.tui.widgets.ordered_keys import OrderedKeys
 
-class LinksTable(DataTable):
+
+class LinksTable(OrderedKeys, DataTable):
     """The links, one row each; the keys act on the highlighted link."""
 
     BINDINGS: ClassVar[list[BindingType]] = [

@@ -1,0 +1,42 @@
+"""A list of check boxes that read ``[x]`` when on and ``[ ]`` when off.
+
+Textual's :class:`~textual.widgets.SelectionList` draws every box as ``▐X▌``, on or off, and tells them apart
+by the X's colour alone, so with ``NO_COLOR`` (or a pale theme) on and off look the same.  :class:`CheckList`
+draws the state as a glyph; the box keeps Textual's colours (and its mouse target), and is as wide as
+Textual's, so the list's layout is unchanged.  Its keys take effect in the order typed
+(:mod:`armrank.tui.widgets.ordered_keys`).
+"""
+
+from __future__ import annotations
+
+from rich.segment import Segment
+from rich.style import Style
+from textual.strip import Strip
+from textual.widgets import SelectionList
+from textual.widgets.selection_list import SelectionType
+
+from armrank.tui.widgets.ordered_keys import OrderedKeys
+
+ON, OFF = "[x]", "[ ]"
+BOX = len(ON)  # Textual's box (BUTTON_LEFT + BUTTON_INNER + BUTTON_RIGHT) is three cells too
+
+
+def _style(strip: Strip) -> Style:
+    """The style of a strip's first segment (a null style for an empty strip)."""
+    return next((seg.style for seg in strip if seg.style is not None), Style.null())
+
+
+class CheckList(OrderedKeys, SelectionList[SelectionType]):
+    """:class:`~textual.widgets.SelectionList` with ``[x]`` / ``[ ]`` boxes."""
+
+    def render_line(self, y: int) -> Strip:
+        line = super().render_line(y)
+        index = self.scroll_offset.y + y
+        if not 0 <= index < self.option_count or line.cell_length <= BOX:
+            return line  # below the last option: no box on this line
+        value = self.get_option_at_index(index).value
+        side, inner, text = _style(line.crop(0, 1)), _style(line.crop(1, 2)), _style(line.crop(BOX, BOX + 1))
+        brackets = text + Style.from_meta(side.meta) if side.meta else text  # the prompt's colours, Textual's click target
+        mark = ON[1] if value in self.selected else OFF[1]
+        box = [Segment(ON[0], brackets), Segment(mark, inner), Segment(ON[2], brackets)]
+        return Strip([*box, *line.crop(BOX)], line.cell_length)
