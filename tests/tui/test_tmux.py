@@ -138,6 +138,39 @@ def test_a_burst_of_keys_in_tmux_saves_what_was_typed(tmp_path):
         p.close()
 
 
+@pytest.mark.skipif(TMUX is None, reason="tmux is not installed (apt-get install tmux)")
+@pytest.mark.skipif(not os.path.exists(ARMRANK), reason=f"no armrank script beside {sys.executable}")
+@pytest.mark.parametrize("width,height", [(80, 24), pytest.param(120, 40, marks=pytest.mark.slow),
+                                          pytest.param(200, 50, marks=pytest.mark.slow)], ids=["80x24", "120x40", "200x50"])
+def test_a_burst_across_tabs_in_tmux_saves_what_was_typed(tmp_path, width, height):
+    """Issue 27: ``send-keys Tab Tab BSpace 4 5 Tab ...`` in one burst: Textual resolves Tab once the key has
+    bubbled up to the app, so the keys after it went to the field being left (mass '' and length '' at 120x40,
+    the arm unchanged).  One send-keys from the links table: Tab Tab to link 1's mass, 45 there, Tab to the
+    length, 0.8 there; the inertia and centre of mass follow both."""
+    import tomllib
+
+    p = Pane(width, height)
+    try:
+        p.wait_for("Pick an arm")
+        p.keys("n")
+        p.wait_for("links", "sensed")
+        time.sleep(0.5)
+        p.keys("Tab", "Tab", "BSpace", "4", "5", "Tab", "C-a", "C-k", "0", ".", "8")  # one burst
+        out = p.wait_for("45 ", "0.8 ", "2.4 ")  # the links table's row: mass, length, inertia 45 * 0.8**2 / 12
+        assert "1  R      45    0.8     0.4   2.4" in out, out
+        p.keys("C-s")
+        p.wait_for("Save the arm as TOML")
+        p.keys("C-a", "C-k")
+        p.literal(str(tmp_path / "burst.toml"))
+        p.keys("Enter")
+        p.wait_for("saved")
+        link = tomllib.loads((tmp_path / "burst.toml").read_text())["links"][0]
+        assert (link["mass"], link["length"], link["com"]) == (45.0, 0.8, 0.4)
+        assert link["inertia"] == 45 * 0.8**2 / 12
+    finally:
+        p.close()
+
+
 if __name__ == "__main__":
     if TMUX is None:
         sys.exit("tmux is not installed")
