@@ -197,7 +197,7 @@ async def run_fuzz(tmp_path, monkeypatch, events: int, seed: int) -> Fuzzer:
     monkeypatch.chdir(tmp_path)  # the editor saves and loads relative paths
     import armrank.reports.pdf as pdf
 
-    monkeypatch.setattr(pdf, "html_to_pdf", lambda html: b"%PDF-1.4\n% armrank fuzz stub\n")
+    monkeypatch.setattr(pdf, "html_to_pdf", lambda html, cancel=None: b"%PDF-1.4\n% armrank fuzz stub\n")  # render_report passes the cancellation
     import shutil
 
     from conftest import REPO

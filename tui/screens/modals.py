@@ -39,7 +39,8 @@ techniques of Rubio et al. (IEEE Access 2022) beside an exact reference.
                  parameters (in a Parameters field digits type: escape
                  leaves the field, then 1 .. 6 work)
   o              operating point: origin, q=..., an equilibrium (listed
-                 from 0, as --at equilibrium:K counts; joints from 1)
+                 from 0, as --at equilibrium:K counts; joints from 1);
+                 it opens on the current point, Apply names its choice
   i              actuated joints and measured outputs
   e              export a report (.json .html .pdf .tex .md .mat)
   s              sweep a coordinate or parameter over a range
