@@ -219,14 +219,23 @@ def cli(ctx: click.Context) -> None:
 @chain_options
 @guarded
 def tui(target, base, tip) -> None:
-    """Open the terminal UI, on TARGET (a URDF, MJCF or TOML file) when given."""
+    """Open the terminal UI, on TARGET (a preset name, or a URDF, MJCF or TOML file) when given."""
     from armrank.core.arms.targets import is_robot_file
     from armrank.core.errors import InputError
 
+    preset = None
+    if target is not None and not os.path.isfile(target):
+        from armrank.core.arms.presets import all_presets
+
+        names = [p.name for p in all_presets()]
+        if target not in names:
+            raise InputError("TARGET", f"{target!r} is neither a preset nor a file here",
+                             f"a preset ({', '.join(names)}) or a .urdf, .xml (MJCF), .toml file")
+        if base or tip:
+            raise InputError("--base" if base else "--tip", "only a robot file (URDF, MJCF) has links to choose", ".urdf, .xml")
+        preset, target = target, None
     if target is not None:
         allowed = ".urdf, .xml (MJCF), .toml"
-        if not os.path.isfile(target):
-            raise InputError("TARGET", f"file {target!r} not found", allowed)
         robot = is_robot_file(target)
         if not robot and not target.lower().endswith(".toml"):
             raise InputError("TARGET", f"{target!r} is neither a robot file nor a TOML spec", allowed)
@@ -242,7 +251,7 @@ def tui(target, base, tip) -> None:
     except ImportError as e:
         _fail(Exit.BAD_INPUT, f"the terminal UI is not available ({e}); install armrank[tui]")
     signals.restore_default()
-    sys.exit(run_app(target, base, tip))
+    sys.exit(run_app(target, base, tip, preset=preset))
 
 
 @cli.command()

@@ -131,3 +131,28 @@ def test_matrix_rows_are_never_broken(columns):
         assert line.count("┌") == line.count("┐") and line.count("└") == line.count("┘"), line
     assert opens == closes > 0
     assert "u0 = [0, 0, -2.943]" in " ".join(r.stdout.split())
+
+
+def test_tui_opens_a_preset_by_name_and_names_what_it_takes(monkeypatch):
+    """``armrank tui pendubot`` opens the preset (it was refused as a missing file); a name that is neither a preset
+    nor a file lists the presets and the file kinds, exit 2."""
+    pytest.importorskip("textual")
+    from click.testing import CliRunner
+
+    import armrank.tui.app as tui_app
+    from armrank.cli.main import cli
+
+    seen = {}
+
+    def fake_run_app(target=None, base=None, tip=None, *, preset=None):
+        seen.update(target=target, preset=preset)
+        return 0
+
+    monkeypatch.setattr(tui_app, "run_app", fake_run_app)
+    r = CliRunner().invoke(cli, ["tui", "pendubot"])
+    assert r.exit_code == 0 and seen == {"target": None, "preset": "pendubot"}, r.output
+    r = CliRunner().invoke(cli, ["tui", "pendubott"])
+    assert r.exit_code == 2 and "'pendubott' is neither a preset nor a file" in r.output
+    assert "pendubot" in r.output.split("allowed:")[1] and ".toml" in r.output
+    r = CliRunner().invoke(cli, ["tui", "pendubot", "--tip", "link2"])
+    assert r.exit_code == 2 and "--tip" in r.output

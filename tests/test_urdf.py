@@ -315,6 +315,6 @@ def test_cli_tui_checks_its_target(tmp_path):
     p = _write(tmp_path, planar_chain_urdf(2))
     run = CliRunner().invoke
     for args, field in [([str(tmp_path / "none.urdf")], "TARGET"), ([p, "--tip", "nope"], "--tip"),
-                        ([str(tmp_path)], "TARGET"), (["scara", "--tip", "x"], "TARGET")]:
+                        ([str(tmp_path)], "TARGET"), (["scara", "--tip", "x"], "--tip")]:
         r = run(cli, ["tui"] + args)
         assert r.exit_code == 2 and field in r.output and "Traceback" not in r.output, (args, r.output)

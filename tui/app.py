@@ -267,13 +267,13 @@ def internal_error(text: str) -> str:
     return f"armrank: internal error: {what} (run with ARMRANK_DEBUG=1 for the traceback)"
 
 
-def run_app(target: str | None = None, base: str | None = None, tip: str | None = None) -> int:
-    """Run the terminal UI (opening ``target`` when given); the exit status (0 on ctrl+q).
+def run_app(target: str | None = None, base: str | None = None, tip: str | None = None, *, preset: str | None = None) -> int:
+    """Run the terminal UI (opening the file ``target`` or the preset ``preset`` when given); the exit status (0 on ctrl+q).
 
     An exception no screen caught ends the app (Textual's return code 1): without ``ARMRANK_DEBUG`` its
     traceback, which Textual prints on the App's ``error_console``, is kept off the terminal and one line
     names the error; with it, the traceback shows.  Either way the status is 3."""
-    app = ArmrankApp(target=target, base=base, tip=tip)
+    app = ArmrankApp(target=target, base=base, tip=tip, first=preset)
     debug = bool(os.environ.get("ARMRANK_DEBUG"))
     report = io.StringIO()
     if not debug:

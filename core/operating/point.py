@@ -34,13 +34,18 @@ class OperatingPoint:
     exact: tuple[Number, ...] | None = None
 
 
+def q_pattern(n: int) -> str:
+    """The allowed form of a point of ``n`` joints: ``q=v1``, ``q=v1,v2``, ``q=v1,v2,v3``, ``q=v1,...,v6`` (the TUI's point dialog says the same)."""
+    return "q=" + (",".join(f"v{i}" for i in range(1, n + 1)) if n <= 3 else f"v1,...,v{n}")
+
+
 def operating_point(model: ArmDynamics, q, io: IO, label: str | None = None,
                     exact: tuple[Number, ...] | None = None) -> OperatingPoint:
     """The point ``q`` with the input that holds it, ``u0 = X(q)``, where the motors can supply it."""
     q = np.asarray(q, dtype=float)
     if q.shape != (model.n,):
         raise InputError("at", f"operating point has {q.size} coordinates, the arm has {model.n} joints",
-                         f"q=v1,...,v{model.n}")
+                         q_pattern(model.n))
     if not np.all(np.isfinite(q)):
         raise InputError("at", "operating point must be finite numbers")
     X = model.eval(q).X
@@ -149,7 +154,7 @@ def point_at(at: At, model: ArmDynamics, io: IO) -> OperatingPoint:
     if isinstance(at, Configuration):
         if len(at.q) != model.n:
             raise InputError("at", f"operating point has {len(at.q)} coordinates, the arm has {model.n} joints",
-                             f"q=v1,...,v{model.n}")
+                             q_pattern(model.n))
         return operating_point(model, np.array([x.value for x in at.q]), io, exact=at.q)
     from armrank.core.operating.equilibria import find_equilibria
 

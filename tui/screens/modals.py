@@ -49,6 +49,10 @@ techniques of Rubio et al. (IEEE Access 2022) beside an exact reference.
   + / -          more / fewer significant digits
   r              analyse again
   n              number of links (presets that take it, e.g. hao)
+  left / right   summary: scroll the technique columns (the reference
+                 stays in sight)
+  tab, arrows    Model and Rank tests: focus a matrix pane and scroll
+                 it; ctrl+pageup / ctrl+pagedown a page sideways
   Parameters tab: type a value, then enter or leave the field (Tab,
   up/down) to analyse again without deriving the model again; a value
   not applied yet is marked and never exported; escape reverts it.
@@ -248,10 +252,10 @@ APPLY_ROOM = 24  # characters of the operating point the Apply button names (the
 
 
 def q_grammar(n: int) -> str:
-    """How a configuration of ``n`` joints is typed: ``q=v1,v2`` for two joints, ``q=v1,...,v7`` for seven."""
-    if n <= 3:
-        return "q=" + ",".join(f"v{i + 1}" for i in range(max(n, 1)))
-    return f"q=v1,...,v{n}"
+    """How a configuration of ``n`` joints is typed (the command line's words: core/operating/point.py)."""
+    from armrank.core.operating.point import q_pattern
+
+    return q_pattern(max(n, 1))
 
 
 class OperatingPointScreen(ModalScreen[str | None]):
