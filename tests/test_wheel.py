@@ -249,13 +249,13 @@ def test_installed_armrank_command_opens_the_tui_in_tmux(installed):
     name = f"armrank-wheel-{os.getpid()}"
     cmd = (f"cd {home} && env -u NO_COLOR -u TEXTUAL_THEME -u PYTHONPATH HOME={home} TERM=xterm-256color "
            f"{bin_ / 'armrank'}; echo ARMRANK-EXIT=$?; sleep 60")
-    subprocess.run([tmux, "new-session", "-d", "-s", name, "-x", "80", "-y", "24", cmd], check=True)
+    subprocess.run([tmux, "-L", name, "new-session", "-d", "-s", name, "-x", "80", "-y", "24", cmd], check=True)
 
     def wait_for(text: str, timeout: float) -> str:
         end = time.monotonic() + timeout
         screen = ""
         while time.monotonic() < end:
-            screen = subprocess.run([tmux, "capture-pane", "-p", "-t", name], capture_output=True, text=True).stdout
+            screen = subprocess.run([tmux, "-L", name, "capture-pane", "-p", "-t", name], capture_output=True, text=True).stdout
             if text in screen:
                 return screen
             time.sleep(0.2)
@@ -264,7 +264,7 @@ def test_installed_armrank_command_opens_the_tui_in_tmux(installed):
     try:
         screen = wait_for("Pick an arm", 60)
         assert "scara" in screen and "Traceback" not in screen
-        subprocess.run([tmux, "send-keys", "-t", name, "C-q"], check=True)
+        subprocess.run([tmux, "-L", name, "send-keys", "-t", name, "C-q"], check=True)
         wait_for("ARMRANK-EXIT=0", 20)
     finally:
-        subprocess.run([tmux, "kill-session", "-t", name], capture_output=True)
+        subprocess.run([tmux, "-L", name, "kill-session", "-t", name], capture_output=True)

@@ -16,6 +16,7 @@ import pytest
 
 TMUX = shutil.which("tmux")
 ARMRANK = os.path.join(os.path.dirname(sys.executable), "armrank")
+SOCKET = f"armrank-test-{os.getpid()}"  # a server of its own: never the user's tmux, nor another run's
 
 
 class Pane:
@@ -23,13 +24,13 @@ class Pane:
         self.name = f"armrank-test-{os.getpid()}-{width}x{height}"
         env = f"cd {os.getcwd()} && env -u NO_COLOR -u TEXTUAL_THEME TERM=xterm-256color PYTHONSAFEPATH=1"
         cmd = cmd or f"{env} {ARMRANK}; echo ARMRANK-EXIT=$?; sleep 60"
-        subprocess.run([TMUX, "new-session", "-d", "-s", self.name, "-x", str(width), "-y", str(height), cmd], check=True)
+        subprocess.run([TMUX, "-L", SOCKET, "new-session", "-d", "-s", self.name, "-x", str(width), "-y", str(height), cmd], check=True)
 
     def capture(self) -> str:
-        return subprocess.run([TMUX, "capture-pane", "-p", "-t", self.name], capture_output=True, text=True).stdout
+        return subprocess.run([TMUX, "-L", SOCKET, "capture-pane", "-p", "-t", self.name], capture_output=True, text=True).stdout
 
     def keys(self, *keys: str) -> None:
-        subprocess.run([TMUX, "send-keys", "-t", self.name, *keys], check=True)
+        subprocess.run([TMUX, "-L", SOCKET, "send-keys", "-t", self.name, *keys], check=True)
 
     def wait_for(self, *texts: str, timeout: float = 60.0) -> str:
         end = time.monotonic() + timeout
@@ -42,10 +43,10 @@ class Pane:
         raise AssertionError(f"{texts} not on the screen after {timeout} s:\n{out}")
 
     def literal(self, text: str) -> None:
-        subprocess.run([TMUX, "send-keys", "-t", self.name, "-l", "--", text], check=True)
+        subprocess.run([TMUX, "-L", SOCKET, "send-keys", "-t", self.name, "-l", "--", text], check=True)
 
     def close(self) -> None:
-        subprocess.run([TMUX, "kill-session", "-t", self.name], capture_output=True)
+        subprocess.run([TMUX, "-L", SOCKET, "kill-session", "-t", self.name], capture_output=True)
 
 
 def scara_results(width: int, height: int) -> tuple[str, float, float]:

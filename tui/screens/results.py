@@ -16,7 +16,7 @@ from rich.text import Text
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
-from textual.containers import Horizontal, ScrollableContainer, Vertical, VerticalScroll
+from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.message import Message
 from textual.message_pump import MessagePump
 from textual.reactive import var
@@ -33,6 +33,7 @@ from armrank.tui.fields import describe
 from armrank.tui.messages import ExportReport
 from armrank.tui.session import check_param
 from armrank.tui.widgets.armpane import WIDE, ArmPane
+from armrank.tui.widgets.key_scroll import KeyScroll, step
 from armrank.tui.widgets.model_text import SCROLL_KEYS, model_parts
 from armrank.tui.widgets.number_input import ParamInput
 from armrank.tui.widgets.verdicts import TechniqueColumn, all_warnings, cards_per_row, fill_summary, headline, order, rank_text, short, why_text
@@ -49,16 +50,30 @@ class SummaryScroll(VerticalScroll):
         return self.query_one("#summary-table", DataTable)
 
     def action_scroll_left(self) -> None:
-        self._table().scroll_left(animate=False)
+        step(self._table(), dx=-1)
 
     def action_scroll_right(self) -> None:
-        self._table().scroll_right(animate=False)
+        step(self._table(), dx=1)
+
+    def action_scroll_up(self) -> None:
+        step(self, dy=-1)
+
+    def action_scroll_down(self) -> None:
+        step(self, dy=1)
 
     def action_page_left(self) -> None:
-        self._table().scroll_page_left(animate=False)
+        t = self._table()
+        step(t, dx=-t.scrollable_content_region.width)
 
     def action_page_right(self) -> None:
-        self._table().scroll_page_right(animate=False)
+        t = self._table()
+        step(t, dx=t.scrollable_content_region.width)
+
+    def action_page_up(self) -> None:
+        step(self, dy=-self.scrollable_content_region.height)
+
+    def action_page_down(self) -> None:
+        step(self, dy=self.scrollable_content_region.height)
 
     def to_top(self) -> None:
         """Back to the headline and the table's first columns (a new analysis is read from its verdict)."""
@@ -145,14 +160,14 @@ class ResultsScreen(Screen):
             with TabPane("Techniques", id="techniques"):
                 yield VerticalScroll(id="columns", can_focus=False)
             with TabPane("Rank tests", id="ranks"):
-                yield ScrollableContainer(Static("", id="ranks-text"), id="ranks-scroll", classes="scroll-stop")
+                yield KeyScroll(Static("", id="ranks-text"), id="ranks-scroll", classes="scroll-stop")
             with TabPane("Audit", id="audit"):
                 yield Static("", id="audit-intro")
                 yield DataTable(id="audit-table", cursor_type="row")
             with TabPane("Model W V X", id="model"):
                 # the heading and notes wrap to the screen; the matrices are never wrapped: the pane scrolls them
-                yield ScrollableContainer(Static("", id="model-head", classes="pane-prose"), Static("", id="model-text"),
-                                          Static("", id="model-notes", classes="pane-prose"), id="model-scroll", classes="scroll-stop")
+                yield KeyScroll(Static("", id="model-head", classes="pane-prose"), Static("", id="model-text"),
+                                Static("", id="model-notes", classes="pane-prose"), id="model-scroll", classes="scroll-stop")
             with TabPane("Parameters", id="params"):
                 yield VerticalScroll(Static("", id="params-intro"), Vertical(id="params-form"), id="params-scroll", can_focus=False)
         yield Footer(show_command_palette=False)  # every key fits 80 columns; ctrl+p still opens the palette (help)
