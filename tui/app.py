@@ -196,7 +196,9 @@ class ArmrankApp(App[int]):
         from armrank.tui.session import export, report_formats
 
         fmts = report_formats()
-        self.export_to(os.path.join(self.export_dir, f"{default_name}{fmts[min(1, len(fmts) - 1)]}"),
+        last = os.path.splitext(self.last_export or "")[1].lower()
+        suffix = last if last in fmts else fmts[min(1, len(fmts) - 1)]  # the format of the last report exported
+        self.export_to(os.path.join(self.export_dir, f"{default_name}{suffix}"),
                        "Export the analysis to", "the format comes from the suffix: " + " ".join(fmts),
                        lambda path, progress, cancel: export(analyses, path, progress=progress, cancel=cancel))
 
@@ -215,6 +217,7 @@ class ArmrankApp(App[int]):
                 self.last_export_stages = dialog.stages
                 if out:
                     self.last_export = out
+                    self.export_dir = os.path.dirname(os.path.abspath(out))  # the next dialog starts there
 
             self.push_screen(dialog, written)
 

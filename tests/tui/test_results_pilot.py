@@ -495,3 +495,26 @@ async def test_motors_and_sensors_chosen_back_as_opened_lose_nothing():
         await pilot.press("escape")
         await pilot.pause()
         assert not isinstance(app.screen, (ConfirmScreen, ResultsScreen))  # left without a question
+
+
+@sync
+async def test_the_export_dialog_starts_where_the_last_report_went_in_its_format(tmp_path):
+    """Save dialogs forgot the last path (issue 27): after a report written to another folder as Markdown, the
+    next export dialog offers that folder and that format."""
+    other = tmp_path / "reports"
+    other.mkdir()
+    app = make_app(export_dir=str(tmp_path), first="two-link")
+    async with app.run_test(size=(100, 30)) as pilot:
+        await wait_analysis(pilot)
+        await pilot.press("e")
+        await pilot.pause()
+        first = app.screen.query_one("#path-input").value
+        assert first == str(tmp_path / "two-link.html") or first.startswith(str(tmp_path) + os.sep), first
+        await pilot.press("escape")
+        await pilot.pause()
+        await export_through_dialog(pilot, "e", other / "mine.md")
+        assert app.last_export == str(other / "mine.md") and (other / "mine.md").is_file()
+        await pilot.press("e")
+        await pilot.pause()
+        offered = app.screen.query_one("#path-input").value
+        assert os.path.dirname(offered) == str(other) and offered.endswith(".md"), offered
