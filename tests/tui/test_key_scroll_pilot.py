@@ -10,9 +10,7 @@ import pytest
 
 pytest.importorskip("textual")
 
-from tuihelp import make_app, wait_analysis  # noqa: E402
-
-
+from tuihelp import make_app, wait_analysis
 
 
 def test_a_burst_of_arrows_moves_the_model_pane_and_the_summary_table_a_cell_each():
