@@ -49,10 +49,10 @@ techniques of Rubio et al. (IEEE Access 2022) beside an exact reference.
   + / -          more / fewer significant digits
   r              analyse again
   n              number of links (presets that take it, e.g. hao)
-  left / right   summary: scroll the technique columns (the reference
-                 stays in sight)
-  tab, arrows    Model and Rank tests: focus a matrix pane and scroll
-                 it; ctrl+pageup / ctrl+pagedown a page sideways
+  tab, arrows    tab into the pane below the tabs, then the arrows
+                 scroll it: the summary's technique columns (the
+                 reference stays), the Model and Rank tests matrices;
+                 ctrl+pageup / ctrl+pagedown a page sideways
   Parameters tab: type a value, then enter or leave the field (Tab,
   up/down) to analyse again without deriving the model again; a value
   not applied yet is marked and never exported; escape reverts it.
