@@ -294,14 +294,17 @@ def analyze(target, n, actuated, sensed, at, sets, engine, fmt, no_matrices, bas
     from armrank.cli.progress import stages
 
     collector.starting()  # no garbage collection while the libraries load and the model is built (cli/collector.py)
-    with stages(quiet) as st:
-        from armrank.core.analysis.pipeline import TECHNIQUES_STEP, analyze_request
-        from armrank.core.analysis.request import Request
+    try:
+        with stages(quiet) as st:
+            from armrank.core.analysis.pipeline import TECHNIQUES_STEP, analyze_request
+            from armrank.core.analysis.request import Request
 
-        request = Request.parse(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip, engine=engine)
-        st.target(1, 1, target)
-        a = analyze_request(request, progress=collector.settling(st.pipeline, TECHNIQUES_STEP))
-    collector.settle()  # also when the pipeline stopped early
+            request = Request.parse(target, n=n, actuated=actuated, sensed=sensed, at=at, sets=sets, base=base, tip=tip,
+                                    engine=engine)
+            st.target(1, 1, target)
+            a = analyze_request(request, progress=collector.settling(st.pipeline, TECHNIQUES_STEP))
+    finally:
+        collector.settle()  # also when the pipeline stopped early or the input was refused (an in-process caller goes on)
     if fmt == "json":
         from armrank.reports.canonical import analysis_json
 

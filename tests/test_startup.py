@@ -128,3 +128,20 @@ def test_json_of_a_preset_is_unchanged_by_the_start_up_work():
     _, _, out = _probe("analyze", "two-link", "--format", "json")
     assert json.loads(out) == json.loads(analysis_json(build_analysis("two-link")))
     assert out == analysis_json(build_analysis("two-link"))
+
+
+def test_a_refused_input_leaves_the_collector_as_it_found_it():
+    """An ``analyze`` whose input is refused before the techniques ran (in process: CliRunner, a notebook) gives
+    the thresholds back: it left the young generation at a million for the rest of the process (a later test saw
+    1,000,000 as the 'default')."""
+    from click.testing import CliRunner
+
+    from armrank.cli.main import cli
+
+    before = gc.get_threshold()
+    r = CliRunner().invoke(cli, ["analyze", "two-link", "--at", "q=0,,0"])
+    assert r.exit_code == 2 and "coordinate 2 is empty" in r.output, r.output
+    assert gc.get_threshold() == before
+    r = CliRunner().invoke(cli, ["analyze", "two-link", "--at", "q=1,2,3"])
+    assert r.exit_code == 2 and gc.get_threshold() == before
+    gc.unfreeze()
