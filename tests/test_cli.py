@@ -88,6 +88,7 @@ def test_report_json_and_html(tmp_path):
     assert "Reproduction audit" in h.read_text()
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_report_writes_several_outputs_from_one_analysis(tmp_path):
     """``-o`` repeated: the same bytes as one process per format, and a bad suffix fails before any file is written."""
     outs = [tmp_path / f"one.{ext}" for ext in ("json", "md", "tex")]

@@ -50,7 +50,8 @@ def _same_analysis(sym, num, io, q):
     return a, b
 
 
-@pytest.mark.parametrize("n", [2, 3, 4, pytest.param(5, marks=pytest.mark.slow), pytest.param(6, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("n", [2, pytest.param(3, marks=pytest.mark.slow), pytest.param(4, marks=pytest.mark.slow),
+                               pytest.param(5, marks=pytest.mark.slow), pytest.param(6, marks=pytest.mark.slow)])
 def test_planar_chain_same_matrices_and_verdicts(n):
     sym, num = _pair("planar-chain", n)
     assert (sym.engine, num.engine) == ("symbolic", "numeric")

@@ -12,6 +12,7 @@ from conftest import REPO
 from armrank.reports.files import write_atomic
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_ctrl_c_during_long_derivation_exits_130():
     env = dict(os.environ, PYTHONSAFEPATH="1")
     p = subprocess.Popen([sys.executable, "-c", "from armrank.cli.main import main; main()", "analyze", "hao", "--n", "30"],

@@ -47,6 +47,7 @@ def test_an_output_name_too_long_for_the_temporary_file_is_refused_before_the_wo
     assert time.monotonic() - t < 5 and os.listdir(tmp_path) == []
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_a_spec_file_name_that_is_not_utf8_is_shown_with_replacement_characters(tmp_path):
     spec = b'kind = "planar"\n[[links]]\njoint = "R"\nmass = 1\nlength = 0.5\n'
     name = os.fsdecode(b"ar\xffm.toml")
@@ -61,6 +62,7 @@ def test_a_spec_file_name_that_is_not_utf8_is_shown_with_replacement_characters(
     assert a.returncode == 0 and a.stdout.decode("utf-8").startswith("ar\ufffdm — ")
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_the_pdf_fallback_never_replaces_an_existing_file(tmp_path, monkeypatch, paper):
     from armrank.reports import render
     from armrank.reports.pdf import PdfUnavailable
@@ -109,6 +111,7 @@ def _children_cpu(pid: int) -> tuple[int, float]:
     return count, cpu
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="no /proc")
 def test_sigterm_to_the_whole_group_keeps_the_points_done_and_exits_143(tmp_path):
     """``timeout``, systemd, Slurm and CI cancel a job by signalling its process group: the workers ignore it, the
@@ -146,6 +149,7 @@ def test_sigterm_to_the_whole_group_keeps_the_points_done_and_exits_143(tmp_path
     assert os.listdir(tmp_path) == ["g.json"]  # no temporary file left
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_workers_are_capped_at_the_cores_with_a_note(tmp_path):
     r = limited_cli("sweep", "two-link", "--over", "q1=0:1:4", "--workers", "64", "-o", "g.json", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
@@ -155,6 +159,7 @@ def test_workers_are_capped_at_the_cores_with_a_note(tmp_path):
 
 # ----------------------------------------------------------------------------- bounds
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_a_stiff_arm_gets_figure_1_in_seconds(tmp_path):
     """b2 = 1000 on a 1 g link: max |eig A0| = 5.5e5, explicit DOP853 ran past 60 s; Radau takes about 1 s."""
     t = time.monotonic()
@@ -257,6 +262,7 @@ def test_an_off_chain_branch_of_3000_links_is_merged(tmp_path):
     assert json.loads(r.stdout)["arm"]["n"] == 1
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_a_closed_pipe_on_stdout_is_a_quiet_exit(tmp_path):
     import subprocess
 
@@ -324,6 +330,7 @@ def test_a_centre_of_mass_axis_stays_on_its_link(tmp_path):
     assert ok.returncode == 0, ok.stderr
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_no_stray_warning_with_an_unwritable_matplotlib_config_dir(tmp_path):
     (tmp_path / "file").write_text("")
     env = {"XDG_CACHE_HOME": str(tmp_path / "file"), "XDG_CONFIG_HOME": str(tmp_path / "file"), "MPLCONFIGDIR": ""}

@@ -194,6 +194,7 @@ def test_unknown_keys_with_markup_or_escapes_are_one_line(tmp_path):
     assert r.stderr.startswith(rb"armrank: error: t.toml: k\x1b[2J\nline: unknown key")
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_a_urdf_robot_name_with_markup(tmp_path):
     (tmp_path / "r.urdf").write_text(
         '<robot name="R [/bold]"><link name="base"/><link name="l1"><inertial><mass value="1"/><origin xyz="0.25 0 0"/>'
@@ -218,6 +219,7 @@ def _valid_svgs(html: str) -> list[str]:
     return svgs
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_mathtext_and_a_control_character_in_names_and_labels(tmp_path):
     """``$\\frac{$`` in the arm's name and a label, BEL and a newline in labels: every format is written, every SVG
     is XML, the label is drawn as written (controls visible), the LaTeX has no bare newline in a name."""

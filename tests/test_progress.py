@@ -43,6 +43,7 @@ def _in_pty(*args: str, timeout: float = 240) -> tuple[str, float | None, int]:
     return out.decode("utf-8", "replace"), first, p.returncode
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @pytest.mark.skipif(sys.platform == "win32", reason="pty")
 def test_report_in_a_terminal_says_what_it_is_doing(tmp_path):
     text, first, rc = _in_pty("report", "scara", "two-link", "-o", str(tmp_path / "p.html"))

@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -62,6 +63,7 @@ def test_reference_matches_central_differences(arm):
     np.testing.assert_allclose(ref.A0, A, atol=1e-5 * scale)
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @SETTINGS
 @given(hao_arms(), st.floats(0.1, 10.0))
 def test_scaling_masses_and_inertias_keeps_verdicts(arm, k):

@@ -282,6 +282,7 @@ def test_reference_linearization_agrees_with_pinocchio(case, tmp_path):
     assert np.abs(pin.aba(model, data, q, dq, u - F @ dq) - m.accel(q, dq, u)).max() < 1e-8
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @pytest.mark.oracle
 def test_packaged_panda_report_and_nonlinear_tests(tmp_path):
     """CLI report of the packaged robot (HTML and JSON): the numeric model's W(q0) and X(q0), the

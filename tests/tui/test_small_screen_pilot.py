@@ -102,6 +102,7 @@ async def test_question_mark_opens_help_from_every_screen():
         await help_opens()  # editor
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @sync
 async def test_sweep_hint_and_which_motors_progress_fit_80_columns():
     """Issue 27: at 80 columns the sweep view's hint ended in "escape", its progress line in "keeps what is",

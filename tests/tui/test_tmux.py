@@ -109,6 +109,7 @@ def test_editor_bad_value_in_tmux():
         p.close()
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @pytest.mark.skipif(TMUX is None, reason="tmux is not installed (apt-get install tmux)")
 @pytest.mark.skipif(not os.path.exists(ARMRANK), reason=f"no armrank script beside {sys.executable}")
 def test_a_burst_of_keys_in_tmux_saves_what_was_typed(tmp_path):
