@@ -478,9 +478,12 @@ def _sweep_report(res, path: str, technique: str | None, margin: str, timestamp:
               help="margin drawn: PBH (min over eigenvalues), the staircase's smallest block singular value, sigma_min of C0/O0, "
                    "or tau, the distance to uncontrollability / unobservability (needs --metric distance)")
 @click.option("--report", "report_path", default=None, metavar="FILE.html|.pdf", help="also write a report with the maps / line plots")
+@click.option("--staircase", type=click.Choice(["unclear", "every"]), default=None,
+              help="where SLICOT's staircase runs: only where the batch leaves a verdict unclear (default), or at every point, "
+                   "its margin recorded everywhere (--margin staircase implies it)")
 @guarded
 def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, techniques, hold, workers, scheduler, chunk_timeout,
-          output, plot, plot_technique, margin, report_path) -> None:
+          output, plot, plot_technique, margin, report_path, staircase) -> None:
     """Evaluate verdicts and margins of TARGET over a grid of configurations and parameters."""
     _check_n(n)
     from armrank.core.analysis.request import Request
@@ -515,7 +518,7 @@ def sweep(target, overs, n, actuated, sensed, at, sets, base, tip, metrics, tech
     request = Request.parse(target, n=n, sets=sets, base=base, tip=tip, actuated=actuated, sensed=sensed, at=at)
     # decide in batch, the staircase only where full rank is not clear (core/sweep/escalate.py); at every point when
     # its margin is what the figures and the report draw
-    opts = SweepOptions(techniques=techs, metrics=mets, hold=hold, staircase="every" if margin == "staircase" else "unclear")
+    opts = SweepOptions(techniques=techs, metrics=mets, hold=hold, staircase="every" if margin == "staircase" else (staircase or "unclear"))
     cores = _cores()
     if scheduler is None and workers > cores:  # more interpreters than cores only add memory (16 x 75 MB on 2 cores)
         click.echo(f"note: --workers {workers} is more than the {cores} cores here: using {cores}", err=True)

@@ -149,6 +149,8 @@ def sweep_command(request, overs: list[str], opts, output: str) -> str:
     words += ["--at", str(request.at)]
     for t in opts.techniques:
         words += ["--technique", t]
+    if opts.staircase != "unclear":  # the command line's default
+        words += ["--staircase", opts.staircase]
     words += ["-o", output]
     return " ".join(shlex.quote(w) for w in words)
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import re
+import time
 from collections.abc import Callable
 from dataclasses import replace
 
@@ -28,7 +29,25 @@ from armrank.core.sweep.grid import MAX_POINTS, METRICS, TECHNIQUE_IDS, SweepOpt
 from armrank.core.sweep.models import arm_for, model_for
 
 IN_PROCESS_CHUNK = 16384
-"""Points per chunk of a sweep run in this process (at most; :func:`~armrank.core.sweep.grid.chunks_of` else)."""
+"""Points per chunk of a sweep run in this process, at most (:func:`run_timed_chunks`)."""
+CHUNK_SECONDS = 0.5
+"""What a chunk run in this process aims to take: the step of the progress line and what an interrupt loses."""
+
+
+def run_timed_chunks(total: int, run: Callable[[list[int]], None], first: int = 256) -> None:
+    """The flat indices ``0 .. total-1`` through ``run`` in chunks sized to take about :data:`CHUNK_SECONDS` each
+    (from ``first`` points, each size from the last one's time, at most :data:`IN_PROCESS_CHUNK`): a 2R arm's
+    sweep reaches the cap (its stacked LAPACK calls run long), an under-actuated arm whose every point solves its
+    passive joints stays near a thousand points, so its progress moves and an interrupt keeps all but half a
+    second of work (a fixed 16384 lost some 8 s of a pendubot's).  Results do not depend on the chunking."""
+    start, size = 0, first
+    while start < total:
+        part = list(range(start, min(total, start + size)))
+        t0 = time.perf_counter()
+        run(part)
+        spent = max(time.perf_counter() - t0, 1e-3)
+        start += len(part)
+        size = int(min(IN_PROCESS_CHUNK, max(first, min(4 * size, size * CHUNK_SECONDS / spent))))
 
 
 def check_param_axes(axes, model) -> None:
@@ -120,11 +139,11 @@ def run_sweep(
                else "points that are not equilibria are evaluated anyway (a moving arm)"))
     if m0.ee is None and "lel" in opts.metrics:
         res.notes.append("the model has no end-effector kinematics: no LEL Jacobian")
-    in_process = scheduler is None and workers <= 1
-    # in this process a chunk is only the unit of progress and of what an interrupt loses: larger chunks spend
-    # less on each chunk's set-up (about 4 ms: the model, the point, the stacks) and give the stacked LAPACK calls
-    # longer runs; pools and clusters keep the small chunks that balance their workers
-    parts = chunks_of(total, 1 if in_process else workers, chunk or (IN_PROCESS_CHUNK if in_process else None))
+    # in this process a chunk is only the unit of progress and of what an interrupt loses: chunks timed to half a
+    # second (run_timed_chunks) spend little on each chunk's set-up (about 4 ms: the model, the point, the stacks)
+    # and give the stacked LAPACK calls long runs; pools and clusters keep the small chunks that balance their workers
+    timed = scheduler is None and workers <= 1 and chunk is None
+    parts = [] if timed else chunks_of(total, 1 if scheduler is None and workers <= 1 else workers, chunk)
     done = 0
 
     def take(chunk_out):
@@ -138,6 +157,8 @@ def run_sweep(
     try:
         if scheduler is not None:
             run_dask(request, axes, opts, parts, scheduler, take, chunk_timeout)
+        elif timed:
+            run_timed_chunks(total, lambda part: take(evaluate_chunk(request, axes, opts, part, model=model)))
         elif workers <= 1:
             for part in parts:
                 take(evaluate_chunk(request, axes, opts, part, model=model))

@@ -180,7 +180,7 @@ async def test_sweep_exports_its_grid_as_the_command_line_does(tmp_path):
         command = sw.command
     assert stages["tui.json"] == ["writing the grid"]
     assert command == ("armrank sweep pendubot --set l2=0.45 --set lc2=0.15 --over q1=-pi:pi:31 --actuated 1 "
-                       "--sensed q1,q2 --at origin --technique reference -o pendubot-sweep.json")
+                       "--sensed q1,q2 --at origin --technique reference --staircase every -o pendubot-sweep.json")
     # that command's options, as cli/main.py's sweep builds them
     recipe = Request("pendubot", sets=(("l2", "0.45"), ("lc2", "0.15")), actuated="1", sensed="q1,q2", at="origin")
     res = run_sweep(recipe, ["q1=-pi:pi:31"], SweepOptions(techniques=("reference",)))
