@@ -29,6 +29,7 @@ def motor_sets(n: int):
     return [list(c) for r in range(1, n + 1) for c in itertools.combinations(range(n), r)]
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @pytest.mark.parametrize("n", [2, 3])
 def test_joint_motors_are_the_same_in_both_conventions(n):
     rel, ab = arm(n, "relative"), arm(n, "absolute")

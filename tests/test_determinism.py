@@ -61,6 +61,7 @@ def _compare(a: dict[str, bytes], b: dict[str, bytes]) -> None:
             assert len(a[fmt]) > 1000
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_json_and_markdown_identical_across_hash_seeds(tmp_path):
     fmts = ["json", "md"]
     _compare(_render(tmp_path, "1", fmts), _render(tmp_path, "4242", fmts))

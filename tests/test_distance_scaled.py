@@ -170,12 +170,14 @@ def stats():
     print(f"\nscaled suite: {s}")
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_scaled_random_pairs(stats):
     for A, B in _scaled_pairs(range(6)):
         _check(A, B, stats)
     assert stats["pairs"] == 6
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_arms_with_tiny_gravity_and_masses_over_four_decades(stats):
     for A, B in _arms(slow=False):
         _check(A, B, stats)

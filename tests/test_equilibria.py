@@ -98,6 +98,7 @@ def ranks(plane, friction, actuated, at):
     return {k: (v.controllability.rank, v.observability.rank) for k, v in a.techniques.items()}
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @pytest.mark.parametrize("at", ["equilibrium:0", "equilibrium:7"])
 def test_lee_vertical_plane(at):
     # Case I, fully actuated: every technique agrees (Lee: controllable)

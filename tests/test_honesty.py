@@ -135,6 +135,7 @@ def test_method_disagreement_warns_with_both_ranks():
     assert want in a.warnings, a.warnings
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 def test_warnings_reach_every_output(tmp_path):
     """The ill-conditioned W warning is in the JSON, the Markdown, the HTML, the LaTeX and the terminal table."""
     from conftest import run_cli

@@ -235,6 +235,7 @@ def test_a_long_allowed_list_is_cut_with_a_count():
 SINGULAR = 'name = "sing"\nkind = "planar"\n[[links]]\njoint = "R"\nmass = 1\nlength = 0.5\ncom = 0\ninertia = 0\n'
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @pytest.mark.parametrize("fmt", ["html", "md", "tex", "json"])
 def test_a_singular_w_is_reported_in_every_format_as_analyze_says_it(tmp_path, fmt):
     (tmp_path / "s.toml").write_text(SINGULAR)

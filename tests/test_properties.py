@@ -79,6 +79,7 @@ def test_scaling_masses_and_inertias_keeps_verdicts(arm, k):
             assert ra.observability.full == rb.observability.full, tid
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @SETTINGS
 @given(hao_arms())
 def test_json_round_trips(arm):

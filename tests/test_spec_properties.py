@@ -126,6 +126,7 @@ def _f(m, n):
     return f
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @SETTINGS
 @given(arms(), st.data())
 def test_reference_matches_central_differences(arm, data):
@@ -147,6 +148,7 @@ def test_reference_matches_central_differences(arm, data):
     np.testing.assert_allclose(ref.B0, B.reshape(ref.B0.shape), rtol=0, atol=1e-5 * max(1.0, float(np.abs(B).max(initial=0))))
 
 
+@pytest.mark.slow  # moved to make test-slow (CI runs it) to keep make test well under 10 minutes
 @SETTINGS
 @given(arms(), st.data(), st.floats(0.1, 10.0))
 def test_scaling_masses_inertias_and_friction_keeps_verdicts(arm, data, k):
