@@ -185,8 +185,14 @@ def distinct_eigenvalues(A: np.ndarray) -> list[complex]:
         gaps = np.abs(ev[:, None] - ev[None, :]) + np.diag(np.full(ev.size, np.inf))
         if gaps.min() > radius * (1 + 1e-9):  # no two within the radius: every cluster is one eigenvalue, its own mean
             return [_snapped(complex(z), radius) for z in np.sort(ev)]
+    return cluster_means(sorted(ev, key=lambda z: (z.real, z.imag)), radius)
+
+
+def cluster_means(ev, radius: float) -> list[complex]:
+    """Greedy clusters of eigenvalues ``ev`` (sorted by real, then imaginary part) within ``radius``, each its
+    mean, a part within ``radius`` of zero set to zero (also the sweeps' clustering, from stacked eigenvalues)."""
     clusters: list[list[complex]] = []
-    for lam in sorted(ev, key=lambda z: (z.real, z.imag)):
+    for lam in ev:
         for c in clusters:
             if abs(lam - _mean(c)) <= radius:
                 c.append(lam)

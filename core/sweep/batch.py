@@ -26,7 +26,7 @@ from armrank.core.linear.common import COND_SINGULAR
 from armrank.core.linear.linear import linear_blocks
 from armrank.core.linear.linearization import linearization_blocks
 from armrank.core.linear.modified_linear import modified_linear_blocks
-from armrank.core.linear.rank import EPS, RESOLVABLE
+from armrank.core.linear.rank import EPS, RESOLVABLE, cluster_means
 from armrank.core.linear.reference import reference_blocks
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
@@ -142,39 +142,6 @@ def stacked_test(A: np.ndarray, B: np.ndarray, observe: bool, escalate: bool = T
     return StackedTest(sigma, pbh, rank, stair, ran, ok)
 
 
-def _cluster_means(ev: np.ndarray, radius: float) -> list[complex]:
-    """:func:`~armrank.core.linear.rank.distinct_eigenvalues` of one matrix from its eigenvalues ``ev`` (sorted by
-    real, then imaginary part) and its cluster radius: greedy clusters in that order, each its mean (summed in
-    order, scaled by the reciprocal; numpy's mean past 3 values), a part within the radius of zero set to zero."""
-    clusters: list[list[complex]] = []
-    for lam in ev.tolist():
-        for c in clusters:
-            if abs(lam - _mean(c)) <= radius:
-                c.append(lam)
-                break
-        else:
-            clusters.append([lam])
-    out = []
-    for c in clusters:
-        mu = _mean(c)
-        if abs(mu.imag) <= radius:
-            mu = complex(mu.real, 0.0)
-        if abs(mu.real) <= radius:
-            mu = complex(0.0, mu.imag)
-        out.append(mu)
-    return out
-
-
-def _mean(c: list[complex]) -> complex:
-    if len(c) > 3:
-        return complex(np.mean(c))
-    s = 0j
-    for z in c:
-        s += z
-    r = 1.0 / len(c)
-    return complex(s.real * r, s.imag * r)
-
-
 def pbh_margins(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """:func:`~armrank.core.linear.rank.pbh`'s margin at every point (NaN where ``A`` or ``B`` is not finite).
 
@@ -199,7 +166,7 @@ def pbh_margins(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     # singular values, bit for bit), so it is not computed twice; the clustered rows keep all theirs
     tested = mu.imag >= 0
     for p in np.flatnonzero((gap <= radius[:, :, None]).any(axis=(1, 2))):
-        lams = _cluster_means(ev[p], float(radius[p, 0]))
+        lams = cluster_means(ev[p].tolist(), float(radius[p, 0]))
         mu[p] = lams + [lams[0]] * (N - len(lams))
         tested[p] = True
     r, k = np.nonzero(tested)
