@@ -15,7 +15,7 @@ from collections.abc import Iterable
 from typing import Any
 
 from rich.console import Console
-from textual.app import App, SystemCommand
+from textual.app import SystemCommand
 from textual.binding import Binding
 from textual.message_pump import MessagePump
 from textual.notifications import SeverityLevel
@@ -24,13 +24,14 @@ from textual.screen import Screen
 from armrank.core.analysis.pipeline import Request
 from armrank.tui import messages
 from armrank.tui.editor_arm import EditorArm
+from armrank.tui.key_order import OrderedKeysApp
 from armrank.tui.messages import Writer
 
 INTERNAL_ERROR = 3  # the exit status of an internal error, as the command line's
 UNHANDLED = 1  # Textual's return code after an exception no handler caught (the App itself exits with 0 or 3)
 
 
-class ArmrankApp(App[int]):
+class ArmrankApp(OrderedKeysApp[int]):
     CSS_PATH = "app.tcss"
     TITLE = "armrank"
     SUB_TITLE = "controllability and observability of robotic arms"

@@ -3,7 +3,7 @@ operating-point dialog, the path dialogs, a refused spec file's derived values, 
 Tab, and the editor's labels at 80 columns."""
 
 import pytest
-from tuihelp import make_app, sync, wait_analysis
+from tuihelp import burst, make_app, sync, wait_analysis
 
 pytest.importorskip("textual")
 
@@ -20,15 +20,6 @@ async def _editor(pilot):
 def _lines(widget) -> list[str]:
     """The text of a widget's rendered lines, as a terminal shows it."""
     return [widget.render_line(y).text for y in range(widget.size.height)]
-
-
-def _burst(app, *keys):
-    """Keys as a terminal delivers a burst: all queued at once (Pilot.press waits between keys)."""
-    from textual import events
-
-    chars = {"full_stop": ".", "space": " "}
-    for k in keys:
-        app.post_message(events.Key(k, k if len(k) == 1 else chars.get(k)))
 
 
 # ---- 1. check boxes -------------------------------------------------------------------------------------
@@ -268,13 +259,12 @@ async def test_a_refused_file_shows_and_then_derives_its_defaults_from_what_it_s
 KEYS = ["tab", "tab", "backspace", "4", "5", "tab", "ctrl+a", "ctrl+k", "0", "full_stop", "8", "tab", "backspace", "3"]
 
 
-async def _form_after(keys, burst: bool):
+async def _form_after(keys, fast: bool, reads: tuple[int, ...] = ()):
     app = make_app()
     async with app.run_test(size=(80, 24)) as pilot:
         scr = await _editor(pilot)
-        if burst:
-            _burst(app, *keys)
-            await pilot.pause(0.5)
+        if fast:
+            await burst(pilot, *keys, reads=reads)
         else:
             for k in keys:
                 await pilot.press(k)
@@ -288,13 +278,24 @@ async def test_a_burst_across_tabs_lands_where_slow_typing_does():
     """Issue 27: after a Tab in a burst (``Tab 4 5`` in one read), the keys went to the field being left (the
     app resolves Tab only once the key has bubbled up to it), and a centre of mass that follows the length
     was written over what was typed in it."""
-    slow = await _form_after(KEYS, burst=False)
-    fast = await _form_after(KEYS, burst=True)
+    slow = await _form_after(KEYS, fast=False)
+    fast = await _form_after(KEYS, fast=True)
     assert fast == slow
     fields, link, focused = fast
     assert (link.mass, link.length) == (45.0, 0.8) and link.inertia == pytest.approx(45 * 0.8**2 / 12)
     assert fields["mass"] == "45" and fields["length"] == "0.8" and focused == "in-link-com"
     assert fields["com"] in ("3", "0.3")  # Textual >= 4 selects a field's text on focus (backspace clears it), 3.x does not
+
+
+@sync
+async def test_a_burst_read_in_two_parts_lands_where_slow_typing_does():
+    """CI caught it under load: a burst the terminal reads in two parts (``Tab Tab BSpace`` | ``4 5 Tab ...``)
+    ended with mass 0 and length 4 in tmux, since keys a widget handed back after a Tab queued behind the
+    second read's.  Three split points (after the backspace, after the second Tab, after the ctrl+k: each
+    failed on the widget-level rerouting, 17 of 70 splits and gaps did), against the same keys typed slowly."""
+    slow = await _form_after(KEYS, fast=False)
+    for split in (3, 6, 9):
+        assert await _form_after(KEYS, fast=True, reads=(split,)) == slow, f"split after {split} keys"
 
 
 # ---- 6. the labels at 80 columns -----------------------------------------------------------------------

@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("textual")
 
-from tuihelp import make_app, sync, wait_analysis
+from tuihelp import burst, make_app, sync, wait_analysis
 
 
 async def _editor(pilot):
@@ -312,15 +312,6 @@ async def test_quit_is_at_once_without_changes_and_y_quits_from_the_dialog():
     assert app.return_code == 0 and not app.is_running
 
 
-def _burst(app, *keys):
-    """Keys as a terminal delivers a burst (fast typing, key repeat, a paste, a slow ssh link): all queued
-    at once, none handled before the next arrives (Pilot.press waits between keys)."""
-    from textual import events
-
-    for k in keys:
-        app.post_message(events.Key(k, k if len(k) == 1 else None))
-
-
 @sync
 async def test_a_burst_of_keys_gives_the_arm_exactly_what_the_field_shows(tmp_path):
     """Issue 27: ``BSpace 4 5`` in one burst on link 1's mass left the field at 4 (the backspace ran last and
@@ -334,16 +325,13 @@ async def test_a_burst_of_keys_gives_the_arm_exactly_what_the_field_shows(tmp_pa
         await pilot.press("tab", "tab")  # links table -> sensed list -> link 1's mass
         mass = scr.query_one("#in-link-mass")
         assert app.focused is mass and mass.value == "1"
-        _burst(app, "backspace", "4", "5")
-        await pilot.pause(0.2)
+        await burst(pilot, "backspace", "4", "5")
         assert mass.value == "45"
         link = scr.arm.links[0]
         assert (link.mass, link.inertia, link.com) == (45.0, 45 * 0.5**2 / 12, 0.25)
         assert scr.query_one("#in-link-inertia").value == "0.9375"
-        _burst(app, "backspace", "backspace", "4")  # BSpace 5 on a field holding 4 kept the 4 and lost the 5
-        await pilot.pause(0.2)
-        _burst(app, "backspace", "5")
-        await pilot.pause(0.2)
+        await burst(pilot, "backspace", "backspace", "4")  # BSpace 5 on a field holding 4 kept the 4 and lost the 5
+        await burst(pilot, "backspace", "5")
         assert mass.value == "5" and scr.arm.links[0].mass == 5.0
         assert scr.arm.links[0].inertia == 5 * 0.5**2 / 12  # still follows the mass: nobody typed an inertia
         assert scr.typed[0] == set()

@@ -29,7 +29,7 @@ from armrank.tui.messages import OpenResults
 from armrank.tui.widgets.armpane import WIDE, SpecArmPane
 from armrank.tui.widgets.checklist import CheckList
 from armrank.tui.widgets.links_table import LinksTable
-from armrank.tui.widgets.number_input import NumberInput, OrderedInput
+from armrank.tui.widgets.number_input import NumberInput
 
 if TYPE_CHECKING:
     from armrank.tui.screens.results import ResultsScreen
@@ -130,7 +130,7 @@ class EditorScreen(Screen):
         yield Footer()
 
     def _field(self, fid: str, label: str, value: str) -> Vertical:
-        box = OrderedInput if fid == "name" else NumberInput  # keys in the order typed; a number field leaves ? to the help key
+        box = Input if fid == "name" else NumberInput  # a number field leaves ? to the help key
         return Vertical(Label(label, id=f"lab-{fid}", markup=False), box(value, id=f"in-{fid}", compact=True), classes="field")
 
     def on_mount(self) -> None:

@@ -15,7 +15,6 @@ from textual.widgets.option_list import Option
 
 from armrank.tui.fields import describe
 from armrank.tui.widgets.checklist import CheckList
-from armrank.tui.widgets.number_input import OrderedInput
 
 HELP = """\
 [b]armrank[/b] — controllability and observability of robotic arms: the
@@ -137,7 +136,7 @@ class PathPrompt(ModalScreen[str | None]):
     def compose(self) -> ComposeResult:
         with Vertical(id="path-box", classes="modal-box"):
             yield Label(self.title_text, classes="modal-title")
-            yield OrderedInput(self.default, id="path-input", placeholder="path/to/file")
+            yield Input(self.default, id="path-input", placeholder="path/to/file")
             if self.hint:
                 yield Label(self.hint, classes="hint", markup=False)
             yield Label("", id="path-error", classes="error", markup=False)
@@ -287,7 +286,7 @@ class OperatingPointScreen(ModalScreen[str | None]):
                 yield Label("finding equilibria…", id="op-eq-status", classes="hint", markup=False)
                 yield Label(f"or type a configuration, {q_grammar(self.n)} (numbers or pi expressions, {self.n} values):",
                             classes="hint", markup=False)
-                yield OrderedInput(self.current if typed else "q=" + ",".join(["0"] * self.n), id="op-input",
+                yield Input(self.current if typed else "q=" + ",".join(["0"] * self.n), id="op-input",
                                    placeholder=q_grammar(self.n))
             yield Label("", id="op-error", classes="error", markup=False)
             yield Label("enter applies the highlighted entry or the typed point · escape cancels", classes="hint", markup=False)

@@ -30,7 +30,7 @@ from armrank.tui.fields import describe
 from armrank.tui.messages import ExportFile
 from armrank.tui.widgets.heatmap import heatmap
 from armrank.tui.widgets.lineplot import block_plot
-from armrank.tui.widgets.number_input import NumberInput, OrderedInput
+from armrank.tui.widgets.number_input import NumberInput
 
 MAX_TUI_POINTS = 2001
 OVER2_EXAMPLE = "q2=-pi:pi:31"  # the map's example: with the default 61 points, 61 x 31 = 1891 <= MAX_TUI_POINTS
@@ -102,7 +102,7 @@ class SweepScreen(Screen):
         with Horizontal(id="sweep-run-row"):
             yield Button("Run", id="sweep-run", variant="primary", compact=True)
             yield Label("map over", id="sweep-over2-label")
-            yield OrderedInput("", placeholder=OVER2_EXAMPLE, id="sweep-over2", compact=True)
+            yield Input("", placeholder=OVER2_EXAMPLE, id="sweep-over2", compact=True)
             yield Button("Export", id="sweep-export", compact=True)
             # what the footer does not say, short enough for 80 columns beside the map field (ctrl+r, ctrl+s and ? are there)
             yield Label("enter or f5 runs; escape stops", id="sweep-run-hint")

@@ -3,8 +3,7 @@
 Textual's :class:`~textual.widgets.SelectionList` draws every box as ``▐X▌``, on or off, and tells them apart
 by the X's colour alone, so with ``NO_COLOR`` (or a pale theme) on and off look the same.  :class:`CheckList`
 draws the state as a glyph; the box keeps Textual's colours (and its mouse target), and is as wide as
-Textual's, so the list's layout is unchanged.  Its keys take effect in the order typed
-(:mod:`armrank.tui.widgets.ordered_keys`).
+Textual's, so the list's layout is unchanged.
 """
 
 from __future__ import annotations
@@ -15,8 +14,6 @@ from textual.strip import Strip
 from textual.widgets import SelectionList
 from textual.widgets.selection_list import SelectionType
 
-from armrank.tui.widgets.ordered_keys import OrderedKeys
-
 ON, OFF = "[x]", "[ ]"
 BOX = len(ON)  # Textual's box (BUTTON_LEFT + BUTTON_INNER + BUTTON_RIGHT) is three cells too
 
@@ -26,7 +23,7 @@ def _style(strip: Strip) -> Style:
     return next((seg.style for seg in strip if seg.style is not None), Style.null())
 
 
-class CheckList(OrderedKeys, SelectionList[SelectionType]):
+class CheckList(SelectionList[SelectionType]):
     """:class:`~textual.widgets.SelectionList` with ``[x]`` / ``[ ]`` boxes."""
 
     def render_line(self, y: int) -> Strip:

@@ -1,5 +1,4 @@
-"""The editor's links table: one row per link; its keys run the editor's actions on the highlighted link, in the
-order they were typed."""
+"""The editor's links table: one row per link; its keys run the editor's actions on the highlighted link."""
 
 from __future__ import annotations
 
@@ -8,10 +7,8 @@ from typing import ClassVar
 from textual.binding import Binding, BindingType
 from textual.widgets import DataTable
 
-from armrank.tui.widgets.ordered_keys import OrderedKeys
 
-
-class LinksTable(OrderedKeys, DataTable):
+class LinksTable(DataTable):
     """The links, one row each; the keys act on the highlighted link."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
