@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 test: $(STAMP)
-	$(PYTEST) -q
+	$(PYTEST) -q -n auto  # one worker per core (pytest-xdist); test-slow stays on one: its tmux and timing tests
 
 test-slow: $(STAMP) browser
 	$(BIN)/python -m pip install -q -e '.[tui,pdf,test,pin,urdf-examples,browser,mjcf,notebook,docs,drake]'  # Pinocchio, MuJoCo and Drake (oracles) and a packaged Panda URDF
