@@ -2,7 +2,9 @@
 
 The planar n-link chain: identical uniform rods (m, l, lc = l/2, I = m l^2 / 12 about the centre),
 vertical plane, relative joint angles, q = 0 hanging straight down; linearized at that
-equilibrium with every joint driven.
+equilibrium with every joint driven.  The KanesMethod peers also run in absolute link angles (each link
+oriented from the ground frame: far smaller expressions, the formulation whose 3.95 s issue 25 quotes), and
+their A, B are brought back to the relative angles armrank uses.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import time
 import numpy as np
 
 
-def _chain_bodies(n: int, m: float, l: float, lagrange: bool = False):
+def _chain_bodies(n: int, m: float, l: float, lagrange: bool = False, absolute: bool = False):
     import sympy as sp
     from sympy.physics import mechanics as me
 
@@ -26,8 +28,9 @@ def _chain_bodies(n: int, m: float, l: float, lagrange: bool = False):
     frames, bodies, loads = [], [], []
     prev_frame, prev_point = N, O
     for i in range(n):
-        Fi = prev_frame.orientnew(f"L{i + 1}", "Axis", [q[i], N.z])
-        Fi.set_ang_vel(prev_frame, u[i] * N.z)
+        base = N if absolute else prev_frame  # absolute: q[i] is link i's angle from the ground frame
+        Fi = base.orientnew(f"L{i + 1}", "Axis", [q[i], N.z])
+        Fi.set_ang_vel(base, u[i] * N.z)
         Ci = prev_point.locatenew(f"C{i + 1}", -l / 2 * Fi.y)
         Ci.v2pt_theory(prev_point, N, Fi)
         Pi = prev_point.locatenew(f"P{i + 1}", -l * Fi.y)
@@ -43,13 +46,21 @@ def _chain_bodies(n: int, m: float, l: float, lagrange: bool = False):
     return q, u, T, g, bodies, loads, N, O
 
 
-def kane(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81) -> dict:
+def to_relative(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A, B in absolute link angles -> relative joint angles: theta = S q with S lower triangular ones, for the
+    angles and the rates alike (x_abs = diag(S, S) x_rel); the torques are the same inputs."""
+    n = A.shape[0] // 2
+    S = np.kron(np.eye(2), np.tril(np.ones((n, n))))
+    return np.linalg.solve(S, A @ S), np.linalg.solve(S, B)
+
+
+def kane(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81, absolute: bool = False) -> dict:
     """KanesMethod derive + linearize at hanging-down (sympy 1.14: new_method is a deprecated no-op)."""
     import sympy as sp
     from sympy.physics import mechanics as me
 
     t0 = time.perf_counter()
-    q, u, T, g, bodies, loads, N, _ = _chain_bodies(n, m, l)
+    q, u, T, g, bodies, loads, N, _ = _chain_bodies(n, m, l, absolute=absolute)
     kdes = [qi.diff() - ui for qi, ui in zip(q, u, strict=True)]
     km = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kdes)
     km.kanes_equations(bodies, loads)
@@ -59,20 +70,22 @@ def kane(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81) -> dict:
     vals = {g: g0}
     A = np.array(sp.Matrix(A).xreplace(vals).evalf(), dtype=float)
     B = np.array(sp.Matrix(B).xreplace(vals).evalf(), dtype=float)
+    if absolute:
+        A, B = to_relative(A, B)
     t2 = time.perf_counter()
     return {"A": A, "B": B, "derive_s": t1 - t0, "linearize_s": t2 - t1, "total_s": t2 - t0}
 
 
-def kane_jacobian(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81) -> dict:
+def kane_jacobian(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81, absolute: bool = False) -> dict:
     """KanesMethod derive, then the linearization a practitioner writes by hand: the Jacobians of
     ``forcing_full`` in the state and the torques and ``mass_matrix_full``, all at the point, solved in numpy.
-    Faster than ``km.linearize`` (no symbolic inverse; 13 s against 21 s whole process at n = 6 on the bench
-    machine), so the stricter peer."""
+    Faster than ``km.linearize`` (13 s against 18-21 s whole process at n = 6 in relative angles, 2.8 s against
+    4.0 s in absolute ones, on the bench machine)."""
     import sympy as sp
     from sympy.physics import mechanics as me
 
     t0 = time.perf_counter()
-    q, u, T, g, bodies, loads, N, _ = _chain_bodies(n, m, l)
+    q, u, T, g, bodies, loads, N, _ = _chain_bodies(n, m, l, absolute=absolute)
     kdes = [qi.diff() - ui for qi, ui in zip(q, u, strict=True)]
     km = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kdes)
     km.kanes_equations(bodies, loads)
@@ -87,6 +100,8 @@ def kane_jacobian(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81) -> d
     M = at_point(km.mass_matrix_full)
     A = np.linalg.solve(M, at_point(forcing.jacobian(x)))
     B = np.linalg.solve(M, at_point(forcing.jacobian(sp.Matrix(T))))
+    if absolute:
+        A, B = to_relative(A, B)
     t2 = time.perf_counter()
     return {"A": A, "B": B, "derive_s": t1 - t0, "linearize_s": t2 - t1, "total_s": t2 - t0}
 

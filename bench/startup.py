@@ -168,15 +168,17 @@ def report_case(runs: int) -> list[str]:
     return lines
 
 
-KANE6 = ("import sys; sys.path.insert(0, {here!r}); import peers; peers.{how}(6)")
+KANE6 = ("import sys; sys.path.insert(0, {here!r}); import peers; peers.{how}(6, absolute={absolute})")
 
 
 def chain_case(runs: int, before: str | None = None) -> list[str]:
     """``before``: a checkout of an earlier commit, whose 6-link analysis runs beside (``PYTHONPATH``, the same
     interpreter), with the thread variables unset (what a user had) and with one thread."""
     here = os.path.dirname(os.path.abspath(__file__))
-    kane = "KanesMethod, 6-link chain, derive + linearize (whole process)"
-    kane_jac = "KanesMethod, 6-link chain, derive + Jacobians of forcing_full at the point (whole process)"
+    peers = {(how, absolute): f"KanesMethod, 6-link chain, {'absolute' if absolute else 'relative'} angles, derive + "
+             + ("linearize" if how == "kane" else "Jacobians of forcing_full at the point") + " (whole process)"
+             for absolute in (False, True) for how in ("kane", "kane_jacobian")}
+    issue = peers["kane", True]  # the formulation of issue 25's 3.95 s
     six = ["-m", "armrank", "analyze", "planar-chain", "--n", "6", "--format", "json"]
     old = {} if before is None else {
         "before, thread variables unset: armrank analyze planar-chain --n 6 --format json":
@@ -191,18 +193,19 @@ def chain_case(runs: int, before: str | None = None) -> list[str]:
             "armrank analyze planar-chain --n 30 --format json": [ARMRANK, "analyze", "planar-chain", "--n", "30", "--format", "json"],
             "OPENBLAS_NUM_THREADS=2 armrank analyze planar-chain --n 6 --format json":
                 ["env", "OPENBLAS_NUM_THREADS=2", ARMRANK, "analyze", "planar-chain", "--n", "6", "--format", "json"],
-            kane: [sys.executable, "-c", KANE6.format(here=here, how="kane")],
-            kane_jac: [sys.executable, "-c", KANE6.format(here=here, how="kane_jacobian")]}
+            **{name: [sys.executable, "-c", KANE6.format(here=here, how=how, absolute=absolute)]
+               for (how, absolute), name in peers.items()}}
     cmds = {k: (["env", "-u", "OPENBLAS_NUM_THREADS", "-u", "OMP_NUM_THREADS", "-u", "MKL_NUM_THREADS", *v]
                 if v[0] == ARMRANK else v) for k, v in cmds.items()}  # the command's own choice: nothing set
     t = rounds(cmds, runs)
     med = {k: statistics.median(v) for k, v in t.items()}
-    lines = HEAD + [row(f"`{k}`" if k not in (kane, kane_jac) else k, v, cmds[k]) for k, v in t.items()]
-    k6 = min(med[kane], med[kane_jac])  # the faster formulation: the stricter peer
+    lines = HEAD + [row(f"`{k}`" if k not in peers.values() else k, v, cmds[k]) for k, v in t.items()]
+    fastest = min(peers.values(), key=med.__getitem__)
     for n, target in ((6, 0.35), (30, 0.6)):
-        r = med[f"armrank analyze planar-chain --n {n} --format json"] / k6
-        lines.append(f"\n`--n {n}` / KanesMethod (n = 6, the faster of the two): **{r:.2f}x** (target <= {target}x: "
-                     f"{'met' if r <= target else f'missed by {r / target:.2f}x'})")
+        for peer, what in ((issue, "the issue's formulation: absolute angles, km.linearize"), (fastest, "the fastest")):
+            r = med[f"armrank analyze planar-chain --n {n} --format json"] / med[peer]
+            lines.append(f"\n`--n {n}` / KanesMethod (n = 6, {what}): **{r:.2f}x** (target <= {target}x: "
+                         f"{'met' if r <= target else f'missed by {r / target:.2f}x'})")
     two = med["OPENBLAS_NUM_THREADS=2 armrank analyze planar-chain --n 6 --format json"]
     lines.append(f"\ntwo BLAS threads / one: {two / med['armrank analyze planar-chain --n 6 --format json']:.2f}x")
     return lines
