@@ -298,6 +298,22 @@ async def test_a_burst_read_in_two_parts_lands_where_slow_typing_does():
         assert await _form_after(KEYS, fast=True, reads=(split,)) == slow, f"split after {split} keys"
 
 
+@sync
+async def test_n_and_the_typing_in_one_burst_type_into_the_editor():
+    """Issue 27 left it: ``n`` and the keys after it in one burst lost the typing (``n`` posts "open the editor",
+    which the app acts on after the key, and the editor focuses its first field only once it has started), so
+    the Tabs and digits went to the preset list.  Now the next key waits for the editor (tui/key_order.py)."""
+    app = make_app()
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await burst(pilot, "n", *KEYS[:11])
+        scr = app.screen
+        assert type(scr).__name__ == "EditorScreen"
+        link = scr.arm.links[0]
+        assert (scr.query_one("#in-link-mass").value, scr.query_one("#in-link-length").value) == ("45", "0.8")
+        assert (link.mass, link.length) == (45.0, 0.8) and link.inertia == pytest.approx(45 * 0.8**2 / 12)
+
+
 # ---- 6. the labels at 80 columns -----------------------------------------------------------------------
 
 
