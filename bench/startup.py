@@ -203,9 +203,11 @@ def chain_case(runs: int, before: str | None = None) -> list[str]:
     fastest = min(peers.values(), key=med.__getitem__)
     for n, target in ((6, 0.35), (30, 0.6)):
         for peer, what in ((issue, "the issue's formulation: absolute angles, km.linearize"), (fastest, "the fastest")):
-            r = med[f"armrank analyze planar-chain --n {n} --format json"] / med[peer]
+            mine = f"armrank analyze planar-chain --n {n} --format json"
+            r = med[mine] / med[peer]
+            cpu = cpu_median(cmds[mine]) / cpu_median(cmds[peer])  # far steadier than the wall time on a loaded machine
             lines.append(f"\n`--n {n}` / KanesMethod (n = 6, {what}): **{r:.2f}x** (target <= {target}x: "
-                         f"{'met' if r <= target else f'missed by {r / target:.2f}x'})")
+                         f"{'met' if r <= target else f'missed by {r / target:.2f}x'}); of the CPU-time medians {cpu:.2f}x")
     two = med["OPENBLAS_NUM_THREADS=2 armrank analyze planar-chain --n 6 --format json"]
     lines.append(f"\ntwo BLAS threads / one: {two / med['armrank analyze planar-chain --n 6 --format json']:.2f}x")
     return lines
