@@ -11,7 +11,6 @@ coordinates: results do not depend on the chunking.
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import gc
 import itertools
 import math
@@ -30,6 +29,7 @@ from armrank.core.operating.point import OperatingPoint
 from armrank.core.sweep.grid import Axis, SweepOptions, SweepPoint
 from armrank.core.sweep.margins import TechniquePoint, TestMargins, distance_bracket, lel_sigma_min, margins_of
 from armrank.core.sweep.models import model_for
+from armrank.core.sweep.points import Chunk, PointColumns, TestColumns, maker
 
 
 def _wrap(q: np.ndarray, types: Sequence[str]) -> np.ndarray:
@@ -43,6 +43,13 @@ def _wrap(q: np.ndarray, types: Sequence[str]) -> np.ndarray:
 
 def evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indices: list[int],
                    model: ArmDynamics | None = None, batched: bool = True) -> list[tuple[int, SweepPoint]]:
+    """:func:`evaluate_chunk_columns`' points as ``(flat, SweepPoint)`` records, in flat order."""
+    with paused_gc():
+        return evaluate_chunk_columns(request, axes, opts, indices, model, batched).pairs()
+
+
+def evaluate_chunk_columns(request: Request, axes: list[Axis], opts: SweepOptions, indices: list[int],
+                           model: ArmDynamics | None = None, batched: bool = True, columns: bool = True) -> Chunk:
     """Evaluate the grid points with flat ``indices`` of ``request``'s arm, motors, outputs and point (those
     :func:`~armrank.core.sweep.run.run_sweep` fixed); the model is built once per process.
 
@@ -51,9 +58,11 @@ def evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indic
     against).  A sweep is a map of float64 verdicts and margins: no rank test goes to extended precision here,
     nor computes the distance to uncontrollability within the rank test (the opt-in metric ``distance``
     computes it once per recorded test, :func:`~armrank.core.sweep.margins.distance_bracket`): every technique
-    runs with ``options=SWEEP`` (:mod:`~armrank.core.linear.options`)."""
+    runs with ``options=SWEEP`` (:mod:`~armrank.core.linear.options`).  The batched points come back as columns
+    (:class:`~armrank.core.sweep.points.PointColumns`); ``columns=False`` makes their records instead, one object
+    per point (the old path, which the tests compare the columns with)."""
     with paused_gc():
-        return _evaluate_chunk(request, axes, opts, indices, model, batched)
+        return _evaluate_chunk(request, axes, opts, indices, model, batched, columns)
 
 
 @contextlib.contextmanager
@@ -72,7 +81,7 @@ def paused_gc():
 
 
 def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indices: list[int],
-                    model: ArmDynamics | None, batched: bool = True) -> list[tuple[int, SweepPoint]]:
+                    model: ArmDynamics | None, batched: bool = True, columns: bool = True) -> Chunk:
     base_model = model_for(request, model)
     io = choose_io(request, Arm(base_model, None, None))
     q_base = choose_point(request, base_model, io).q
@@ -109,11 +118,14 @@ def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indi
                 solved = bool(np.abs(qs - q).max() > 1e-12)
                 q = qs
         groups.setdefault(key, []).append((flat, idx, q, solved))
-    out: list[tuple[int, SweepPoint]] = []
+    out = Chunk()
     for key, pts in groups.items():
-        evaluate = _points_batched if batched else _points_pointwise
-        out += evaluate(models[key], pts, io, opts)
-    out.sort(key=lambda fr: fr[0])
+        if batched:
+            c = _points_batched(models[key], pts, io, opts, columns)
+            out.columns += c.columns
+            out.objects += c.objects
+        else:
+            out.objects += _points_pointwise(models[key], pts, io, opts)
     return out
 
 
@@ -137,13 +149,15 @@ def _points_pointwise(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> 
     return out
 
 
-def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> list[tuple[int, SweepPoint]]:
-    """All points of one model at once (:mod:`~armrank.core.sweep.batch`); the staircase and the points the
-    stacked path leaves out run pointwise."""
+def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions, columns: bool = True) -> Chunk:
+    """All points of one model at once (:mod:`~armrank.core.sweep.batch`), as columns (:mod:`~armrank.core.sweep.points`);
+    the points the stacked path leaves out run pointwise, as records."""
     from armrank.core.errors import ComputationError
+    from armrank.core.linear.rank import DECIDER
     from armrank.core.linear.registry import REGISTRY
     from armrank.core.operating.point import held_inputs, operating_point
     from armrank.core.sweep import batch
+    from armrank.core.sweep.escalate import KALMAN_BOUND
 
     Q = np.array([q for _, _, q, _ in pts], dtype=float).reshape(len(pts), m.n)
     st = m.eval_batch(Q)
@@ -174,71 +188,92 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> li
     technique_fn = {t.id: t.run for t in REGISTRY}
     dist = "distance" in opts.metrics
     N2 = 2 * m.n
-    made: dict[str, list[TechniquePoint | None]] = {}  # per technique and stacked row: its point (None: pointwise)
+    # a point goes to the columns when every technique asked for was stacked there (or it has no verdicts)
+    pointwise_row = np.zeros(sel.size, dtype=bool)
+    for tid in opts.techniques:
+        pointwise_row |= stacked[tid].pointwise if tid in stacked else True
+    slow = np.zeros(len(pts), dtype=bool) if columns else np.ones(len(pts), dtype=bool)
+    slow[sel] |= pointwise_row
+    fast = np.flatnonzero(~slow)
+    cols: list[PointColumns] = []
+    if fast.size:
+        frow = np.maximum(row_of[fast], 0)  # stacked rows (0 where not evaluated: unused)
+        ev = run[fast]
+        tcols = {tid: (_test_columns(s.ctrb, frow, ev, dist, s.A0, s.B0, False),
+                       _test_columns(s.obsv, frow, ev, dist, s.A0, s.D0, True)) for tid, s in stacked.items()}
+        cols.append(PointColumns(
+            flat=np.array([pts[p][0] for p in fast.tolist()], dtype=np.int64),
+            index=np.array([pts[p][1] for p in fast.tolist()], dtype=np.int64).reshape(fast.size, -1),
+            q=Q[fast], u=U[fast], equilibrium=held[fast], solved=np.array([pts[p][3] for p in fast.tolist()], dtype=bool),
+            lel=None if lel is None else np.asarray(lel, dtype=float)[fast], evaluated=ev, full_rank=N2,
+            tests={tid: tcols.get(tid, (None, None)) for tid in opts.techniques}, methods=(DECIDER, KALMAN_BOUND)))
+    slow_rows = np.flatnonzero(slow)  # points with verdicts of which some technique runs pointwise (or all, as records)
+    made: dict[str, dict[int, TechniquePoint | None]] = {}  # per technique, at their stacked rows: its point (None: pointwise)
+    srows = row_of[slow_rows[run[slow_rows]]].tolist()
     for tid, s in stacked.items():
-        pws = s.pointwise.tolist()
-        c, o = _test_margins(s.ctrb, N2, dist, s.A0, s.B0, False, pws), _test_margins(s.obsv, N2, dist, s.A0, s.D0, True, pws)
-        made[tid] = [None if pw else _technique_point_of(True, None, c[r], o[r]) for r, pw in enumerate(pws)]
+        pws = s.pointwise[srows].tolist()
+        c, o = _test_margins(s.ctrb, N2, dist, s.A0, s.B0, False, srows, pws), _test_margins(s.obsv, N2, dist, s.A0, s.D0, True, srows, pws)
+        made[tid] = {r: None if pw else _technique_point_of(True, None, ci, oi) for r, pw, ci, oi in zip(srows, pws, c, o, strict=True)}
     lel_list = [None] * len(pts) if lel is None else [float(x) for x in lel]
-    held_list, run_list, rows = held.tolist(), run.tolist(), row_of.tolist()
+    held_list, rows, run_list = held.tolist(), row_of.tolist(), run.tolist()
     out = []
-    for p, (flat, idx, q, solved) in enumerate(pts):
-        techs: dict[str, TechniquePoint] | None = None
-        if run_list[p]:
-            techs = {}
-            pt = None
-            r = rows[p]
-            for tid in opts.techniques:
-                tp = made[tid][r] if tid in made else None
-                if tp is None:
-                    pt = pt or operating_point(m, q, io, "sweep point")
-                    tp = _technique_point(technique_fn[tid], m, pt, io, opts.metrics)
-                techs[tid] = tp
+    for p in slow_rows.tolist():
+        flat, idx, q, solved = pts[p]
+        if not run_list[p]:
+            out.append((flat, _sweep_point_of(list(idx), q, U[p], held_list[p], solved, lel_list[p], None)))
+            continue
+        techs: dict[str, TechniquePoint] = {}
+        pt = None
+        r = rows[p]
+        for tid in opts.techniques:
+            tp = made[tid][r] if tid in made else None
+            if tp is None:
+                pt = pt or operating_point(m, q, io, "sweep point")
+                tp = _technique_point(technique_fn[tid], m, pt, io, opts.metrics)
+            techs[tid] = tp
         out.append((flat, _sweep_point_of(list(idx), q, U[p], held_list[p], solved, lel_list[p], techs)))
-    return out
+    return Chunk(cols, out)
 
 
-def _test_margins(t, N2: int, dist: bool, A0: np.ndarray, M: np.ndarray, observe: bool,
+def _test_columns(t, frow: np.ndarray, ev: np.ndarray, dist: bool, A0: np.ndarray, M: np.ndarray,
+                  observe: bool) -> TestColumns | None:
+    """A stacked test's columns at the chunk's batched points (``frow``: their stacked rows, ``ev``: evaluated), with
+    the distance bracket of each evaluated one with ``dist`` (None when the test was not asked for)."""
+    if t is None:
+        return None
+    tau = low = None
+    if dist:
+        b = [distance_bracket(None, A0[r], M[r], observe) if e else {"tau": None, "tau_lower": None}
+             for r, e in zip(frow.tolist(), ev.tolist(), strict=True)]
+        tau, low = [x["tau"] for x in b], [x["tau_lower"] for x in b]
+    return TestColumns(t.rank[frow], t.ran[frow], t.sigma_min[frow], t.pbh[frow], t.staircase[frow], tau, low)
+
+
+def _test_margins(t, N2: int, dist: bool, A0: np.ndarray, M: np.ndarray, observe: bool, rows: list[int],
                   pointwise: list[bool]) -> list[TestMargins | None]:
-    """A stacked test's :class:`TestMargins` at every stacked row (all None when the test was not asked for), made
+    """A stacked test's :class:`TestMargins` at the stacked ``rows`` (all None when the test was not asked for), made
     from Python lists (one conversion per chunk, not a numpy scalar per point); with ``dist`` the distance bracket
     of each row's pair (``M`` is ``B0``, or ``D0`` for observability) but the rows left to the pointwise path."""
     from armrank.core.linear.rank import DECIDER
     from armrank.core.sweep.escalate import KALMAN_BOUND
 
     if t is None:
-        return [None] * len(A0)
-    ranks, ran = t.rank.tolist(), t.ran.tolist()
-    stair = [float(x) if r else None for x, r in zip(t.staircase.tolist(), ran, strict=True)]
+        return [None] * len(rows)
+    ranks, ran = t.rank[rows].tolist(), t.ran[rows].tolist()
+    stair = [float(x) if r else None for x, r in zip(t.staircase[rows].tolist(), ran, strict=True)]
     out: list[TestMargins | None] = []
-    for r, (k, sig, pbh) in enumerate(zip(ranks, t.sigma_min.tolist(), t.pbh.tolist(), strict=True)):
+    for j, (k, sig, pbh) in enumerate(zip(ranks, t.sigma_min[rows].tolist(), t.pbh[rows].tolist(), strict=True)):
         tau = tau_lower = None
-        if dist and not pointwise[r]:
-            b = distance_bracket(None, A0[r], M[r], observe)
+        if dist and not pointwise[j]:
+            b = distance_bracket(None, A0[rows[j]], M[rows[j]], observe)
             tau, tau_lower = b["tau"], b["tau_lower"]
-        out.append(_test_margins_of(k >= N2, k, DECIDER if ran[r] else KALMAN_BOUND, sig, pbh, stair[r], tau, tau_lower))
+        out.append(_test_margins_of(k >= N2, k, DECIDER if ran[j] else KALMAN_BOUND, sig, pbh, stair[j], tau, tau_lower))
     return out
 
 
-def _maker(cls):
-    """A fast constructor of the frozen, slotted dataclass ``cls``: its fields' values in order, each set through its
-    slot (what the generated ``__init__`` does through ``object.__setattr__``, at half the cost; a sweep makes three
-    records per point)."""
-    setters = tuple(getattr(cls, f.name).__set__ for f in dataclasses.fields(cls))
-    new = object.__new__
-
-    def make(*values):
-        o = new(cls)
-        for put, v in zip(setters, values, strict=True):
-            put(o, v)
-        return o
-
-    return make
-
-
-_test_margins_of = _maker(TestMargins)
-_technique_point_of = _maker(TechniquePoint)
-_sweep_point_of = _maker(SweepPoint)
+_test_margins_of = maker(TestMargins)
+_technique_point_of = maker(TechniquePoint)
+_sweep_point_of = maker(SweepPoint)
 
 
 def _select(st, rows: np.ndarray):

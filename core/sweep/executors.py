@@ -14,8 +14,9 @@ from typing import Any
 
 from armrank.core.analysis.request import Request
 from armrank.core.errors import ComputationError, InputError
-from armrank.core.sweep.evaluate import evaluate_chunk
+from armrank.core.sweep.evaluate import evaluate_chunk_columns as evaluate_chunk  # a chunk's points as columns and records
 from armrank.core.sweep.models import model_for
+from armrank.core.sweep.points import Chunk
 
 CHUNK_TIMEOUT_S = 900.0
 """Seconds a Dask sweep waits for the next chunk to finish before it stops (a worker hung on a chunk)."""
@@ -55,7 +56,7 @@ def _pool_init(request: Request, started, stop) -> None:
 
 def _pool_chunk(args):
     if _STOP is not None and _STOP.is_set():  # the sweep is stopping: a chunk still queued is not started
-        return []
+        return Chunk()
     request, axes, opts, indices = args
     return evaluate_chunk(request, axes, opts, indices)
 

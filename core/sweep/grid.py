@@ -20,7 +20,9 @@ from armrank.core.linear.registry import IDS
 from armrank.core.model.protocol import ArmDynamics
 from armrank.core.numbers import number
 from armrank.core.operating.point import At
-from armrank.core.sweep.margins import TechniquePoint
+from armrank.core.sweep.points import GridPoints, SweepPoint, column_metric
+
+__all__ = ["Axis", "GridPoints", "SweepOptions", "SweepPoint", "SweepResult", "chunks_of", "parse_over"]
 
 SCHEMA = "armrank.sweep/2"
 READ_SCHEMAS = ("armrank.sweep/1", SCHEMA)  # /1: a staircase at every point, no "kalman bound" method
@@ -84,37 +86,6 @@ def parse_over(text: str, model: ArmDynamics) -> Axis:
     return Axis(name, kind, values, index)
 
 
-@dataclass(frozen=True, slots=True)  # slots: 10^6 of them in a large sweep (1.7 GB with a dict each)
-class SweepPoint:
-    """One evaluated grid point: where (``index`` into the axes, ``q``, the holding ``u``), whether it is
-    an equilibrium, and per technique its tests (``techniques`` None: not evaluated, not an equilibrium)."""
-
-    index: list[int]
-    q: np.ndarray
-    u: np.ndarray
-    equilibrium: bool
-    solved_passive: bool
-    lel_sigma_min: float | None = None  # smallest singular value of the end-effector Jacobian
-    techniques: dict[str, TechniquePoint] | None = None
-
-
-    @classmethod
-    def from_json(cls, d: dict) -> SweepPoint:
-        techs = d.get("techniques")
-        return cls([int(i) for i in d["index"]], np.asarray(d["q"], float), np.asarray(d["u"], float),
-                   bool(d["equilibrium"]), bool(d.get("solved_passive", False)), d.get("lel_sigma_min"),
-                   None if techs is None else {k: TechniquePoint.from_json(t) for k, t in techs.items()})
-
-    def metric(self, key: str, technique: str | None = None) -> float | None:
-        """``key`` of the point itself (``equilibrium``, ``lel_sigma_min``) or of one technique."""
-        if technique is None:
-            v = {"equilibrium": self.equilibrium, "solved_passive": self.solved_passive,
-                 "lel_sigma_min": self.lel_sigma_min}.get(key)
-            return None if v is None else float(v)
-        t = (self.techniques or {}).get(technique)
-        return None if t is None else t.metric(key)
-
-
 @dataclass(frozen=True)
 class SweepOptions:
     """What each point records: the techniques and metrics, and ``hold``: ``"equilibria"`` solves the passive
@@ -151,12 +122,16 @@ class SweepResult:
     at: At
     actuated: list[int]
     sensed: list[str]
-    points: list[SweepPoint | None]  # grid order (C order over the axes); None = not computed
+    points: GridPoints  # grid order (C order over the axes); None = not computed (a list given is wrapped)
     interrupted: bool = False
     workers: int = 1
     scheduler: str | None = None
     notes: list[str] = field(default_factory=list)
     stopped: str = ""  # why the run ended short of the grid other than by an interrupt (a chunk that timed out)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.points, GridPoints):
+            self.points = GridPoints(len(self.points), self.points)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -164,16 +139,21 @@ class SweepResult:
 
     @property
     def done(self) -> int:
-        return sum(p is not None for p in self.points)
+        return self.points.done
 
     def grid(self, key: str, technique: str | None = None) -> np.ndarray:
         """A float grid of one metric (NaN where not computed): ``key`` like ``ctrb_pbh``,
         ``obsv_sigma_min``, ``controllable``, ``lel_sigma_min``, ``equilibrium``."""
         out = np.full(len(self.points), np.nan)
-        for i, p in enumerate(self.points):
-            v = None if p is None else p.metric(key, technique)
+        for i, p in self.points.records():
+            v = p.metric(key, technique)
             if v is not None:
                 out[i] = v
+        for c in self.points.columns():
+            rows = self.points.rows_of(c)
+            if rows.size:
+                flat, v = column_metric(c, key, technique)
+                out[c.flat[rows]] = v[rows]
         return out.reshape(self.shape)
 
 

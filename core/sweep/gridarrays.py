@@ -54,31 +54,46 @@ def _bad(where: str, why: str, allowed: str | None = None) -> InputError:
 
 def to_arrays(res: SweepResult, header: dict, rounded: Callable[[np.ndarray], np.ndarray]) -> dict[str, np.ndarray]:
     """The arrays of ``res`` (module docstring); ``header`` is its grid file's object without ``points``, ``rounded``
-    the JSON's rounding of a float array (the arrays hold the numbers the JSON holds)."""
+    the JSON's rounding of a float array (the arrays hold the numbers the JSON holds).  The points held as columns
+    (:mod:`~armrank.core.sweep.points`) are copied column by column, those held as records field by field; the
+    texts' codes (``methods``, ``T.reasons``) are numbered in the order they first occur in the grid, as before."""
     P, n = len(res.points), res.n
     techs = list(res.options.techniques)
     tests = [c for c, kind in TEST_PREFIXES.items() if kind in res.options.metrics]
-    pts = res.points
-    done = [i for i, p in enumerate(pts) if p is not None]
+    recs = list(res.points.records())
+    blocks = [(c, c.flat[rows], rows) for c in res.points.columns() if (rows := res.points.rows_of(c)).size]
+    done = [i for i, _ in recs]
+    pts = [p for _, p in recs]
     out: dict[str, Any] = {"computed": np.zeros(P, bool), "q": np.zeros((P, n)), "u": np.zeros((P, n)),
                            "equilibrium": np.zeros(P, bool), "solved_passive": np.zeros(P, bool),
                            "evaluated": np.zeros(P, bool), "lel_sigma_min": np.full(P, np.nan)}
     if done:
         rows = np.array(done)
         out["computed"][rows] = True
-        out["q"][rows] = np.array([pts[i].q for i in done], dtype=np.float64).reshape(len(done), n)  # type: ignore[union-attr]
-        out["u"][rows] = np.array([pts[i].u for i in done], dtype=np.float64).reshape(len(done), n)  # type: ignore[union-attr]
-        out["equilibrium"][rows] = [pts[i].equilibrium for i in done]  # type: ignore[union-attr]
-        out["solved_passive"][rows] = [pts[i].solved_passive for i in done]  # type: ignore[union-attr]
-        out["lel_sigma_min"][rows] = [math.nan if (v := pts[i].lel_sigma_min) is None else v for i in done]  # type: ignore[union-attr]
-    ev = [i for i in done if pts[i].techniques is not None]  # type: ignore[union-attr]
+        out["q"][rows] = np.array([p.q for p in pts], dtype=np.float64).reshape(len(done), n)
+        out["u"][rows] = np.array([p.u for p in pts], dtype=np.float64).reshape(len(done), n)
+        out["equilibrium"][rows] = [p.equilibrium for p in pts]
+        out["solved_passive"][rows] = [p.solved_passive for p in pts]
+        out["lel_sigma_min"][rows] = [math.nan if (v := p.lel_sigma_min) is None else v for p in pts]
+    for blk, at, rows in blocks:
+        out["computed"][at] = True
+        out["q"][at], out["u"][at] = blk.q[rows], blk.u[rows]
+        out["equilibrium"][at], out["solved_passive"][at] = blk.equilibrium[rows], blk.solved[rows]
+        if blk.lel is not None:
+            out["lel_sigma_min"][at] = blk.lel[rows]
+        out["evaluated"][at] = blk.evaluated[rows]
+    ev_recs = [(i, p) for i, p in recs if p.techniques is not None]
+    ev = [i for i, _ in ev_recs]
     out["evaluated"][np.array(ev, dtype=np.int64)] = True
     methods: dict[str, int] = {}
     for t in techs:
-        tps = [pts[i].techniques.get(t) for i in ev]  # type: ignore[union-attr]
+        tps = [p.techniques.get(t) for _, p in ev_recs]
         rows = np.array(ev, dtype=np.int64)
         app = np.zeros(P, bool)
         app[rows] = [tp is not None and tp.applicable for tp in tps]
+        for blk, bat, br in blocks:  # a technique held in columns applies wherever the point has verdicts
+            if t in blk.tests:
+                app[bat[blk.evaluated[br]]] = True
         reasons: dict[str, int] = {}
         reason = np.full(P, -1, dtype=np.int32)
         reason[rows] = [-1 if tp is None or tp.applicable or tp.reason is None else reasons.setdefault(tp.reason, len(reasons))
@@ -89,16 +104,37 @@ def to_arrays(res: SweepResult, header: dict, rounded: Callable[[np.ndarray], np
             ms = [None if tp is None or not tp.applicable else getattr(tp, kind) for tp in tps]
             have = [r for r, m in zip(ev, ms, strict=True) if m is not None]
             at = np.array(have, dtype=np.int64)
-            cols = list(zip(*map(_FIELDS, (m for m in ms if m is not None)), strict=True)) or [()] * (4 + len(FLOATS))
+            cols = list(zip(*map(_FIELDS, (m for m in ms if m is not None)), strict=True)) or [()] * (3 + len(FLOATS))
             k = f"{t}.{c}"
-            out[k], out[f"{k}_full"] = np.zeros(P, bool), np.zeros(P, bool)
-            out[f"{k}_rank"], out[f"{k}_method"] = np.zeros(P, np.int16), np.zeros(P, np.int8)
-            out[k][at], out[f"{k}_full"][at], out[f"{k}_rank"][at] = True, cols[0], cols[1]
-            out[f"{k}_method"][at] = [methods.setdefault(x, len(methods)) for x in cols[2]]
+            rec, full, rank = np.zeros(P, bool), np.zeros(P, bool), np.zeros(P, np.int16)
+            meth = np.full(P, None, dtype=object)
+            rec[at], full[at], rank[at], meth[at] = True, cols[0], cols[1], list(cols[2])
+            floats = {f: np.full(P, np.nan) for f in FLOATS}
             for f, col in zip(FLOATS, cols[3:], strict=True):
-                x = np.full(P, np.nan)
-                x[at] = [math.nan if v is None else v for v in col]
-                out[f"{k}_{f}"] = x
+                floats[f][at] = [math.nan if v is None else v for v in col]
+            for blk, bat, br in blocks:
+                tc = blk.tests.get(t, (None, None))[0 if c == "ctrb" else 1]
+                if tc is None:
+                    continue
+                e = blk.evaluated[br]
+                here, r = bat[e], br[e]
+                rec[here], rank[here], full[here] = True, tc.rank[r], tc.rank[r] >= blk.full_rank
+                meth[here] = np.where(tc.ran[r], blk.methods[0], blk.methods[1])
+                floats["sigma_min"][here], floats["pbh"][here] = tc.sigma_min[r], tc.pbh[r]
+                floats["staircase"][here] = np.where(tc.ran[r], tc.staircase[r], np.nan)
+                for f, tcol in (("tau", tc.tau), ("tau_lower", tc.tau_lower)):
+                    if tcol is not None:
+                        floats[f][here] = [math.nan if tcol[x] is None else tcol[x] for x in r.tolist()]
+            where = np.flatnonzero(rec)
+            texts = meth[where].astype(str)
+            uniq, first = np.unique(texts, return_index=True)
+            for x in uniq[np.argsort(first)].tolist():  # numbered in the order of first occurrence, as one pass would
+                methods.setdefault(x, len(methods))
+            code = np.zeros(P, np.int8)
+            code[where] = np.array([methods[x] for x in uniq.tolist()], dtype=np.int8)[np.searchsorted(uniq, texts)] if where.size else []
+            out[k], out[f"{k}_full"], out[f"{k}_rank"], out[f"{k}_method"] = rec, full, rank, code
+            for f in FLOATS:
+                out[f"{k}_{f}"] = floats[f]
     for k, v in out.items():
         if v.dtype == np.float64:
             out[k] = rounded(v)

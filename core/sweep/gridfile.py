@@ -21,6 +21,7 @@ from armrank.core.errors import InputError
 from armrank.core.operating.point import parse_point
 from armrank.core.sweep.grid import MAX_POINTS, METRICS, READ_SCHEMAS, SCHEMA, TECHNIQUE_IDS, Axis, SweepOptions, SweepPoint, SweepResult
 from armrank.core.sweep.margins import TEST_PREFIXES
+from armrank.core.sweep.points import GridPoints
 
 
 def _bad(where: str, why: str, allowed: str | None = None) -> InputError:
@@ -173,7 +174,7 @@ def result_from_dict(d: dict) -> SweepResult:
             axes.append(Axis(a["name"], a["kind"], np.asarray(a["values"], float), int(m.group(1)) - 1 if a["kind"] == "q" and m else None))
         opts = SweepOptions(techniques=tuple(d["techniques"]), metrics=tuple(d["metrics"]), hold=d["hold"])
         res = SweepResult(request, d["arm"]["name"], int(d["arm"]["n"]), axes, opts, parse_point(d["at"]), [j - 1 for j in d["actuated"]],
-                          list(d["sensed"]), [None if p is None else SweepPoint.from_json(p) for p in d["points"]],
+                          list(d["sensed"]), GridPoints(len(d["points"]), [None if p is None else SweepPoint.from_json(p) for p in d["points"]]),
                           interrupted=not d.get("complete", True), notes=list(d.get("notes", [])))
     except (KeyError, TypeError, ValueError) as e:
         raise InputError("target", f"the sweep file is malformed ({type(e).__name__}: {e})", SCHEMA) from None

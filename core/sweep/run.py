@@ -23,10 +23,11 @@ import numpy as np
 from armrank.core.analysis.pipeline import Arm, choose_io, choose_point
 from armrank.core.analysis.request import Request
 from armrank.core.errors import InputError
-from armrank.core.sweep.evaluate import evaluate_chunk
+from armrank.core.sweep.evaluate import evaluate_chunk_columns
 from armrank.core.sweep.executors import CHUNK_TIMEOUT_S, ChunkTimeout, check_scheduler, run_dask, run_pool
 from armrank.core.sweep.grid import MAX_POINTS, METRICS, TECHNIQUE_IDS, SweepOptions, SweepResult, chunks_of, parse_over
 from armrank.core.sweep.models import arm_for, model_for
+from armrank.core.sweep.points import Chunk, GridPoints
 
 IN_PROCESS_CHUNK = 16384
 """Points per chunk of a sweep run in this process, at most (:func:`run_timed_chunks`)."""
@@ -127,7 +128,7 @@ def run_sweep(
     total = int(np.prod([len(a.values) for a in axes]))
     if total > MAX_POINTS:
         raise InputError("over", f"the grid has {total} points", f"at most {MAX_POINTS}")
-    res = SweepResult(request, m0.name, m0.n, axes, opts, request.at, io.actuated, io.sensed, [None] * total,
+    res = SweepResult(request, m0.name, m0.n, axes, opts, request.at, io.actuated, io.sensed, GridPoints(total),
                       workers=workers, scheduler=None if scheduler is None else str(scheduler))
     passive = [j for j in range(m0.n) if j not in io.actuated]
     if passive:
@@ -146,10 +147,9 @@ def run_sweep(
     parts = [] if timed else chunks_of(total, 1 if scheduler is None and workers <= 1 else workers, chunk)
     done = 0
 
-    def take(chunk_out):
+    def take(chunk_out: Chunk):
         nonlocal done
-        for flat, rec in chunk_out:
-            res.points[flat] = rec
+        res.points.put(chunk_out)
         done += len(chunk_out)
         if progress:
             progress(done, total)
@@ -158,10 +158,10 @@ def run_sweep(
         if scheduler is not None:
             run_dask(request, axes, opts, parts, scheduler, take, chunk_timeout)
         elif timed:
-            run_timed_chunks(total, lambda part: take(evaluate_chunk(request, axes, opts, part, model=model)))
+            run_timed_chunks(total, lambda part: take(evaluate_chunk_columns(request, axes, opts, part, model=model)))
         elif workers <= 1:
             for part in parts:
-                take(evaluate_chunk(request, axes, opts, part, model=model))
+                take(evaluate_chunk_columns(request, axes, opts, part, model=model))
         else:
             run_pool(request, axes, opts, parts, workers, take)
     except KeyboardInterrupt:
