@@ -12,9 +12,11 @@ margin), one worker, in this process, after a 2-point sweep has built the model
 them clear, the staircase elsewhere: :mod:`armrank.core.sweep.escalate`) and with a staircase at every point.
 Alternating runs, the median of ``--repeat``; ``--load`` runs one ``nice -n 10`` busy loop per core beside.
 ``--whole`` times the whole ``armrank sweep ... -o grid.json`` and ``-o grid.npz`` processes (and their sizes),
-``--million`` the whole process of a 1000 x 1000 grid written as ``.npz``.
+``--million`` the whole process of a 1000 x 1000 grid written as ``.npz``.  ``--shortcuts`` measures numerical
+shortcuts of the PBH margin that armrank does not take (they move printed digits): their time on the grid's
+``(A0, B0)`` and how many of its PBH margins' 12 printed digits they change.
 
-    python bench/kernel_peer.py [--grid 181] [--repeat 3] [--load] [--whole] [--million] [--md FILE.md]
+    python bench/kernel_peer.py [--grid 181] [--repeat 3] [--load] [--whole] [--million] [--shortcuts] [--md FILE.md]
 """
 
 from __future__ import annotations
@@ -71,6 +73,91 @@ def kernel(Q: np.ndarray, p: dict[str, float]) -> np.ndarray:
     return np.linalg.svd(C, compute_uv=False)[:, 3]
 
 
+def pbh_variant(A: np.ndarray, B: np.ndarray, closed_eig: bool = False, real_svd: bool = False, pair: bool = False) -> np.ndarray:
+    """armrank's PBH margin (``armrank.core.sweep.batch.pbh_margins``, copied) with numerical shortcuts, each valid for the
+    reference technique at rest without friction (``A0 = [[0, I], [A21, 0]]``, ``B0 = [0; Bq]``):
+    ``closed_eig``: the eigenvalues as +-sqrt of those of ``A21`` (2 x 2 closed form) instead of a 4 x 4 ``eigvals``;
+    ``real_svd``: a real SVD where the shift is real; ``pair``: of a real pair +-lambda only +lambda (``[lambda I - A, B]``
+    and ``[-lambda I - A, B]`` have the same singular values when ``A22 = 0``: ``diag(I, -I)`` on either side)."""
+    from armrank.core.linear.rank import EPS, cluster_means
+
+    P, N, m = B.shape
+    if closed_eig:
+        a, b, c, d = A[:, 2, 0], A[:, 2, 1], A[:, 3, 0], A[:, 3, 1]
+        tr, det = a + d, a * d - b * c
+        disc = np.sqrt((tr * tr / 4 - det).astype(complex))
+        s = np.sqrt(np.stack([tr / 2 + disc, tr / 2 - disc], axis=1))
+        ev = np.concatenate([s, -s], axis=1)
+    else:
+        ev = np.linalg.eigvals(A)
+    ev = np.sort(ev, axis=1)
+    norm2 = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(A, 1, 2) @ A)[:, -1], 0.0))
+    radius = (np.sqrt(EPS) * np.maximum(1.0, norm2))[:, None]
+    gap = np.abs(ev[:, :, None] - ev[:, None, :]) + np.diag(np.full(N, np.inf))[None]
+    mu = np.where(np.abs(ev.imag) <= radius, ev.real + 0j, ev)
+    mu = np.where(np.abs(mu.real) <= radius, 1j * mu.imag, mu)
+    tested = mu.imag >= 0
+    for p in np.flatnonzero((gap <= radius[:, :, None]).any(axis=(1, 2))):
+        lams = cluster_means(ev[p].tolist(), float(radius[p, 0]))
+        mu[p] = lams + [lams[0]] * (N - len(lams))
+        tested[p] = True
+    if pair:
+        tested &= ~((mu.imag == 0) & (mu.real < 0))
+    r, k = np.nonzero(tested)
+    sv = np.empty((len(r), N))
+    real = (mu[r, k].imag == 0) if real_svd else np.zeros(len(r), bool)
+    for sel, kind in ((real, float), (~real, complex)):
+        if sel.any():
+            lam = mu[r[sel], k[sel]].real if kind is float else mu[r[sel], k[sel]]
+            M = np.concatenate([lam[:, None, None] * np.eye(N) - A[r[sel]], B[r[sel]].astype(kind)], axis=2)
+            sv[sel] = np.linalg.svd(M, compute_uv=False)
+    tol = max(N, N + m) * EPS * np.maximum(sv.max(axis=1), EPS)
+    ratio, smin = np.full(mu.shape, np.inf), np.zeros(mu.shape)
+    ratio[r, k], smin[r, k] = sv[:, N - 1] / tol, sv[:, N - 1]
+    return smin[np.arange(P), np.argmin(ratio, axis=1)]
+
+
+def shortcuts(model, Q: np.ndarray, repeat: int, sweep_s: float, total: int, k_rate: float) -> list[str]:
+    """The table of ``--shortcuts``: each variant's time against armrank's PBH margin on the grid's ``(A0, B0)``, the
+    printed digits it changes, and the sweep's ratio to the kernel if it took the shortcut (its time minus the saving)."""
+    from armrank.core.analysis.pipeline import Arm, choose_io
+    from armrank.core.analysis.request import Request
+    from armrank.core.operating.point import held_inputs
+    from armrank.core.sweep import batch
+    from armrank.reports.sweep import rounded
+
+    io = choose_io(Request("planar-chain", n=2), Arm(model, None, None))
+    st = model.eval_batch(Q)
+    U, _ = held_inputs(model, st.X, io)
+    A, B = batch.assemble_stack(*batch.reference_blocks(st, U, io.input_map(model)))
+    assert not A[:, 2:, 2:].any(), "the shortcuts need A22 = 0"
+
+    def best(f):
+        ts = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            out = f()
+            ts.append(time.perf_counter() - t)
+        return out, min(ts)
+
+    base, tb = best(lambda: batch.pbh_margins(A, B))
+    assert np.array_equal(base, pbh_variant(A, B)), "the copy of pbh_margins drifted"
+    rb = rounded(base)
+    rows = ["| PBH margin computed | us / point (best of repeat) | printed margins changed (12 digits) | largest relative change | "
+            "sweep / kernel with it |", "|---|---|---|---|---|",
+            f"| as armrank does (4 x 4 `eigvals`, complex SVD at every tested eigenvalue) | {tb / total * 1e6:.2f} | 0 | 0 | "
+            f"{total / sweep_s / k_rate:.3f} |"]
+    for name, kw in (("eigenvalues +-sqrt(eig(A21)), 2 x 2 closed form", {"closed_eig": True}),
+                     ("a real SVD where the shift is real", {"real_svd": True}),
+                     ("one SVD per real pair +-lambda", {"pair": True}),
+                     ("all three", {"closed_eig": True, "real_svd": True, "pair": True})):
+        out, t = best(lambda kw=kw: pbh_variant(A, B, **kw))
+        moved = int(np.count_nonzero(rounded(out) != rb))
+        rel = float(np.max(np.abs(out - base) / np.where(base > 0, base, 1.0)))
+        rows.append(f"| {name} | {t / total * 1e6:.2f} | {moved} of {total} | {rel:.1e} | {total / (sweep_s - tb + t) / k_rate:.3f} |")
+    return rows
+
+
 def _grid(k: int) -> np.ndarray:
     v = np.linspace(-np.pi, np.pi, k)
     return np.stack(np.meshgrid(v, v, indexing="ij"), axis=-1).reshape(-1, 2)
@@ -83,6 +170,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--load", action="store_true", help="one nice -n 10 busy loop per core beside the run")
     ap.add_argument("--whole", action="store_true", help="also time the whole armrank sweep process (-o .json and .npz)")
     ap.add_argument("--million", action="store_true", help="also time the whole process of a 1000 x 1000 grid (-o .npz)")
+    ap.add_argument("--shortcuts", action="store_true", help="also measure the PBH shortcuts armrank does not take")
     ap.add_argument("--md", default=None)
     a = ap.parse_args(argv)
 
@@ -166,6 +254,9 @@ def main(argv: list[str] | None = None) -> None:
               f"were decided: {', '.join(methods)}",
               f"armrank / kernel points/s: **{ratio:.3f}** (target >= {TARGET:.2f}: "
               f"{'met' if ratio >= TARGET else f'missed by {TARGET / ratio:.1f}x'})", "", load]
+    if a.shortcuts:
+        with busy(None if a.load else 0):
+            lines += ["", *shortcuts(model, Q, a.repeat, statistics.median(ta), total, k_rate)]
     text = "\n".join(lines) + "\n"
     print(text)
     if a.md:

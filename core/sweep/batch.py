@@ -56,12 +56,28 @@ def batchable(tid: str, model: ArmDynamics) -> bool:
     return tid in BLOCKS and (tid != "linear" or model.all_rotational)
 
 
+COND_CLEAR = 1e-3 * COND_SINGULAR
+"""A bound of ``cond_2(W)`` at most this says ``W`` is usable without computing the condition number itself."""
+
+
 def usable_inertia(st: StackedDynamics) -> np.ndarray:
-    """Points whose ``W`` is finite and below :data:`COND_SINGULAR` (the others raise in the technique)."""
+    """Points whose ``W`` is finite and below :data:`COND_SINGULAR` (the others raise in the technique).
+
+    ``cond_2(W) = s_1 / s_n <= |W|_F^n / |det W|`` (the singular values multiply to ``|det W|``, each at most
+    ``|W|_F``), a norm and an LU per point; where that bound is at most :data:`COND_CLEAR`, three orders of magnitude
+    below the limit (far beyond the rounding of either side), ``W`` is usable, and ``numpy.linalg.cond`` (an SVD per
+    point, 1.4 us of the 2R sweep's point) runs only at the other points: the same answer, point for point."""
     ok = np.all(np.isfinite(st.W), axis=(1, 2))
     c = np.full(ok.shape, np.inf)
     if ok.any():
-        c[ok] = np.linalg.cond(st.W[ok])
+        W = st.W[ok]
+        with np.errstate(all="ignore"):
+            bound = np.linalg.norm(W, "fro", axis=(1, 2)) ** W.shape[1] / np.abs(np.linalg.det(W))
+        clear = np.isfinite(bound) & (bound <= COND_CLEAR)
+        cw = np.zeros(len(W))  # where clear: below the limit (the value is only compared with it)
+        if not clear.all():
+            cw[~clear] = np.linalg.cond(W[~clear])
+        c[ok] = cw
     return ok & np.isfinite(c) & (c <= COND_SINGULAR)
 
 

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import contextlib
 import gc
-import itertools
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -89,7 +89,7 @@ def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indi
     q_axes = {a.index for a in axes if a.kind == "q"}
     passive = [j for j in range(base_model.n) if j not in io.actuated]
     free = [j for j in passive if j not in q_axes]
-    groups: dict[tuple, list[tuple[int, tuple, np.ndarray, bool]]] = {}  # parameter values -> (flat, index, q, solved)
+    groups: dict[tuple, Group | list[tuple[int, tuple, np.ndarray, bool]]] = {}  # parameter values -> the points
     models: dict[tuple, ArmDynamics] = {}
     flat_idx = np.asarray(indices, dtype=np.int64)
     idx_cols = np.unravel_index(flat_idx, shape) if len(indices) else tuple(np.zeros(0, np.int64) for _ in shape)
@@ -97,12 +97,13 @@ def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indi
     for a, col in zip(axes, idx_cols, strict=True):
         if a.kind == "q":
             Q[:, a.index] = a.values[col]
-    idx_rows = np.stack(idx_cols, axis=1).tolist() if len(indices) else []
+    idx_arr = np.stack(idx_cols, axis=1) if len(indices) else np.zeros((0, len(shape)), np.int64)
     p_axes = [(k, a) for k, a in enumerate(axes) if a.kind == "param"]
     solve = bool(passive and free and opts.hold == "equilibria")
-    if not p_axes and not solve:  # one model, no equilibria to solve: the points as they are
-        groups[()] = list(zip(flat_idx.tolist(), map(tuple, idx_rows), Q, itertools.repeat(False)))
+    if not p_axes and not solve:  # one model, no equilibria to solve: the points as they are, as arrays
+        groups[()] = Group(flat_idx, idx_arr, Q, np.zeros(len(indices), dtype=bool))
         models[()] = base_model
+    idx_rows = idx_arr.tolist() if p_axes or solve else []
     for r, flat in enumerate(flat_idx.tolist() if p_axes or solve else ()):
         idx = tuple(idx_rows[r])
         key = tuple(sorted((a.name, float(a.values[idx[k]])) for k, a in p_axes))
@@ -117,19 +118,45 @@ def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indi
                 qs = _wrap(qs, base_model.joint_types)
                 solved = bool(np.abs(qs - q).max() > 1e-12)
                 q = qs
-        groups.setdefault(key, []).append((flat, idx, q, solved))
+        listed = groups.setdefault(key, [])
+        assert isinstance(listed, list)
+        listed.append((flat, idx, q, solved))
     out = Chunk()
     for key, pts in groups.items():
+        g = pts if isinstance(pts, Group) else Group.of(pts, base_model.n, len(shape))
         if batched:
-            c = _points_batched(models[key], pts, io, opts, columns)
+            c = _points_batched(models[key], g, io, opts, columns)
             out.columns += c.columns
             out.objects += c.objects
         else:
-            out.objects += _points_pointwise(models[key], pts, io, opts)
+            out.objects += _points_pointwise(models[key], g, io, opts)
     return out
 
 
-def _points_pointwise(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> list[tuple[int, SweepPoint]]:
+@dataclass
+class Group:
+    """Grid points of one model: their flat indices, their indices on the axes, their coordinates and whether the
+    passive joints were solved there."""
+
+    flat: np.ndarray  # (k,) int64
+    index: np.ndarray  # (k, axes) int64
+    Q: np.ndarray  # (k, n)
+    solved: np.ndarray  # (k,) bool
+
+    @classmethod
+    def of(cls, pts: list[tuple[int, tuple, np.ndarray, bool]], n: int, d: int) -> Group:
+        return cls(np.array([p[0] for p in pts], dtype=np.int64), np.array([p[1] for p in pts], dtype=np.int64).reshape(len(pts), d),
+                   np.array([p[2] for p in pts], dtype=float).reshape(len(pts), n), np.array([p[3] for p in pts], dtype=bool))
+
+    def __len__(self) -> int:
+        return len(self.flat)
+
+    def point(self, r: int) -> tuple[int, tuple, np.ndarray, bool]:
+        """Row ``r`` as ``(flat, index, q, solved)``."""
+        return int(self.flat[r]), tuple(self.index[r].tolist()), self.Q[r], bool(self.solved[r])
+
+
+def _points_pointwise(m: ArmDynamics, g: Group, io: IO, opts: SweepOptions) -> list[tuple[int, SweepPoint]]:
     """Each point on its own: the operating point, the LEL Jacobian, each technique's full analysis."""
     from armrank.core.linear.common import end_effector_jacobian
     from armrank.core.linear.registry import REGISTRY
@@ -137,7 +164,7 @@ def _points_pointwise(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> 
 
     technique_fn = {t.id: t.run for t in REGISTRY}
     out = []
-    for flat, idx, q, solved in pts:
+    for flat, idx, q, solved in map(g.point, range(len(g))):
         pt = operating_point(m, q, io, "sweep point")
         lel = None
         if m.ee is not None and "lel" in opts.metrics:
@@ -149,7 +176,7 @@ def _points_pointwise(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> 
     return out
 
 
-def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions, columns: bool = True) -> Chunk:
+def _points_batched(m: ArmDynamics, g: Group, io: IO, opts: SweepOptions, columns: bool = True) -> Chunk:
     """All points of one model at once (:mod:`~armrank.core.sweep.batch`), as columns (:mod:`~armrank.core.sweep.points`);
     the points the stacked path leaves out run pointwise, as records."""
     from armrank.core.errors import ComputationError
@@ -159,7 +186,7 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions, colum
     from armrank.core.sweep import batch
     from armrank.core.sweep.escalate import KALMAN_BOUND
 
-    Q = np.array([q for _, _, q, _ in pts], dtype=float).reshape(len(pts), m.n)
+    Q, k = g.Q, len(g)
     st = m.eval_batch(Q)
     U, held = held_inputs(m, st.X, io)
     run = held | (opts.hold != "equilibria")
@@ -167,7 +194,7 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions, colum
     if m.ee is not None and "lel" in opts.metrics:
         J = st.J
         assert J is not None
-        lel = np.linalg.svd(J, compute_uv=False).min(axis=1) if J.shape[1] <= J.shape[2] else np.zeros(len(pts))
+        lel = np.linalg.svd(J, compute_uv=False).min(axis=1) if J.shape[1] <= J.shape[2] else np.zeros(k)
     sel = np.flatnonzero(run)
     stacked: dict[str, batch.StackedTechnique] = {}
     if sel.size:
@@ -183,7 +210,7 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions, colum
                 if batch.batchable(tid, m):
                     stacked[tid] = batch.stacked_technique(tid, m, sub, U[sel], D0, io, usable, tests,
                                                            escalate=opts.staircase == "unclear")
-    row_of = np.full(len(pts), -1, dtype=np.int64)
+    row_of = np.full(k, -1, dtype=np.int64)
     row_of[sel] = np.arange(sel.size)
     technique_fn = {t.id: t.run for t in REGISTRY}
     dist = "distance" in opts.metrics
@@ -192,7 +219,7 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions, colum
     pointwise_row = np.zeros(sel.size, dtype=bool)
     for tid in opts.techniques:
         pointwise_row |= stacked[tid].pointwise if tid in stacked else True
-    slow = np.zeros(len(pts), dtype=bool) if columns else np.ones(len(pts), dtype=bool)
+    slow = np.zeros(k, dtype=bool) if columns else np.ones(k, dtype=bool)
     slow[sel] |= pointwise_row
     fast = np.flatnonzero(~slow)
     cols: list[PointColumns] = []
@@ -202,9 +229,7 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions, colum
         tcols = {tid: (_test_columns(s.ctrb, frow, ev, dist, s.A0, s.B0, False),
                        _test_columns(s.obsv, frow, ev, dist, s.A0, s.D0, True)) for tid, s in stacked.items()}
         cols.append(PointColumns(
-            flat=np.array([pts[p][0] for p in fast.tolist()], dtype=np.int64),
-            index=np.array([pts[p][1] for p in fast.tolist()], dtype=np.int64).reshape(fast.size, -1),
-            q=Q[fast], u=U[fast], equilibrium=held[fast], solved=np.array([pts[p][3] for p in fast.tolist()], dtype=bool),
+            flat=g.flat[fast], index=g.index[fast], q=Q[fast], u=U[fast], equilibrium=held[fast], solved=g.solved[fast],
             lel=None if lel is None else np.asarray(lel, dtype=float)[fast], evaluated=ev, full_rank=N2,
             tests={tid: tcols.get(tid, (None, None)) for tid in opts.techniques}, methods=(DECIDER, KALMAN_BOUND)))
     slow_rows = np.flatnonzero(slow)  # points with verdicts of which some technique runs pointwise (or all, as records)
@@ -214,11 +239,11 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions, colum
         pws = s.pointwise[srows].tolist()
         c, o = _test_margins(s.ctrb, N2, dist, s.A0, s.B0, False, srows, pws), _test_margins(s.obsv, N2, dist, s.A0, s.D0, True, srows, pws)
         made[tid] = {r: None if pw else _technique_point_of(True, None, ci, oi) for r, pw, ci, oi in zip(srows, pws, c, o, strict=True)}
-    lel_list = [None] * len(pts) if lel is None else [float(x) for x in lel]
+    lel_list = [None] * k if lel is None else [float(x) for x in lel]
     held_list, rows, run_list = held.tolist(), row_of.tolist(), run.tolist()
     out = []
     for p in slow_rows.tolist():
-        flat, idx, q, solved = pts[p]
+        flat, idx, q, solved = g.point(p)
         if not run_list[p]:
             out.append((flat, _sweep_point_of(list(idx), q, U[p], held_list[p], solved, lel_list[p], None)))
             continue
