@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -24,9 +25,82 @@ DECADES = 6  # colour range of a map: the largest value and DECADES decades belo
 
 
 def sweep_json(result) -> str:
-    """Canonical JSON: sorted keys, 12 significant digits, compact (the grids are large)."""
+    """Canonical JSON: sorted keys, 12 significant digits, compact (the grids are large).  The points held as columns
+    (:mod:`~armrank.core.sweep.points`) are written from their arrays, rounded at once (:func:`rounded`, the same
+    numbers as each float's rounding), the others from their records: the same text either way."""
     with paused_gc():
-        return json.dumps(plain(sweep_dict(result)), sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
+        d = sweep_header(result)
+        d["points"] = point_dicts(result)
+        return json.dumps(d, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def point_dicts(result) -> list:
+    """Every point of the grid as its JSON-ready object (``None``: not computed)."""
+    from armrank.reports.canonical import sweep_point_dict
+
+    out: list = [None] * len(result.points)
+    for i, p in result.points.records():
+        out[i] = plain(sweep_point_dict(p))
+    for c in result.points.columns():
+        rows = result.points.rows_of(c)
+        made = _column_dicts(c, rows)
+        if made is None:  # a number the vectorized rounding does not write as the JSON does (not finite)
+            made = [plain(sweep_point_dict(c.point(r))) for r in rows.tolist()]
+        for f, d in zip(c.flat[rows].tolist(), made, strict=True):
+            out[f] = d
+    return out
+
+
+def _column_dicts(c, rows: np.ndarray) -> list | None:
+    """The JSON objects of rows ``rows`` of the column block ``c`` (as ``plain(sweep_point_dict(point))`` makes them), or
+    None where a number is not finite (the JSON writes those as text: the records' path does it)."""
+    from armrank.reports.canonical import _num
+
+    def num(x: np.ndarray) -> list | None:  # x at the rows, rounded, as a list (None: a number is not finite)
+        return rounded(x).tolist() if np.isfinite(x).all() else None
+
+    q, u = num(c.q[rows]), num(c.u[rows])
+    lel = None if c.lel is None else num(c.lel[rows])
+    if q is None or u is None or (c.lel is not None and lel is None):
+        return None
+    ev = c.evaluated[rows].tolist()
+    techs: dict[str, list] = {}
+    for tid, pair in c.tests.items():
+        per = [{"applicable": True} for _ in ev]
+        for prefix, t in zip(("ctrb", "obsv"), pair, strict=True):
+            if t is None:
+                continue
+            ran = t.ran[rows]
+            sig, pbh = num(t.sigma_min[rows]), num(t.pbh[rows])
+            stair = num(np.where(ran, t.staircase[rows], 0.0))
+            if sig is None or pbh is None or stair is None:
+                return None
+            rank = t.rank[rows].tolist()
+            method = [c.methods[0] if x else c.methods[1] for x in ran.tolist()]
+            tau = None if t.tau is None else [t.tau[r] for r in rows.tolist()]
+            low = None if t.tau_lower is None else [t.tau_lower[r] for r in rows.tolist()]
+            for j, d in enumerate(per):
+                if not ev[j]:
+                    continue
+                d[f"{prefix}_full"], d[f"{prefix}_rank"], d[f"{prefix}_method"] = rank[j] >= c.full_rank, rank[j], method[j]
+                d[f"{prefix}_sigma_min"], d[f"{prefix}_pbh"] = sig[j], pbh[j]
+                if method[j] == c.methods[0]:
+                    d[f"{prefix}_staircase"] = stair[j]
+                if tau is not None and tau[j] is not None:
+                    d[f"{prefix}_tau"] = _num(tau[j])
+                if low is not None and low[j] is not None:
+                    d[f"{prefix}_tau_lower"] = _num(low[j])
+        techs[tid] = per
+    idx = c.index[rows].tolist()
+    eq, solved = c.equilibrium[rows].tolist(), c.solved[rows].tolist()
+    out = []
+    for j in range(len(ev)):
+        pd: dict[str, Any] = {"index": idx[j], "q": q[j], "u": u[j], "equilibrium": eq[j], "solved_passive": solved[j],
+                              "techniques": {tid: techs[tid][j] for tid in techs} if ev[j] else None}
+        if lel is not None:
+            pd["lel_sigma_min"] = lel[j]
+        out.append(pd)
+    return out
 
 
 def sweep_header(result) -> dict:

@@ -114,3 +114,14 @@ def test_npz_of_a_sweep_whose_technique_never_applies():
     a = load_npz(sweep_npz(res))
     assert not a["linear.ctrb"].any() and a["reference.ctrb"].all()
     assert sweep_json(from_arrays(a)) == sweep_json(res)
+
+
+def test_json_from_columns_with_a_number_that_is_not_finite():
+    """The JSON writes a non-finite number as text (``"inf"``); the vectorized rounding of the columns does not, so a
+    block holding one is written from its records: the same text as a grid of records."""
+    res = run_sweep(Request("planar-chain", n=2), ["q1=-pi:pi:3", "q2=-pi:pi:3"], UNCLEAR)
+    [block] = res.points.columns()
+    block.lel[4] = np.inf  # the end effector's Jacobian, where a model would give a non-finite number
+    plain = SweepResult(res.request, res.model_name, res.n, res.axes, res.options, res.at, res.actuated, res.sensed, list(res.points))
+    text = sweep_json(res)
+    assert '"lel_sigma_min":"inf"' in text and text == sweep_json(plain)
