@@ -119,10 +119,6 @@ _sweep_point = maker(SweepPoint)
 _technique_point = maker(TechniquePoint)
 
 
-
-_POINT_KEYS = ("equilibrium", "solved_passive", "lel_sigma_min")
-
-
 def column_metric(c: PointColumns, key: str, technique: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``SweepPoint.metric(key, technique)`` at every row of ``c`` as floats (NaN where it is None), with ``c.flat``."""
     k = len(c)
