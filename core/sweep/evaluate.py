@@ -11,11 +11,10 @@ coordinates: results do not depend on the chunking.
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import gc
-import itertools
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -30,6 +29,7 @@ from armrank.core.operating.point import OperatingPoint
 from armrank.core.sweep.grid import Axis, SweepOptions, SweepPoint
 from armrank.core.sweep.margins import TechniquePoint, TestMargins, distance_bracket, lel_sigma_min, margins_of
 from armrank.core.sweep.models import model_for
+from armrank.core.sweep.points import Chunk, PointColumns, TestColumns, maker
 
 
 def _wrap(q: np.ndarray, types: Sequence[str]) -> np.ndarray:
@@ -43,6 +43,13 @@ def _wrap(q: np.ndarray, types: Sequence[str]) -> np.ndarray:
 
 def evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indices: list[int],
                    model: ArmDynamics | None = None, batched: bool = True) -> list[tuple[int, SweepPoint]]:
+    """:func:`evaluate_chunk_columns`' points as ``(flat, SweepPoint)`` records, in flat order."""
+    with paused_gc():
+        return evaluate_chunk_columns(request, axes, opts, indices, model, batched).pairs()
+
+
+def evaluate_chunk_columns(request: Request, axes: list[Axis], opts: SweepOptions, indices: list[int],
+                           model: ArmDynamics | None = None, batched: bool = True, columns: bool = True) -> Chunk:
     """Evaluate the grid points with flat ``indices`` of ``request``'s arm, motors, outputs and point (those
     :func:`~armrank.core.sweep.run.run_sweep` fixed); the model is built once per process.
 
@@ -51,9 +58,11 @@ def evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indic
     against).  A sweep is a map of float64 verdicts and margins: no rank test goes to extended precision here,
     nor computes the distance to uncontrollability within the rank test (the opt-in metric ``distance``
     computes it once per recorded test, :func:`~armrank.core.sweep.margins.distance_bracket`): every technique
-    runs with ``options=SWEEP`` (:mod:`~armrank.core.linear.options`)."""
+    runs with ``options=SWEEP`` (:mod:`~armrank.core.linear.options`).  The batched points come back as columns
+    (:class:`~armrank.core.sweep.points.PointColumns`); ``columns=False`` makes their records instead, one object
+    per point (the old path, which the tests compare the columns with)."""
     with paused_gc():
-        return _evaluate_chunk(request, axes, opts, indices, model, batched)
+        return _evaluate_chunk(request, axes, opts, indices, model, batched, columns)
 
 
 @contextlib.contextmanager
@@ -72,7 +81,7 @@ def paused_gc():
 
 
 def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indices: list[int],
-                    model: ArmDynamics | None, batched: bool = True) -> list[tuple[int, SweepPoint]]:
+                    model: ArmDynamics | None, batched: bool = True, columns: bool = True) -> Chunk:
     base_model = model_for(request, model)
     io = choose_io(request, Arm(base_model, None, None))
     q_base = choose_point(request, base_model, io).q
@@ -80,7 +89,7 @@ def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indi
     q_axes = {a.index for a in axes if a.kind == "q"}
     passive = [j for j in range(base_model.n) if j not in io.actuated]
     free = [j for j in passive if j not in q_axes]
-    groups: dict[tuple, list[tuple[int, tuple, np.ndarray, bool]]] = {}  # parameter values -> (flat, index, q, solved)
+    groups: dict[tuple, Group | list[tuple[int, tuple, np.ndarray, bool]]] = {}  # parameter values -> the points
     models: dict[tuple, ArmDynamics] = {}
     flat_idx = np.asarray(indices, dtype=np.int64)
     idx_cols = np.unravel_index(flat_idx, shape) if len(indices) else tuple(np.zeros(0, np.int64) for _ in shape)
@@ -88,12 +97,13 @@ def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indi
     for a, col in zip(axes, idx_cols, strict=True):
         if a.kind == "q":
             Q[:, a.index] = a.values[col]
-    idx_rows = np.stack(idx_cols, axis=1).tolist() if len(indices) else []
+    idx_arr = np.stack(idx_cols, axis=1) if len(indices) else np.zeros((0, len(shape)), np.int64)
     p_axes = [(k, a) for k, a in enumerate(axes) if a.kind == "param"]
     solve = bool(passive and free and opts.hold == "equilibria")
-    if not p_axes and not solve:  # one model, no equilibria to solve: the points as they are
-        groups[()] = list(zip(flat_idx.tolist(), map(tuple, idx_rows), Q, itertools.repeat(False)))
+    if not p_axes and not solve:  # one model, no equilibria to solve: the points as they are, as arrays
+        groups[()] = Group(flat_idx, idx_arr, Q, np.zeros(len(indices), dtype=bool))
         models[()] = base_model
+    idx_rows = idx_arr.tolist() if p_axes or solve else []
     for r, flat in enumerate(flat_idx.tolist() if p_axes or solve else ()):
         idx = tuple(idx_rows[r])
         key = tuple(sorted((a.name, float(a.values[idx[k]])) for k, a in p_axes))
@@ -108,16 +118,45 @@ def _evaluate_chunk(request: Request, axes: list[Axis], opts: SweepOptions, indi
                 qs = _wrap(qs, base_model.joint_types)
                 solved = bool(np.abs(qs - q).max() > 1e-12)
                 q = qs
-        groups.setdefault(key, []).append((flat, idx, q, solved))
-    out: list[tuple[int, SweepPoint]] = []
+        listed = groups.setdefault(key, [])
+        assert isinstance(listed, list)
+        listed.append((flat, idx, q, solved))
+    out = Chunk()
     for key, pts in groups.items():
-        evaluate = _points_batched if batched else _points_pointwise
-        out += evaluate(models[key], pts, io, opts)
-    out.sort(key=lambda fr: fr[0])
+        g = pts if isinstance(pts, Group) else Group.of(pts, base_model.n, len(shape))
+        if batched:
+            c = _points_batched(models[key], g, io, opts, columns)
+            out.columns += c.columns
+            out.objects += c.objects
+        else:
+            out.objects += _points_pointwise(models[key], g, io, opts)
     return out
 
 
-def _points_pointwise(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> list[tuple[int, SweepPoint]]:
+@dataclass
+class Group:
+    """Grid points of one model: their flat indices, their indices on the axes, their coordinates and whether the
+    passive joints were solved there."""
+
+    flat: np.ndarray  # (k,) int64
+    index: np.ndarray  # (k, axes) int64
+    Q: np.ndarray  # (k, n)
+    solved: np.ndarray  # (k,) bool
+
+    @classmethod
+    def of(cls, pts: list[tuple[int, tuple, np.ndarray, bool]], n: int, d: int) -> Group:
+        return cls(np.array([p[0] for p in pts], dtype=np.int64), np.array([p[1] for p in pts], dtype=np.int64).reshape(len(pts), d),
+                   np.array([p[2] for p in pts], dtype=float).reshape(len(pts), n), np.array([p[3] for p in pts], dtype=bool))
+
+    def __len__(self) -> int:
+        return len(self.flat)
+
+    def point(self, r: int) -> tuple[int, tuple, np.ndarray, bool]:
+        """Row ``r`` as ``(flat, index, q, solved)``."""
+        return int(self.flat[r]), tuple(self.index[r].tolist()), self.Q[r], bool(self.solved[r])
+
+
+def _points_pointwise(m: ArmDynamics, g: Group, io: IO, opts: SweepOptions) -> list[tuple[int, SweepPoint]]:
     """Each point on its own: the operating point, the LEL Jacobian, each technique's full analysis."""
     from armrank.core.linear.common import end_effector_jacobian
     from armrank.core.linear.registry import REGISTRY
@@ -125,7 +164,7 @@ def _points_pointwise(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> 
 
     technique_fn = {t.id: t.run for t in REGISTRY}
     out = []
-    for flat, idx, q, solved in pts:
+    for flat, idx, q, solved in map(g.point, range(len(g))):
         pt = operating_point(m, q, io, "sweep point")
         lel = None
         if m.ee is not None and "lel" in opts.metrics:
@@ -137,15 +176,17 @@ def _points_pointwise(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> 
     return out
 
 
-def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> list[tuple[int, SweepPoint]]:
-    """All points of one model at once (:mod:`~armrank.core.sweep.batch`); the staircase and the points the
-    stacked path leaves out run pointwise."""
+def _points_batched(m: ArmDynamics, g: Group, io: IO, opts: SweepOptions, columns: bool = True) -> Chunk:
+    """All points of one model at once (:mod:`~armrank.core.sweep.batch`), as columns (:mod:`~armrank.core.sweep.points`);
+    the points the stacked path leaves out run pointwise, as records."""
     from armrank.core.errors import ComputationError
+    from armrank.core.linear.rank import DECIDER
     from armrank.core.linear.registry import REGISTRY
     from armrank.core.operating.point import held_inputs, operating_point
     from armrank.core.sweep import batch
+    from armrank.core.sweep.escalate import KALMAN_BOUND
 
-    Q = np.array([q for _, _, q, _ in pts], dtype=float).reshape(len(pts), m.n)
+    Q, k = g.Q, len(g)
     st = m.eval_batch(Q)
     U, held = held_inputs(m, st.X, io)
     run = held | (opts.hold != "equilibria")
@@ -153,7 +194,7 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> li
     if m.ee is not None and "lel" in opts.metrics:
         J = st.J
         assert J is not None
-        lel = np.linalg.svd(J, compute_uv=False).min(axis=1) if J.shape[1] <= J.shape[2] else np.zeros(len(pts))
+        lel = np.linalg.svd(J, compute_uv=False).min(axis=1) if J.shape[1] <= J.shape[2] else np.zeros(k)
     sel = np.flatnonzero(run)
     stacked: dict[str, batch.StackedTechnique] = {}
     if sel.size:
@@ -169,76 +210,95 @@ def _points_batched(m: ArmDynamics, pts: list, io: IO, opts: SweepOptions) -> li
                 if batch.batchable(tid, m):
                     stacked[tid] = batch.stacked_technique(tid, m, sub, U[sel], D0, io, usable, tests,
                                                            escalate=opts.staircase == "unclear")
-    row_of = np.full(len(pts), -1, dtype=np.int64)
+    row_of = np.full(k, -1, dtype=np.int64)
     row_of[sel] = np.arange(sel.size)
     technique_fn = {t.id: t.run for t in REGISTRY}
     dist = "distance" in opts.metrics
     N2 = 2 * m.n
-    made: dict[str, list[TechniquePoint | None]] = {}  # per technique and stacked row: its point (None: pointwise)
+    # a point goes to the columns when every technique asked for was stacked there (or it has no verdicts)
+    pointwise_row = np.zeros(sel.size, dtype=bool)
+    for tid in opts.techniques:
+        pointwise_row |= stacked[tid].pointwise if tid in stacked else True
+    slow = np.zeros(k, dtype=bool) if columns else np.ones(k, dtype=bool)
+    slow[sel] |= pointwise_row
+    fast = np.flatnonzero(~slow)
+    cols: list[PointColumns] = []
+    if fast.size:
+        frow = np.maximum(row_of[fast], 0)  # stacked rows (0 where not evaluated: unused)
+        ev = run[fast]
+        tcols = {tid: (_test_columns(s.ctrb, frow, ev, dist, s.A0, s.B0, False),
+                       _test_columns(s.obsv, frow, ev, dist, s.A0, s.D0, True)) for tid, s in stacked.items()}
+        cols.append(PointColumns(
+            flat=g.flat[fast], index=g.index[fast], q=Q[fast], u=U[fast], equilibrium=held[fast], solved=g.solved[fast],
+            lel=None if lel is None else np.asarray(lel, dtype=float)[fast], evaluated=ev, full_rank=N2,
+            tests={tid: tcols.get(tid, (None, None)) for tid in opts.techniques}, methods=(DECIDER, KALMAN_BOUND)))
+    slow_rows = np.flatnonzero(slow)  # points with verdicts of which some technique runs pointwise (or all, as records)
+    made: dict[str, dict[int, TechniquePoint | None]] = {}  # per technique, at their stacked rows: its point (None: pointwise)
+    srows = row_of[slow_rows[run[slow_rows]]].tolist()
     for tid, s in stacked.items():
-        pws = s.pointwise.tolist()
-        c, o = _test_margins(s.ctrb, N2, dist, s.A0, s.B0, False, pws), _test_margins(s.obsv, N2, dist, s.A0, s.D0, True, pws)
-        made[tid] = [None if pw else _technique_point_of(True, None, c[r], o[r]) for r, pw in enumerate(pws)]
-    lel_list = [None] * len(pts) if lel is None else [float(x) for x in lel]
-    held_list, run_list, rows = held.tolist(), run.tolist(), row_of.tolist()
+        pws = s.pointwise[srows].tolist()
+        c, o = _test_margins(s.ctrb, N2, dist, s.A0, s.B0, False, srows, pws), _test_margins(s.obsv, N2, dist, s.A0, s.D0, True, srows, pws)
+        made[tid] = {r: None if pw else _technique_point_of(True, None, ci, oi) for r, pw, ci, oi in zip(srows, pws, c, o, strict=True)}
+    lel_list = [None] * k if lel is None else [float(x) for x in lel]
+    held_list, rows, run_list = held.tolist(), row_of.tolist(), run.tolist()
     out = []
-    for p, (flat, idx, q, solved) in enumerate(pts):
-        techs: dict[str, TechniquePoint] | None = None
-        if run_list[p]:
-            techs = {}
-            pt = None
-            r = rows[p]
-            for tid in opts.techniques:
-                tp = made[tid][r] if tid in made else None
-                if tp is None:
-                    pt = pt or operating_point(m, q, io, "sweep point")
-                    tp = _technique_point(technique_fn[tid], m, pt, io, opts.metrics)
-                techs[tid] = tp
+    for p in slow_rows.tolist():
+        flat, idx, q, solved = g.point(p)
+        if not run_list[p]:
+            out.append((flat, _sweep_point_of(list(idx), q, U[p], held_list[p], solved, lel_list[p], None)))
+            continue
+        techs: dict[str, TechniquePoint] = {}
+        pt = None
+        r = rows[p]
+        for tid in opts.techniques:
+            tp = made[tid][r] if tid in made else None
+            if tp is None:
+                pt = pt or operating_point(m, q, io, "sweep point")
+                tp = _technique_point(technique_fn[tid], m, pt, io, opts.metrics)
+            techs[tid] = tp
         out.append((flat, _sweep_point_of(list(idx), q, U[p], held_list[p], solved, lel_list[p], techs)))
-    return out
+    return Chunk(cols, out)
 
 
-def _test_margins(t, N2: int, dist: bool, A0: np.ndarray, M: np.ndarray, observe: bool,
+def _test_columns(t, frow: np.ndarray, ev: np.ndarray, dist: bool, A0: np.ndarray, M: np.ndarray,
+                  observe: bool) -> TestColumns | None:
+    """A stacked test's columns at the chunk's batched points (``frow``: their stacked rows, ``ev``: evaluated), with
+    the distance bracket of each evaluated one with ``dist`` (None when the test was not asked for)."""
+    if t is None:
+        return None
+    tau = low = None
+    if dist:
+        b = [distance_bracket(None, A0[r], M[r], observe) if e else {"tau": None, "tau_lower": None}
+             for r, e in zip(frow.tolist(), ev.tolist(), strict=True)]
+        tau, low = [x["tau"] for x in b], [x["tau_lower"] for x in b]
+    return TestColumns(t.rank[frow], t.ran[frow], t.sigma_min[frow], t.pbh[frow], t.staircase[frow], tau, low)
+
+
+def _test_margins(t, N2: int, dist: bool, A0: np.ndarray, M: np.ndarray, observe: bool, rows: list[int],
                   pointwise: list[bool]) -> list[TestMargins | None]:
-    """A stacked test's :class:`TestMargins` at every stacked row (all None when the test was not asked for), made
+    """A stacked test's :class:`TestMargins` at the stacked ``rows`` (all None when the test was not asked for), made
     from Python lists (one conversion per chunk, not a numpy scalar per point); with ``dist`` the distance bracket
     of each row's pair (``M`` is ``B0``, or ``D0`` for observability) but the rows left to the pointwise path."""
     from armrank.core.linear.rank import DECIDER
     from armrank.core.sweep.escalate import KALMAN_BOUND
 
     if t is None:
-        return [None] * len(A0)
-    ranks, ran = t.rank.tolist(), t.ran.tolist()
-    stair = [float(x) if r else None for x, r in zip(t.staircase.tolist(), ran, strict=True)]
+        return [None] * len(rows)
+    ranks, ran = t.rank[rows].tolist(), t.ran[rows].tolist()
+    stair = [float(x) if r else None for x, r in zip(t.staircase[rows].tolist(), ran, strict=True)]
     out: list[TestMargins | None] = []
-    for r, (k, sig, pbh) in enumerate(zip(ranks, t.sigma_min.tolist(), t.pbh.tolist(), strict=True)):
+    for j, (k, sig, pbh) in enumerate(zip(ranks, t.sigma_min[rows].tolist(), t.pbh[rows].tolist(), strict=True)):
         tau = tau_lower = None
-        if dist and not pointwise[r]:
-            b = distance_bracket(None, A0[r], M[r], observe)
+        if dist and not pointwise[j]:
+            b = distance_bracket(None, A0[rows[j]], M[rows[j]], observe)
             tau, tau_lower = b["tau"], b["tau_lower"]
-        out.append(_test_margins_of(k >= N2, k, DECIDER if ran[r] else KALMAN_BOUND, sig, pbh, stair[r], tau, tau_lower))
+        out.append(_test_margins_of(k >= N2, k, DECIDER if ran[j] else KALMAN_BOUND, sig, pbh, stair[j], tau, tau_lower))
     return out
 
 
-def _maker(cls):
-    """A fast constructor of the frozen, slotted dataclass ``cls``: its fields' values in order, each set through its
-    slot (what the generated ``__init__`` does through ``object.__setattr__``, at half the cost; a sweep makes three
-    records per point)."""
-    setters = tuple(getattr(cls, f.name).__set__ for f in dataclasses.fields(cls))
-    new = object.__new__
-
-    def make(*values):
-        o = new(cls)
-        for put, v in zip(setters, values, strict=True):
-            put(o, v)
-        return o
-
-    return make
-
-
-_test_margins_of = _maker(TestMargins)
-_technique_point_of = _maker(TechniquePoint)
-_sweep_point_of = _maker(SweepPoint)
+_test_margins_of = maker(TestMargins)
+_technique_point_of = maker(TechniquePoint)
+_sweep_point_of = maker(SweepPoint)
 
 
 def _select(st, rows: np.ndarray):
