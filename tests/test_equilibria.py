@@ -43,7 +43,8 @@ def test_relative_chain_and_hao_equilibria_are_links_straight_up_or_down():
 
 def test_underactuated_family():
     m, e = eqs("pendubot")
-    assert e.family_dim == 1 and "Joint(s) 2 have no motor" in e.message and "sin(z1_1 + z1_2)" in e.message
+    assert e.family_dim == 1 and "Joint(s) 2 have no motor" in e.message and "X2(q) = 0.44145*sin(q1 + q2)" in e.message
+    assert "z1_" not in e.message  # the joints' names, not the model's symbols (issue 27's note)
     m, e = eqs("acrobot")
     assert e.family_dim == 1 and "Joint(s) 1 have no motor" in e.message
     m, e = eqs("lee-3link", actuated=[])

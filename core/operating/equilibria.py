@@ -285,7 +285,8 @@ def _held(model: ArmModel, Xn: sp.Matrix, io: IO, passive: list[int], pts: list[
     if len(passive) == n:
         return "No joint has a motor: only the free equilibria can be held.", 0
     name = "X" if model.actuation is None else "tau"  # tau = S^-1 X: the motor torques
-    eqs = ", ".join(f"{name}{j + 1}(q) = {sp.sstr(_round(Xn[j]))}" for j in passive)
+    shown = {z: sp.Symbol(f"q{k + 1}") for k, z in enumerate(model.q)}  # the joints' names, not the model's z1_k
+    eqs = ", ".join(f"{name}{j + 1}(q) = {sp.sstr(_round(Xn[j]).xreplace(shown))}" for j in passive)
     act = ", ".join(str(j + 1) for j in io.actuated)
     dims = set()
     for p in pts[:8]:
