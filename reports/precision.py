@@ -37,12 +37,13 @@ import math
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
-from decimal import ROUND_CEILING, ROUND_FLOOR, ROUND_HALF_EVEN, Decimal
+from decimal import ROUND_CEILING, ROUND_FLOOR, Decimal
 from fnmatch import fnmatchcase
 from typing import Any
 
 from armrank.core.cache import memo
 from armrank.core.linear.distance import REL as DEFAULT_ACCURACY  # a bracket's accuracy when the report does not say
+from armrank.core.sweep.roundoff import quantum, to_quantum  # the absolute rule's step, one definition (the sweep's too)
 
 EPS = 2.220446049250313e-16
 FLOOR = 1e-12  # a distance bound below FLOOR * scale is round-off (sigma_min's error is 4 (N + m) eps scale)
@@ -219,22 +220,6 @@ def outward(x: float, digits: int, up: bool) -> float:
     d = Decimal(x)
     q = Decimal(1).scaleb(d.adjusted() - digits + 1)
     return float(d.quantize(q, rounding=ROUND_CEILING if up else ROUND_FLOOR)) + 0.0
-
-
-def quantum(u: float) -> float:
-    """The smallest power of ten >= ``2u``: the step an absolute field with error ``u`` is written to."""
-    return 10.0 ** math.ceil(math.log10(2 * u) - 1e-12)
-
-
-def to_quantum(x: float, u: float) -> float:
-    """``x`` as the nearest multiple of :func:`quantum` ``(u)`` (ties to even), exactly."""
-    if x == 0 or not math.isfinite(x):
-        return x
-    e = math.ceil(math.log10(2 * u) - 1e-12)
-    d = Decimal(x)
-    if e <= d.adjusted() - 11:  # a step at or below the 12th significant digit: the 12 digits written decide
-        return x
-    return float(d.quantize(Decimal(1).scaleb(e), rounding=ROUND_HALF_EVEN)) + 0.0
 
 
 def upper_bound(x: float, accuracy: float | None = None, scale: float = 1.0) -> float:

@@ -17,6 +17,7 @@ from armrank.core.model.numeric import planar_chain
 from armrank.core.operating.point import operating_point
 from armrank.core.sweep.grid import SweepOptions, parse_over
 from armrank.core.sweep.margins import pbh_margin
+from armrank.core.sweep.roundoff import quantum, to_quantum
 from armrank.core.sweep.run import run_sweep
 from armrank.reports.canonical import sweep_dict, technique_point_dict
 
@@ -72,7 +73,10 @@ def test_margins_equal_a_direct_analysis(p2):
             for tid, r in a.techniques.items():
                 t = res.points[i * 2 + j].techniques[tid]
                 assert t.controllability.full == r.controllability.full and t.observability.rank == r.observability.rank
-                assert t.controllability.sigma_min == pytest.approx(float(r.controllability.singular_values[3]), rel=1e-12)
+                # written to its error, the Kalman test's tolerance: the analysis JSON's digits of the same value
+                tol = r.controllability.tolerance
+                assert t.controllability.sigma_min == pytest.approx(to_quantum(float(r.controllability.singular_values[3]), tol),
+                                                                    rel=1e-12, abs=quantum(tol))
                 assert t.observability.pbh == pytest.approx(pbh_margin(r.A0, r.D0, True), rel=1e-6)
                 assert t.controllability.pbh == pytest.approx(pbh_margin(r.A0, r.B0, False), rel=1e-6)
             assert res.points[i * 2 + j].equilibrium is False  # hold=any: a moving arm, flagged

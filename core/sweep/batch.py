@@ -31,6 +31,7 @@ from armrank.core.linear.reference import reference_blocks
 from armrank.core.model.io import IO
 from armrank.core.model.protocol import ArmDynamics
 from armrank.core.model.stacked import StackedDynamics
+from armrank.core.sweep.roundoff import kalman_error, pbh_error, staircase_error, to_quanta
 
 BlockFn = Callable[[StackedDynamics, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 BLOCKS: dict[str, BlockFn] = {"reference": reference_blocks, "linearization": linearization_blocks, "linear": linear_blocks,
@@ -155,6 +156,12 @@ def stacked_test(A: np.ndarray, B: np.ndarray, observe: bool, escalate: bool = T
     if rows.size:
         dim, margin, sok = staircase_stack(A[rows], B[rows])
         rank[rows], stair[rows], ok[rows] = dim, margin, sok
+    # the recorded margins to the digits their method determines (:mod:`~armrank.core.sweep.roundoff`), after the
+    # decisions above, which read the unrounded numbers
+    smax = sv[:, 0] if sv.shape[1] else np.zeros(P)
+    sigma = to_quanta(sigma, kalman_error(smax, K.shape[1:]))
+    pbh = to_quanta(pbh, pbh_error(A, B, False))
+    stair = to_quanta(stair, staircase_error(A, B))
     return StackedTest(sigma, pbh, rank, stair, ran, ok)
 
 

@@ -194,7 +194,13 @@ def _points_batched(m: ArmDynamics, g: Group, io: IO, opts: SweepOptions, column
     if m.ee is not None and "lel" in opts.metrics:
         J = st.J
         assert J is not None
-        lel = np.linalg.svd(J, compute_uv=False).min(axis=1) if J.shape[1] <= J.shape[2] else np.zeros(k)
+        if J.shape[1] <= J.shape[2]:
+            from armrank.core.sweep.roundoff import lel_error, to_quanta
+
+            svJ = np.linalg.svd(J, compute_uv=False)
+            lel = to_quanta(svJ.min(axis=1), lel_error(svJ.max(axis=1), J.shape[1:]))
+        else:
+            lel = np.zeros(k)
     sel = np.flatnonzero(run)
     stacked: dict[str, batch.StackedTechnique] = {}
     if sel.size:

@@ -27,6 +27,7 @@ import numpy as np
 
 from armrank.core.linear.distance import Distance
 from armrank.core.linear.result import RankTest
+from armrank.core.sweep.roundoff import kalman_error, lel_error, pbh_error, staircase_error, to_quanta
 
 
 @dataclass(frozen=True, slots=True)  # slots: a 10^6-point sweep holds 10^6 of each
@@ -111,19 +112,25 @@ def pbh_margin(A: np.ndarray, M: np.ndarray, observe: bool) -> float:
 
 def margins_of(t: RankTest, A: np.ndarray, M: np.ndarray, observe: bool, with_distance: bool = False) -> TestMargins:
     """The margins of rank test ``t`` of ``(A, M)``: the test's own PBH and staircase margins when it computed
-    them, else the PBH margin computed here; with ``with_distance`` also ``tau`` and ``tau_lower``."""
+    them, else the PBH margin computed here; with ``with_distance`` also ``tau`` and ``tau_lower``.  The singular-value
+    margins are written to the digits their error bounds leave (:mod:`~armrank.core.sweep.roundoff`), as the batched
+    path writes them."""
     sv = np.asarray(t.singular_values, float)
     N = t.required
     d = t.details
     pbh = None if d.pbh is None else d.pbh.margin  # the rank test's own PBH, when it ran one
     stair = None if d.staircase is None else d.staircase.margin  # smallest singular value of the staircase blocks
+    K = (N, N * (M.shape[0] if observe else M.shape[1]))  # the shape of C0 (of O0's transpose)
+    sigma = float(sv[N - 1]) if sv.size >= N else 0.0
+    sigma = float(to_quanta(sigma, kalman_error(float(sv.max()) if sv.size else 0.0, K)))
+    pbh_v = float(pbh) if pbh is not None else pbh_margin(A, M, observe)
     return TestMargins(
         full=bool(t.full),
         rank=int(t.rank),
         method=t.method,
-        sigma_min=float(sv[N - 1]) if sv.size >= N else 0.0,
-        pbh=float(pbh) if pbh is not None else pbh_margin(A, M, observe),
-        staircase=float(stair) if stair is not None else None,
+        sigma_min=sigma,
+        pbh=float(to_quanta(pbh_v, pbh_error(A, M, observe))),
+        staircase=float(to_quanta(float(stair), staircase_error(A, M))) if stair is not None else None,
         **(distance_bracket(d.distance, A, M, observe) if with_distance else {}),
     )
 
@@ -139,8 +146,12 @@ def distance_bracket(d: Distance | None, A: np.ndarray, M: np.ndarray, observe: 
 
 
 def lel_sigma_min(J: np.ndarray) -> float:
-    """Smallest singular value of the end-effector Jacobian (zero when it has more rows than columns)."""
-    return float(np.linalg.svd(J, compute_uv=False).min()) if J.shape[0] <= J.shape[1] else 0.0
+    """Smallest singular value of the end-effector Jacobian (zero when it has more rows than columns), to the digits
+    its error ``max(shape) eps sigma_max(J)`` leaves (:mod:`~armrank.core.sweep.roundoff`)."""
+    if J.shape[0] > J.shape[1]:
+        return 0.0
+    sv = np.linalg.svd(J, compute_uv=False)
+    return float(to_quanta(float(sv.min()), lel_error(float(sv.max()), J.shape)))
 
 
 def _finite(v: Any) -> bool:
