@@ -13,8 +13,8 @@ them clear, the staircase elsewhere: :mod:`armrank.core.sweep.escalate`) and wit
 Alternating runs, the median of ``--repeat``; ``--load`` runs one ``nice -n 10`` busy loop per core beside.
 ``--whole`` times the whole ``armrank sweep ... -o grid.json`` and ``-o grid.npz`` processes (and their sizes),
 ``--million`` the whole process of a 1000 x 1000 grid written as ``.npz``.  ``--shortcuts`` measures numerical
-shortcuts of the PBH margin that armrank does not take (they move printed digits): their time on the grid's
-``(A0, B0)`` and how many of its PBH margins' 12 printed digits they change.
+shortcuts of the PBH margin (armrank takes them where they are safe: ``armrank.core.sweep.batch.pbh_margins``): their
+time on the grid's ``(A0, B0)`` and how many of its PBH margins they write differently (the grid file's digits).
 
     python bench/kernel_peer.py [--grid 181] [--repeat 3] [--load] [--whole] [--million] [--shortcuts] [--md FILE.md]
 """
@@ -140,21 +140,29 @@ def shortcuts(model, Q: np.ndarray, repeat: int, sweep_s: float, total: int, k_r
             ts.append(time.perf_counter() - t)
         return out, min(ts)
 
-    base, tb = best(lambda: batch.pbh_margins(A, B))
+    from armrank.core.sweep.roundoff import pbh_error, to_quanta
+
+    u = pbh_error(A, B, False)
+    base, tb = best(lambda: batch.pbh_margins(A, B, shortcuts=False))
     assert np.array_equal(base, pbh_variant(A, B)), "the copy of pbh_margins drifted"
-    rb = rounded(base)
-    rows = ["| PBH margin computed | us / point (best of repeat) | printed margins changed (12 digits) | largest relative change | "
+    now, tn = best(lambda: batch.pbh_margins(A, B))
+    rb = rounded(to_quanta(base, u))  # the grid file's digits (the absolute rule, then 12 significant digits)
+
+    def row(name, out, t):
+        moved = int(np.count_nonzero(rounded(to_quanta(out, u)) != rb))
+        rel = float(np.max(np.abs(out - base) / np.where(base > 0, base, 1.0)))
+        return f"| {name} | {t / total * 1e6:.2f} | {moved} of {total} | {rel:.1e} | {total / (sweep_s - tn + t) / k_rate:.3f} |"
+
+    rows = ["| PBH margin computed | us / point (best of repeat) | written margins changed | largest relative change | "
             "sweep / kernel with it |", "|---|---|---|---|---|",
-            f"| as armrank does (4 x 4 `eigvals`, complex SVD at every tested eigenvalue) | {tb / total * 1e6:.2f} | 0 | 0 | "
-            f"{total / sweep_s / k_rate:.3f} |"]
+            row("general path (4 x 4 `eigvals`, complex SVD at every tested eigenvalue; `shortcuts=False`)", base, tb),
+            row("as armrank now does (`pbh_margins`: the three below where `A22 = 0` and the eigenvalues are apart)", now, tn)]
     for name, kw in (("eigenvalues +-sqrt(eig(A21)), 2 x 2 closed form", {"closed_eig": True}),
                      ("a real SVD where the shift is real", {"real_svd": True}),
                      ("one SVD per real pair +-lambda", {"pair": True}),
-                     ("all three", {"closed_eig": True, "real_svd": True, "pair": True})):
+                     ("all three, at every point", {"closed_eig": True, "real_svd": True, "pair": True})):
         out, t = best(lambda kw=kw: pbh_variant(A, B, **kw))
-        moved = int(np.count_nonzero(rounded(out) != rb))
-        rel = float(np.max(np.abs(out - base) / np.where(base > 0, base, 1.0)))
-        rows.append(f"| {name} | {t / total * 1e6:.2f} | {moved} of {total} | {rel:.1e} | {total / (sweep_s - tb + t) / k_rate:.3f} |")
+        rows.append(row(name, out, t))
     return rows
 
 
@@ -170,7 +178,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--load", action="store_true", help="one nice -n 10 busy loop per core beside the run")
     ap.add_argument("--whole", action="store_true", help="also time the whole armrank sweep process (-o .json and .npz)")
     ap.add_argument("--million", action="store_true", help="also time the whole process of a 1000 x 1000 grid (-o .npz)")
-    ap.add_argument("--shortcuts", action="store_true", help="also measure the PBH shortcuts armrank does not take")
+    ap.add_argument("--shortcuts", action="store_true", help="also measure the PBH shortcuts against the general path")
     ap.add_argument("--md", default=None)
     a = ap.parse_args(argv)
 

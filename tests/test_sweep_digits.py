@@ -11,6 +11,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 
 from armrank.core.analysis.request import Request
 from armrank.core.sweep.evaluate import evaluate_chunk
@@ -100,3 +101,51 @@ def test_grid_file_margins_at_lost_rank_are_zero():
             assert t["obsv_pbh"] > 0.0
         assert t["ctrb_full"] and t["ctrb_pbh"] > 0.1  # fully actuated: far from losing the rank, kept
     assert seen_lost and seen_full
+
+
+# --- the PBH shortcuts (core/sweep/batch.py, _pbh_symmetric) against the general path ------------------------------
+
+SHORTCUT_GRIDS = {
+    "2R at rest, no friction (A22 = 0: the shortcuts)": (Request("planar-chain", n=2), ["q1=-pi:pi:25", "q2=-pi:pi:25"]),
+    "2R with friction (A22 != 0: no shortcut)": (Request("planar-chain", n=2, sets={"links.1.friction": "0.3", "links.2.friction": "0.1"}),
+                                                 ["q1=-pi:pi:9", "q2=-pi:pi:9"]),
+    "acrobot moving (defective zeros: handed back)": (Request("acrobot"), ["q1=-pi:pi:9", "q2=-pi:pi:9"]),
+}
+
+
+@pytest.mark.parametrize("case", list(SHORTCUT_GRIDS))
+def test_the_shortcuts_write_the_bytes_of_the_general_path(case, monkeypatch):
+    from armrank.core.sweep import batch
+    from armrank.reports.sweep import sweep_npz
+
+    recipe, overs = SHORTCUT_GRIDS[case]
+    opts = SweepOptions(staircase="unclear", hold="any")
+    monkeypatch.setattr(batch, "SHORTCUTS", False)
+    ref = run_sweep(recipe, overs, opts)
+    monkeypatch.setattr(batch, "SHORTCUTS", True)
+    seen = []
+    symmetric = batch._pbh_symmetric
+    monkeypatch.setattr(batch, "_pbh_symmetric", lambda A, B: seen.append(len(A)) or symmetric(A, B))
+    fast = run_sweep(recipe, overs, opts)
+    assert bool(seen) == ("no shortcut" not in case)  # the shortcuts ran where A22 = 0, and only there
+    assert sweep_json(fast) == sweep_json(ref) and sweep_npz(fast) == sweep_npz(ref)
+    assert ref.points.columns() and fast.points.columns()  # the batched path made them (where the shortcuts live)
+
+
+def test_the_shortcuts_apply_only_with_zero_diagonal_blocks():
+    from armrank.core.sweep import batch
+
+    rng = np.random.default_rng(7)
+    A21 = rng.normal(size=(40, 2, 2)) * 10
+    A = np.zeros((40, 4, 4))
+    A[:, :2, 2:], A[:, 2:, :2] = np.eye(2), A21
+    B = np.zeros((40, 4, 1))
+    B[:, 2:, 0] = rng.normal(size=(40, 2))
+    general, fast = batch.pbh_margins(A, B, shortcuts=False), batch.pbh_margins(A, B, shortcuts=True)
+    assert not np.array_equal(general, fast)  # the shortcuts ran: last bits differ
+    np.testing.assert_allclose(fast, general, rtol=1e-11, atol=1e-13)
+    A[:, 2:, 2:] = -0.1 * np.eye(2)  # friction: A22 != 0, the general path at every point, bit for bit
+    assert np.array_equal(batch.pbh_margins(A, B, shortcuts=True), batch.pbh_margins(A, B, shortcuts=False))
+    A[:, 2:, 2:] = 0.0
+    B[:, 0, 0] = 1.0  # B with both block rows: T B != +-B, no shortcut
+    assert np.array_equal(batch.pbh_margins(A, B, shortcuts=True), batch.pbh_margins(A, B, shortcuts=False))

@@ -165,41 +165,129 @@ def stacked_test(A: np.ndarray, B: np.ndarray, observe: bool, escalate: bool = T
     return StackedTest(sigma, pbh, rank, stair, ran, ok)
 
 
-def pbh_margins(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+SHORTCUTS = True  # the PBH margin's shortcuts where A0 has zero diagonal blocks (see pbh_margins); False: the general path
+SEPARATED = 10.0  # the shortcuts only where every two eigenvalues are SEPARATED eps^(1/4) max(1, |A|_2) apart (a
+# 4-fold zero's computed eigenvalues spread by eps^(1/4) |A|: there the margin's digits depend on the eigensolver)
+
+
+def pbh_margins(A: np.ndarray, B: np.ndarray, shortcuts: bool | None = None) -> np.ndarray:
     """:func:`~armrank.core.linear.rank.pbh`'s margin at every point (NaN where ``A`` or ``B`` is not finite).
 
     The eigenvalues tested are :func:`~armrank.core.linear.rank.distinct_eigenvalues`': all of them, snapped to
     the axes within the cluster radius ``sqrt(eps) max(1, |A|_2)``, where none lie within that radius of each
     other; the pointwise clustering itself at the points where some do (a defective double zero where a link
-    is horizontal), padded with repeats of its first eigenvalue (a repeat does not change the minimum)."""
+    is horizontal), padded with repeats of its first eigenvalue (a repeat does not change the minimum).
+
+    With ``shortcuts`` (default :data:`SHORTCUTS`), at the points where ``A = [[0, A12], [A21, 0]]`` (a linearization
+    at rest without friction, ``A22 = 0``, or its dual) and ``B`` has one zero block row (``T B = +-B`` for ``T = diag(I,
+    -I)``) and no two eigenvalues are close (:data:`SEPARATED`), :func:`_pbh_symmetric` computes the
+    same margin with less work; the values differ in their last bits, below the digits the grid file writes
+    (:mod:`~armrank.core.sweep.roundoff`), but for a value on a rounding boundary."""
     P, N, m = B.shape
     out = np.full(P, np.nan)
     ok = np.all(np.isfinite(A), axis=(1, 2)) & np.all(np.isfinite(B), axis=(1, 2))
     if not ok.any() or N == 0:
         return out
-    A, B = A[ok], B[ok]
+    fast = np.zeros(P, dtype=bool)
+    if (SHORTCUTS if shortcuts is None else shortcuts) and N % 2 == 0:
+        n = N // 2
+        fast = (ok & ~A[:, :n, :n].any(axis=(1, 2)) & ~A[:, n:, n:].any(axis=(1, 2))
+                & (~B[:, :n, :].any(axis=(1, 2)) | ~B[:, n:, :].any(axis=(1, 2))))
+    slow = ok & ~fast
+    if slow.any():
+        out[slow] = _pbh_general(A[slow], B[slow])
+    if fast.any():
+        rows = np.flatnonzero(fast)
+        margin, near = _pbh_symmetric(A[rows], B[rows])
+        out[rows] = margin
+        if near.any():  # eigenvalues within SEPARATED radii of each other (a defective zero): the general path
+            out[rows[near]] = _pbh_general(A[rows[near]], B[rows[near]])
+    return out
+
+
+def _pbh_general(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """:func:`pbh_margins` at points with finite ``A``, ``B`` (N > 0): ``eigvals`` of ``A``, a complex SVD per tested one."""
+    P, N, m = B.shape
     ev = np.sort(np.linalg.eigvals(A), axis=1)  # complex sort: by real, then imaginary part, as distinct_eigenvalues
+    mu, tested, _ = _shifts(A, ev)
+    r, k = np.nonzero(tested)
+    M = np.concatenate([mu[r, k][:, None, None] * np.eye(N) - A[r], B[r].astype(complex)], axis=2)
+    sv = np.linalg.svd(M, compute_uv=False)  # (tested pairs, N)
+    return _smallest(sv, r, k, mu.shape, m)
+
+
+def _pbh_symmetric(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`pbh_margins` where ``A = [[0, A12], [A21, 0]]`` and ``T B = +-B`` (``T = diag(I, -I)``), three shortcuts:
+
+    - the eigenvalues of ``A`` are ``+-sqrt`` of those of the ``n x n`` product ``A12 A21`` (``A^2 = diag(A12 A21,
+      A21 A12)``), an ``n x n`` eigenproblem in place of the ``2n x 2n`` one;
+    - ``T A T = -A``, so ``T [lambda I - A, B] diag(T, +-I) = -[-lambda I - A, B]``: the shifts ``lambda`` and
+      ``-lambda`` have the same singular values, and of a real pair only ``+lambda`` is computed (not at the points the
+      pointwise clustering decides, whose shifts need not come in pairs);
+    - at a real shift the matrix is real: a real SVD."""
+    P, N, m = B.shape
+    n = N // 2
+    s = np.sqrt(np.linalg.eigvals(A[:, :n, n:] @ A[:, n:, :n]).astype(complex))
+    ev = np.sort(np.concatenate([s, -s], axis=1), axis=1)
+    mu, tested, clustered = _shifts(A, ev)
+    # where two eigenvalues are close (a nearly defective zero: the computed ones spread by up to eps^(1/4) |A|, and
+    # sqrt turns the product's round-off into sqrt(eps)), the two eigenproblems' shifts differ by more than round-off,
+    # and so do the margins at them: those points are handed back (``near``) and take the general path
+    near = clustered | (_gaps(ev) <= SEPARATED * EPS ** -0.25 * _radius(A)[:, 0])  # SEPARATED eps^(1/4) max(1, |A|_2)
+    tested &= ~((mu.imag == 0) & (mu.real < 0))
+    r, k = np.nonzero(tested)
+    sv = np.empty((len(r), N))
+    lam = mu[r, k]
+    real = lam.imag == 0
+    eye = np.eye(N)
+    if real.any():
+        M = np.concatenate([lam[real].real[:, None, None] * eye - A[r[real]], B[r[real]]], axis=2)
+        sv[real] = np.linalg.svd(M, compute_uv=False)
+    if (~real).any():
+        M = np.concatenate([lam[~real][:, None, None] * eye - A[r[~real]], B[r[~real]].astype(complex)], axis=2)
+        sv[~real] = np.linalg.svd(M, compute_uv=False)
+    return _smallest(sv, r, k, mu.shape, m), near
+
+
+def _radius(A: np.ndarray) -> np.ndarray:
+    """The cluster radius ``sqrt(eps) max(1, |A|_2)`` of each point, as a column."""
     # |A|_2 from the symmetric eigenproblem of A^T A (half an SVD's cost; the same norm to a few ulps)
     norm2 = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(A, 1, 2) @ A)[:, -1], 0.0))
-    radius = (np.sqrt(EPS) * np.maximum(1.0, norm2))[:, None]
+    return (np.sqrt(EPS) * np.maximum(1.0, norm2))[:, None]
+
+
+def _gaps(ev: np.ndarray) -> np.ndarray:
+    """The smallest distance between two eigenvalues of each point."""
+    N = ev.shape[1]
+    return (np.abs(ev[:, :, None] - ev[:, None, :]) + np.diag(np.full(N, np.inf))[None]).min(axis=(1, 2))
+
+
+def _shifts(A: np.ndarray, ev: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The shifts ``mu`` tested at each point (from its sorted eigenvalues ``ev``), which are tested, and which points
+    the pointwise clustering decided."""
+    P, N, _ = A.shape
+    radius = _radius(A)
     gap = np.abs(ev[:, :, None] - ev[:, None, :]) + np.diag(np.full(N, np.inf))[None]
     mu = np.where(np.abs(ev.imag) <= radius, ev.real + 0j, ev)
     mu = np.where(np.abs(mu.real) <= radius, 1j * mu.imag, mu)
     # below the real axis: the conjugate of an eigenvalue above it, whose matrix is the conjugate (the same
     # singular values, bit for bit), so it is not computed twice; the clustered rows keep all theirs
     tested = mu.imag >= 0
-    for p in np.flatnonzero((gap <= radius[:, :, None]).any(axis=(1, 2))):
+    clustered = (gap <= radius[:, :, None]).any(axis=(1, 2))
+    for p in np.flatnonzero(clustered):
         lams = cluster_means(ev[p].tolist(), float(radius[p, 0]))
         mu[p] = lams + [lams[0]] * (N - len(lams))
         tested[p] = True
-    r, k = np.nonzero(tested)
-    M = np.concatenate([mu[r, k][:, None, None] * np.eye(N) - A[r], B[r].astype(complex)], axis=2)
-    sv = np.linalg.svd(M, compute_uv=False)  # (tested pairs, N)
+    return mu, tested, clustered
+
+
+def _smallest(sv: np.ndarray, r: np.ndarray, k: np.ndarray, shape: tuple[int, ...], m: int) -> np.ndarray:
+    """Per point, ``sigma_min`` at the tested shift with the smallest ratio to its tolerance ``max(N, N + m) eps sigma_max``."""
+    N = sv.shape[1]
     tol = max(N, N + m) * EPS * np.maximum(sv.max(axis=1), EPS)
-    ratio, smin = np.full(mu.shape, np.inf), np.zeros(mu.shape)
+    ratio, smin = np.full(shape, np.inf), np.zeros(shape)
     ratio[r, k], smin[r, k] = sv[:, N - 1] / tol, sv[:, N - 1]
-    out[np.flatnonzero(ok)] = smin[np.arange(len(A)), np.argmin(ratio, axis=1)]
-    return out
+    return smin[np.arange(shape[0]), np.argmin(ratio, axis=1)]
 
 
 def staircase_stack(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
