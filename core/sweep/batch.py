@@ -209,7 +209,7 @@ def _pbh_general(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """:func:`pbh_margins` at points with finite ``A``, ``B`` (N > 0): ``eigvals`` of ``A``, a complex SVD per tested one."""
     P, N, m = B.shape
     ev = np.sort(np.linalg.eigvals(A), axis=1)  # complex sort: by real, then imaginary part, as distinct_eigenvalues
-    mu, tested, _ = _shifts(A, ev)
+    mu, tested, _ = _shifts(A, ev, _radius(A))
     r, k = np.nonzero(tested)
     M = np.concatenate([mu[r, k][:, None, None] * np.eye(N) - A[r], B[r].astype(complex)], axis=2)
     sv = np.linalg.svd(M, compute_uv=False)  # (tested pairs, N)
@@ -229,11 +229,15 @@ def _pbh_symmetric(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray
     n = N // 2
     s = np.sqrt(np.linalg.eigvals(A[:, :n, n:] @ A[:, n:, :n]).astype(complex))
     ev = np.sort(np.concatenate([s, -s], axis=1), axis=1)
-    mu, tested, clustered = _shifts(A, ev)
+    # |A|_2 = max(|A12|_2, |A21|_2): A^T A = diag(A21^T A21, A12^T A12), two n x n symmetric eigenproblems
+    A12, A21 = A[:, :n, n:], A[:, n:, :n]
+    sq = np.maximum(np.linalg.eigvalsh(np.swapaxes(A12, 1, 2) @ A12)[:, -1], np.linalg.eigvalsh(np.swapaxes(A21, 1, 2) @ A21)[:, -1])
+    radius = (np.sqrt(EPS) * np.maximum(1.0, np.sqrt(np.maximum(sq, 0.0))))[:, None]
+    mu, tested, clustered = _shifts(A, ev, radius)
     # where two eigenvalues are close (a nearly defective zero: the computed ones spread by up to eps^(1/4) |A|, and
     # sqrt turns the product's round-off into sqrt(eps)), the two eigenproblems' shifts differ by more than round-off,
     # and so do the margins at them: those points are handed back (``near``) and take the general path
-    near = clustered | (_gaps(ev) <= SEPARATED * EPS ** -0.25 * _radius(A)[:, 0])  # SEPARATED eps^(1/4) max(1, |A|_2)
+    near = clustered | (_gaps(ev) <= SEPARATED * EPS ** -0.25 * radius[:, 0])  # SEPARATED eps^(1/4) max(1, |A|_2)
     tested &= ~((mu.imag == 0) & (mu.real < 0))
     r, k = np.nonzero(tested)
     sv = np.empty((len(r), N))
@@ -262,11 +266,10 @@ def _gaps(ev: np.ndarray) -> np.ndarray:
     return (np.abs(ev[:, :, None] - ev[:, None, :]) + np.diag(np.full(N, np.inf))[None]).min(axis=(1, 2))
 
 
-def _shifts(A: np.ndarray, ev: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The shifts ``mu`` tested at each point (from its sorted eigenvalues ``ev``), which are tested, and which points
-    the pointwise clustering decided."""
+def _shifts(A: np.ndarray, ev: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The shifts ``mu`` tested at each point (from its sorted eigenvalues ``ev`` and cluster radius ``radius``, a
+    column), which are tested, and which points the pointwise clustering decided."""
     P, N, _ = A.shape
-    radius = _radius(A)
     gap = np.abs(ev[:, :, None] - ev[:, None, :]) + np.diag(np.full(N, np.inf))[None]
     mu = np.where(np.abs(ev.imag) <= radius, ev.real + 0j, ev)
     mu = np.where(np.abs(mu.real) <= radius, 1j * mu.imag, mu)
