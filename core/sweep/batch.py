@@ -200,7 +200,7 @@ def pbh_margins(A: np.ndarray, B: np.ndarray, shortcuts: bool | None = None) -> 
         rows = np.flatnonzero(fast)
         margin, near = _pbh_symmetric(A[rows], B[rows])
         out[rows] = margin
-        if near.any():  # eigenvalues within SEPARATED radii of each other (a defective zero): the general path
+        if near.any():  # two eigenvalues within SEPARATED eps^(1/4) |A|_2 (a nearly defective zero): the general path
             out[rows[near]] = _pbh_general(A[rows[near]], B[rows[near]])
     return out
 
