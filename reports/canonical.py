@@ -27,7 +27,8 @@ SCHEMA = "armrank.analysis/1"
 DIGITS = 12
 
 
-def _num(x: float) -> Any:
+def number(x: float) -> Any:
+    """A float as the canonical JSON writes it: 12 significant digits, 0.0 for zero, "nan"/"inf"/"-inf" as text."""
     x = float(x)
     if math.isnan(x):
         return "nan"
@@ -42,7 +43,7 @@ def _exact(x: float) -> Any:
     return x + 0.0  # a built-in float, unrounded (the precision table rounds it before :func:`plain` does)
 
 
-def plain(obj: Any, num=_num) -> Any:
+def plain(obj: Any, num=number) -> Any:
     """Recursively turn numpy arrays, numbers and dataclasses into JSON-ready values (floats through ``num``:
     12 significant digits by default)."""
     t = type(obj)  # exact built-in types first: a sweep's JSON is a million of them

@@ -54,7 +54,7 @@ def point_dicts(result) -> list:
 def _column_dicts(c, rows: np.ndarray) -> list | None:
     """The JSON objects of rows ``rows`` of the column block ``c`` (as ``plain(sweep_point_dict(point))`` makes them), or
     None where a number is not finite (the JSON writes those as text: the records' path does it)."""
-    from armrank.reports.canonical import _num
+    from armrank.reports.canonical import number as _num
 
     def num(x: np.ndarray) -> list | None:  # x at the rows, rounded, as a list (None: a number is not finite)
         return rounded(x).tolist() if np.isfinite(x).all() else None

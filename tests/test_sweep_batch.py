@@ -225,7 +225,7 @@ def test_npz_keeps_non_finite_free_margins_and_nans_for_absent_ones(grid):
 
 
 def test_npz_rounding_is_the_json_rounding_bit_for_bit():
-    from armrank.reports.canonical import _num
+    from armrank.reports.canonical import number as _num
     from armrank.reports.sweep import rounded
 
     rng = np.random.default_rng(25)
