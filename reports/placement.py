@@ -14,6 +14,7 @@ from armrank.reports.canonical import placement_dict  # noqa: F401
 from armrank.reports.escape import rich_text
 from armrank.reports.precision import upper_bound
 from armrank.reports.terminal import short
+from armrank.reports.view import state_units
 
 
 def _name(kind: str, members) -> str:
@@ -42,6 +43,12 @@ def answer_lines(p) -> list[str]:
 
 TAU_LEGEND = ("distance: the reference's distance to uncontrollability / unobservability, tau, in the state's "
               "units (rad, rad/s, m, m/s), <= an upper bound not certified to 2%; * implied by a subset, not re-evaluated")
+
+
+def tau_legend(p) -> str:
+    """:data:`TAU_LEGEND` naming only the units of the placement's arm (``rad, rad/s`` on an all-revolute one)."""
+    joints = p.joint_types
+    return TAU_LEGEND.replace("rad, rad/s, m, m/s", state_units(joints)) if joints else TAU_LEGEND
 
 
 def _mark(v: bool | None, evaluated: bool) -> str:
@@ -89,7 +96,7 @@ class PlacementView:
 def placement_view(p) -> PlacementView:
     searches = [SearchView(title, *search_cells(s), s.note) for s, title in
                 ((p.motors, "motor sets: controllability"), (p.sensors, "sensor sets: observability"))]
-    return PlacementView(p.arm, ", ".join(p.points), answer_lines(p), TAU_LEGEND, searches)
+    return PlacementView(p.arm, ", ".join(p.points), answer_lines(p), tau_legend(p), searches)
 
 
 _STYLE = {"yes": "green", "no": "red", "not shown": "yellow", "—": "dim"}
@@ -110,6 +117,6 @@ def render_placement(p, console: Console) -> None:
     console.print(rich_text(f"{p.arm}: which motors and sensors suffice, at {', '.join(p.points)}", style="bold"))
     for line in answer_lines(p):
         console.print(rich_text(line, style="bold"))
-    console.print(Text(TAU_LEGEND, style="dim"))
+    console.print(Text(tau_legend(p), style="dim"))
     console.print(Group(search_table(p.motors, "motor sets: controllability"), rich_text(p.motors.note, style="dim"),
                         search_table(p.sensors, "sensor sets: observability"), rich_text(p.sensors.note, style="dim")))

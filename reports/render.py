@@ -84,8 +84,8 @@ REPORTERS: tuple[Reporter, ...] = (
     TextReporter(".html", "HTML", _html),
     PdfReporter(),
     TextReporter(".json", "JSON", _json),
-    TextReporter(".tex", "TEX", _latex),
-    TextReporter(".md", "MD", _markdown),
+    TextReporter(".tex", "LaTeX", _latex),
+    TextReporter(".md", "Markdown", _markdown),
     MatReporter(),
 )
 """Every report format, registered once: the command line, the terminal UI and the Python API list them from here."""

@@ -492,6 +492,21 @@ def test_state_units_follow_the_joints():
     assert arm_words("no units here", ("R",)) == "no units here"
 
 
+def test_the_placement_legend_names_the_arms_units():
+    """Found trying issue 27: the Which-motors screen of the all-revolute pendubot said its distances were in
+    "rad, rad/s, m, m/s" (the summary already named only rad, rad/s)."""
+    from dataclasses import replace
+
+    from armrank.core.analysis.placement import Placement, SetSearch
+    from armrank.reports.placement import tau_legend
+
+    empty = SetSearch("motors", (), [], [], True, "")
+    p = Placement("pendubot", 2, ("origin",), empty, replace(empty, kind="sensors"), (1,), ("R", "R"))
+    assert "units (rad, rad/s), <=" in tau_legend(p)
+    assert "units (rad, rad/s, m, m/s), <=" in tau_legend(replace(p, joint_types=("R", "R", "P")))
+    assert "units (m, m/s), <=" in tau_legend(replace(p, joint_types=("P",)))
+
+
 @pytest.mark.slow  # a WeasyPrint rendering of the pendubot's report (seconds)
 def test_pdf_names_a_rank_test_once(pendubot):
     """The PDF itself (the text a reader sees, through pypdf): no "observability: observability:"."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 import io
 import os
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from rich.console import Console
@@ -50,6 +50,7 @@ class ArmrankApp(OrderedKeysApp[int]):
         self.export_dir = export_dir or os.getcwd()
         self.last_latency_ms = 0.0  # the last analysis's, as its results screen reported it (AnalysisFinished)
         self.last_export: str | None = None
+        self.reports: dict[str, str] = {}  # arm name -> the last report exported of it (the next dialog offers its name)
         self.last_export_stages: list[str] = []  # what the last export dialog showed, in order
         self.last_path: str | None = None  # the file last opened: the Open dialog starts from it
 
@@ -156,7 +157,7 @@ class ArmrankApp(OrderedKeysApp[int]):
         self.open_results(message.request, message.params_to)
 
     def on_export_report(self, message: messages.ExportReport) -> None:
-        self.export(message.analyses, message.default_name)
+        self.export(message.analyses, message.default_name, message.suffix)
 
     def on_export_file(self, message: messages.ExportFile) -> None:
         self.export_to(os.path.join(self.export_dir, message.file_name), message.title, message.hint, message.write)
@@ -192,21 +193,33 @@ class ArmrankApp(OrderedKeysApp[int]):
             self.push_screen(HelpScreen())
 
     # ---- export --------------------------------------------------------------------------------
-    def export(self, analyses: list[Any], default_name: str = "armrank") -> None:
-        """Ask for a path, then write the report through the report engine (the export dialog's worker)."""
-        from armrank.tui.session import export, report_formats
+    def export(self, analyses: list[Any], default_name: str = "armrank", suffix: str | None = None) -> None:
+        """Ask for a path (ending in ``suffix``, else the last report's), then write the report through the report
+        engine (the export dialog's worker)."""
+        from armrank.tui.session import export, path_problem, report_formats
 
         fmts = report_formats()
         last = os.path.splitext(self.last_export or "")[1].lower()
-        suffix = last if last in fmts else fmts[min(1, len(fmts) - 1)]  # the format of the last report exported
-        self.export_to(os.path.join(self.export_dir, f"{default_name}{suffix}"),
-                       "Export the analysis to", "the format comes from the suffix: " + " ".join(fmts),
-                       lambda path, progress, cancel: export(analyses, path, progress=progress, cancel=cancel))
+        if suffix not in fmts:
+            suffix = last if last in fmts else fmts[min(1, len(fmts) - 1)]  # the format of the last report exported
+        stem = os.path.splitext(self.reports[default_name])[0] if default_name in self.reports else \
+            os.path.join(self.export_dir, default_name)
 
-    def export_to(self, default: str, title: str, hint: str, write: Writer) -> None:
+        def write(path: str, progress, cancel) -> str:
+            out = export(analyses, path, progress=progress, cancel=cancel)
+            self.reports[default_name] = out
+            return out
+
+        self.export_to(stem + suffix, "Export the analysis to", "the format comes from the suffix: " + " ".join(fmts), write,
+                       check=lambda path: path_problem(path, fmts))
+
+    def export_to(self, default: str, title: str, hint: str, write: Writer,
+                  check: Callable[[str], str | None] | None = None) -> None:
         """A path prompt, then :class:`~armrank.tui.screens.modals.ExportScreen` running ``write(path, progress,
-        cancel)`` (which returns the path written); ``last_export`` is that path."""
+        cancel)`` (which returns the path written); ``last_export`` is that path.  A path ``check`` refuses (by
+        default one whose folder is missing or read-only) keeps the prompt open with the message, as Save does."""
         from armrank.tui.screens.modals import ExportScreen, PathPrompt
+        from armrank.tui.session import path_problem
 
         def asked(path: str | None) -> None:
             if not path or not path.strip():
@@ -222,7 +235,7 @@ class ArmrankApp(OrderedKeysApp[int]):
 
             self.push_screen(dialog, written)
 
-        self.push_screen(PathPrompt(title, default, hint), asked)
+        self.push_screen(PathPrompt(title, default, hint, accept=check or path_problem), asked)
 
     # ---- command palette -----------------------------------------------------------------------
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
@@ -241,6 +254,9 @@ class ArmrankApp(OrderedKeysApp[int]):
 
             names = " / ".join(f"{r.name} ({r.suffix})" for r in REPORTERS)  # every format the report engine registers
             yield SystemCommand("Export the analysis", f"{names}: the format from the path's suffix", screen.action_export)
+            for r in REPORTERS:  # one entry a format, so "markdown" or "latex" finds its own
+                yield SystemCommand(f"Export as {r.name} ({r.suffix})", "the export dialog with a path ending in " + r.suffix,
+                                    lambda s=r.suffix: screen.action_export(s))
             yield SystemCommand("Sweep", "a coordinate or parameter over a range (or a map over two), a margin plotted",
                                 screen.action_sweep)
             yield SystemCommand("Which motors?", "every motor set and sensor set at this point, the minimal ones first",

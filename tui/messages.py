@@ -42,9 +42,9 @@ class OpenResults(Message):
 class ExportReport(Message):
     """Ask for a path, then write the report of ``analyses`` through the report engine."""
 
-    def __init__(self, analyses: list[Any], default_name: str) -> None:
+    def __init__(self, analyses: list[Any], default_name: str, suffix: str | None = None) -> None:
         super().__init__()
-        self.analyses, self.default_name = analyses, default_name
+        self.analyses, self.default_name, self.suffix = analyses, default_name, suffix
 
 
 class ExportFile(Message):

@@ -97,6 +97,28 @@ def export(analyses: list, path: str, progress=None, cancel=None) -> str:
     return os.path.abspath(str(out))
 
 
+def path_problem(path: str, formats: tuple[str, ...] | None = None) -> str | None:
+    """What is wrong with writing a file at ``path`` (no name, a suffix not in ``formats``, a missing or read-only
+    folder: :func:`armrank.reports.files.check_writable`), or None: the export dialog stays open with it."""
+    import os
+
+    from armrank.core.errors import InputError
+    from armrank.reports.files import check_writable
+    from armrank.tui.fields import describe
+
+    path = os.path.expanduser(path.strip())
+    try:
+        if not path:
+            raise InputError("path", "no file name given", "a path ending in " + ", ".join(formats or ()))
+        suffix = os.path.splitext(path)[1].lower()
+        if formats is not None and suffix not in formats:
+            raise InputError("path", f"unknown report format {suffix or '(no suffix)'!r}", ", ".join(formats))
+        check_writable(path, "path")
+    except InputError as e:
+        return describe(e)
+    return None
+
+
 def report_formats() -> tuple[str, ...]:
     from armrank.reports.render import FORMATS
 

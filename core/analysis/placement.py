@@ -95,6 +95,7 @@ class Placement:
     motors: SetSearch
     sensors: SetSearch
     actuated_for_sensors: tuple[int, ...]  # 1-based: the motors the sensor search is done with
+    joint_types: tuple[str, ...] = ()  # "R" | "P" per joint (the units the distances are in)
 
 
 def points_of(request: Request, arm: Arm, every_equilibrium: bool = False) -> tuple[str, ...]:
@@ -256,4 +257,4 @@ def placement_of(request: Request, sensors: str = "q", *, every_equilibrium: boo
     sens = _search(base, arm, "sensors", sensor_cands, pts, actuated=tuple(io_act), counter=counter)
     if progress is not None:
         progress(counter.total, counter.total, "done")
-    return Placement(model.name, model.n, pts, motors, sens, tuple(j + 1 for j in io_act))
+    return Placement(model.name, model.n, pts, motors, sens, tuple(j + 1 for j in io_act), tuple(model.joint_types))

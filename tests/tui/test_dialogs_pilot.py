@@ -54,6 +54,19 @@ async def test_io_dialog_boxes_follow_the_choice():
         act = app.screen.query_one("#io-actuated")
         marks = [line.strip()[:3] for line in _lines(act) if line.strip().startswith("[")]
         assert marks == ["[x]", "[ ]"]  # pendubot: joint 1 driven, joint 2 free
+        # found in tmux: the prompt read "theta1 , relative" (Textual took "[rad]" for markup)
+        prompts = [str(act.get_option_at_index(i).prompt) for i in range(act.option_count)]
+        assert prompts[1] == "2 R theta2 [rad], relative", prompts
+        assert any("[rad]" in line for line in _lines(act))
+
+
+def test_check_list_prompts_are_plain_text():
+    """A prompt is shown as written, never read as markup (a name is data: ``[b]x`` stays ``[b]x``)."""
+    from armrank.tui.widgets.checklist import CheckList
+
+    cl = CheckList[str](("[b]x[/b] [rad]", "a", True))
+    cl.add_options([("[red]y", "b", False)])
+    assert [str(cl.get_option_at_index(i).prompt) for i in range(2)] == ["[b]x[/b] [rad]", "[red]y"]
 
 
 # ---- 2. the operating-point dialog ---------------------------------------------------------------------

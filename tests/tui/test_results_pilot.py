@@ -323,6 +323,55 @@ def test_cards_per_row():
 
 
 @sync
+async def test_from_the_tab_bar_end_and_page_down_scroll_the_pane_in_view():
+    """Found in tmux: a new results screen has the tab bar focused (the first stop), where end and page down did
+    nothing until a tab; they scroll the pane in view now, as the pane's own keys do."""
+    from textual.widgets import Tabs
+
+    app = make_app(first="scara")
+    async with app.run_test(size=(80, 24)) as pilot:
+        scr = await wait_analysis(pilot)
+        await pilot.pause()
+        pane = scr.query_one("#summary-scroll")
+        assert isinstance(scr.focused, Tabs) and pane.max_scroll_y > 0
+        await pilot.press("end")
+        await pilot.pause()
+        assert pane.scroll_y == pane.max_scroll_y
+        await pilot.press("home")
+        await pilot.pause()
+        assert pane.scroll_y == 0
+        await pilot.press("pagedown")
+        await pilot.pause()
+        assert pane.scroll_y > 0
+        await pilot.press("5", "end")  # the Model tab's pane
+        await pilot.pause()
+        model = scr.query_one("#model-scroll")
+        assert isinstance(scr.focused, Tabs) and model.max_scroll_y > 0 and model.scroll_y == model.max_scroll_y
+
+
+@sync
+async def test_a_parameter_note_takes_the_descriptions_place_at_80_columns():
+    """Found in tmux: the "not applied yet" note squeezed the description to three letters a line (100x30) and was
+    cut after "analyses it" at 80x24.  The note now stands in the description's place, wrapped, whole."""
+    app = make_app(first="pendubot")
+    async with app.run_test(size=(80, 24)) as pilot:
+        scr = await wait_analysis(pilot)
+        await pilot.press("6")
+        k = scr.param_names.index("m1")
+        inp = scr.query_one(f"#param-{k}")
+        inp.focus()
+        await pilot.pause()
+        await pilot.press("ctrl+a", "ctrl+k", "9")
+        await pilot.pause()
+        err, desc = scr.query_one(f"#param-err-{k}"), inp.parent.query_one(".param-desc")
+        assert "escape reverts" in str(err.render()) and not desc.display
+        assert err.region.right <= 80 and err.region.width >= 40, err.region  # the description's width, wrapped
+        await pilot.press("escape")  # reverts: the description is back
+        await pilot.pause()
+        assert desc.display and str(err.render()) == ""
+
+
+@sync
 async def test_a_parameter_typed_without_enter_is_applied_or_never_used(tmp_path):
     """Issue 27: results, 6, a value typed in m3 and Down: the field showed it while the analysis and the
     exported JSON used the old one.  Leaving the field applies it; while the field differs from the value
@@ -411,6 +460,13 @@ async def test_the_palette_offers_every_footer_action_and_every_export_format():
         assert {"Sweep", "Which motors?", "Export the analysis", "Operating point"} <= set(cmds)
         assert all(r.suffix in cmds["Export the analysis"].help for r in REPORTERS)
         assert ".md" in cmds["Export the analysis"].help
+        # found in tmux: typing "markdown" or "latex" in the palette found nothing (the entry said MD, TEX)
+        assert {"Export as Markdown (.md)", "Export as LaTeX (.tex)", "Export as PDF (.pdf)"} <= set(cmds)
+        cmds["Export as Markdown (.md)"].callback()
+        await pilot.pause()
+        assert app.screen.query_one("#path-input").value.endswith(".md")
+        await pilot.press("escape")
+        await pilot.pause()
         cmds["Sweep"].callback()
         await pilot.pause()
         from armrank.tui.screens.sweep import SweepScreen
@@ -517,4 +573,15 @@ async def test_the_export_dialog_starts_where_the_last_report_went_in_its_format
         await pilot.press("e")
         await pilot.pause()
         offered = app.screen.query_one("#path-input").value
-        assert os.path.dirname(offered) == str(other) and offered.endswith(".md"), offered
+        assert offered == str(other / "mine.md"), offered  # the same arm: its last report's name too (found in tmux)
+        # a folder that does not exist: the dialog stays open with the message (it closed with "export failed")
+        app.screen.query_one("#path-input").value = str(tmp_path / "nowhere" / "x.md")
+        await pilot.press("enter")
+        await pilot.pause()
+        err = app.screen.query_one("#path-error")
+        assert err.display and "does not exist" in str(err.render()), str(err.render())
+        app.screen.query_one("#path-input").value = str(other / "x.docx")
+        await pilot.press("enter")
+        await pilot.pause()
+        assert "unknown report format '.docx'" in str(app.screen.query_one("#path-error").render())
+        assert not (tmp_path / "nowhere").exists()

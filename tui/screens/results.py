@@ -21,7 +21,7 @@ from textual.message import Message
 from textual.message_pump import MessagePump
 from textual.reactive import var
 from textual.screen import Screen
-from textual.widgets import DataTable, Footer, Header, Input, Label, ProgressBar, Static, TabbedContent, TabPane
+from textual.widgets import DataTable, Footer, Header, Input, Label, ProgressBar, Static, TabbedContent, TabPane, Tabs
 from textual.worker import get_current_worker
 
 from armrank.core.analysis.analyze import Analysis
@@ -116,6 +116,10 @@ class ResultsScreen(Screen):
         Binding("r", "rerun", "Re-run", show=False),
         Binding("question_mark,f1", "app.help", "Help"),
         *(Binding(str(k + 1), f"tab('{t}')", t, show=False, priority=True) for k, t in enumerate(TABS)),
+        # from the tab bar (the first focus stop), the paging keys scroll the pane in view (they did nothing there)
+        *(Binding(key, f"pane('{what}')", show=False) for key, what in
+          (("up", "scroll_up"), ("down", "scroll_down"), ("pageup", "page_up"), ("pagedown", "page_down"),
+           ("home", "scroll_home"), ("end", "scroll_end"))),
     ]
 
     analysis: var[Analysis | None] = var(None, init=False, always_update=True)  # the analysis shown (watch_analysis shows it)
@@ -259,8 +263,6 @@ class ResultsScreen(Screen):
         running analysis; else back, asking first when this screen's choices would be lost."""
         if isinstance(self.focused, Input) and self.focused.has_class("param-input"):
             self._revert(self.focused)
-            from textual.widgets import Tabs
-
             self.set_focus(self.query_one("#tabs", TabbedContent).query_one(Tabs))
             return
         if self.running:
@@ -439,20 +441,25 @@ class ResultsScreen(Screen):
 
         k = int((event.input.id or "").removeprefix("param-"))
         name = self.param_names[k]
-        err = self.query_one(f"#param-err-{k}", Label)
         try:
             check_param(name, event.value, self._param_values(), strict=self._strict())
-            err.update("")
-            err.remove_class("-shown")
+            self._note(k, "")
             event.input.remove_class("-bad")
         except InputError as e:
-            err.update(describe(e))
-            err.add_class("-shown")
+            self._note(k, describe(e))
             event.input.add_class("-bad")
             return
         if self._pending(event.input):
-            err.update("not applied yet: enter or leaving the field analyses it, escape reverts")
-            err.add_class("-shown")
+            self._note(k, "not applied yet: enter or leaving the field analyses it, escape reverts")
+
+    def _note(self, k: int, text: str) -> None:
+        """The note of parameter row ``k`` (an error, "not applied yet"; "" none), in place of its description, wrapped
+        (beside it the description was squeezed to a few letters a line, and the note cut at 80 columns)."""
+        err = self.query_one(f"#param-err-{k}", Label)
+        err.update(text)
+        err.set_class(bool(text), "-shown")
+        if err.parent is not None:
+            err.parent.set_class(bool(text), "-noted")
 
     def _pending(self, inp: Input) -> bool:
         """The field's text differs from the value in force (typed, not applied)."""
@@ -463,9 +470,7 @@ class ResultsScreen(Screen):
         name = self.param_names[int((inp.id or "").removeprefix("param-"))]
         inp.value = f"{self._param_values()[name]:g}"
         inp.remove_class("-bad")
-        err = self.query_one(f"#param-err-{(inp.id or '').removeprefix('param-')}", Label)
-        err.update("")
-        err.remove_class("-shown")
+        self._note(int((inp.id or "").removeprefix("param-")), "")
 
     @on(Input.Submitted, ".param-input")
     def _param_submitted(self, event: Input.Submitted) -> None:
@@ -489,9 +494,7 @@ class ResultsScreen(Screen):
                 self.app.notify(describe(e), severity="error", title="not applied")
             return False
         self.request = self.request.with_params({**dict(self.request.params), name: v})
-        err = self.query_one(f"#param-err-{(inp.id or '').removeprefix('param-')}", Label)
-        err.update("")
-        err.remove_class("-shown")
+        self._note(int((inp.id or "").removeprefix("param-")), "")
         if self.params_to is not None:
             self.params_to.post_message(self.ParamsEdited(dict(self.request.params)))
         self.start()
@@ -516,9 +519,15 @@ class ResultsScreen(Screen):
         (the Parameters tab) a digit is typed instead."""
         return not (action == "tab" and isinstance(self.focused, Input))
 
-    def action_tab(self, tab: str) -> None:
-        from textual.widgets import Tabs
+    def action_pane(self, what: str) -> None:
+        """A paging key heard by the screen (the tab bar has focus: a pane's own stop takes its keys itself) scrolls
+        the scrolling pane of the tab in view, as if it had focus."""
+        tabs = self.query_one("#tabs", TabbedContent)
+        pane = next(iter(tabs.query(f"TabPane#{tabs.active} .scroll-stop")), None)
+        if pane is not None:
+            getattr(pane, f"action_{what}")()
 
+    def action_tab(self, tab: str) -> None:
         tabs = self.query_one("#tabs", TabbedContent)
         # focus inside the pane being left would pull TabbedContent back to it: put focus on the tab row first
         self.set_focus(tabs.query_one(Tabs))
@@ -605,10 +614,11 @@ class ResultsScreen(Screen):
 
         self.app.push_screen(PathPrompt(f"Number of links of {p.name} (1..{MAX_N})", str(self.request.n or p.default_n)), done)
 
-    def action_export(self) -> None:
+    def action_export(self, suffix: str | None = None) -> None:
+        """The export dialog (a path ending in ``suffix`` when given, else in the last report's)."""
         if (shown := self._shown()) is None:
             return
-        self.post_message(ExportReport([shown[0]], shown[0].model.name))
+        self.post_message(ExportReport([shown[0]], shown[0].model.name, suffix))
 
     def action_sweep(self) -> None:
         """A coordinate or parameter over a range, a margin plotted against it (the sweep view)."""

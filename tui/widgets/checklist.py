@@ -8,8 +8,12 @@ Textual's, so the list's layout is unchanged.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 from rich.segment import Segment
 from rich.style import Style
+from rich.text import Text
 from textual.strip import Strip
 from textual.widgets import SelectionList
 from textual.widgets.selection_list import SelectionType
@@ -23,8 +27,22 @@ def _style(strip: Strip) -> Style:
     return next((seg.style for seg in strip if seg.style is not None), Style.null())
 
 
+def _plain(selection: Any) -> Any:
+    """A ``(prompt, value, ...)`` whose text prompt is shown as written: Textual reads a string prompt as markup,
+    so ``theta1 [rad], relative`` lost its ``[rad]`` and a joint named ``[b]x`` turned bold."""
+    if isinstance(selection, tuple) and selection and isinstance(selection[0], str):
+        return (Text(selection[0]), *selection[1:])
+    return selection
+
+
 class CheckList(SelectionList[SelectionType]):
-    """:class:`~textual.widgets.SelectionList` with ``[x]`` / ``[ ]`` boxes."""
+    """:class:`~textual.widgets.SelectionList` with ``[x]`` / ``[ ]`` boxes; string prompts are plain text."""
+
+    def __init__(self, *selections: Any, **kw: Any) -> None:
+        super().__init__(*map(_plain, selections), **kw)
+
+    def add_options(self, items: Iterable[Any]) -> CheckList[SelectionType]:
+        return super().add_options([_plain(i) for i in items])
 
     def render_line(self, y: int) -> Strip:
         line = super().render_line(y)
