@@ -74,3 +74,34 @@ async def test_the_map_example_runs_with_the_default_points_and_a_refusal_says_w
         await pilot.pause()
         assert str(scr.query_one("#sweep-error", Label).render()) == (
             "points: 61 x 41 = 2501 points (allowed: 1..2001 here: fewer per axis, e.g. 44 x 44; the command line takes more)")
+
+
+@sync
+async def test_a_map_of_an_under_actuated_arm_says_its_points_without_verdict_are_blank_cells():
+    """Found in tmux (issue 27's note): the pendubot's map said "no verdicts (blank columns)" of its many points
+    that are not equilibria; on a map they are cells, on a 1-D plot columns."""
+    from textual.widgets import Input, Static
+
+    from armrank.core.analysis.request import Request
+    from armrank.core.arms.targets import load_model
+    from armrank.tui.screens.sweep import SweepScreen
+
+    app = make_app(show_timings=False)
+    async with app.run_test(size=(100, 40)) as pilot:
+        model = load_model("pendubot")
+        await app.push_screen(SweepScreen(model, [0], ["q1", "q2"], "origin", Request("pendubot")))
+        await pilot.pause()
+        scr = app.screen
+        scr.query_one("#sweep-count", Input).value = "5"
+        scr.query_one("#sweep-over2", Input).value = "q2=-pi:pi:5"
+        await pilot.pause()
+        scr.action_run()
+        for _ in range(400):
+            await pilot.pause(0.05)
+            if not scr.running:
+                break
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        assert scr.result is not None and scr.result.shape == (5, 5)
+        summary = str(scr.query_one("#sweep-summary", Static).render())
+        assert "are not equilibria: no verdicts (blank cells)" in summary, summary

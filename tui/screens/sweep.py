@@ -233,7 +233,8 @@ class SweepScreen(Screen):
                  style="bold yellow" if res.interrupted else "")
         eq = res.grid("equilibrium")
         if np.isfinite(eq).any() and np.nansum(eq) < np.isfinite(eq).sum():
-            s.append(f"{int(np.isfinite(eq).sum() - np.nansum(eq))} point(s) are not equilibria: no verdicts (blank columns)\n", style="yellow")
+            s.append(f"{int(np.isfinite(eq).sum() - np.nansum(eq))} point(s) are not equilibria: no verdicts ("
+                     f"{'blank cells' if len(res.axes) == 2 else 'blank columns'})\n", style="yellow")
         if np.isfinite(y).any():
             k = np.unravel_index(int(np.nanargmin(y)), y.shape)
             tol = REL_TOL * max(1.0, float(np.nanmax(y)))
