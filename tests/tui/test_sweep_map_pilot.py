@@ -8,6 +8,17 @@ pytest.importorskip("textual")
 from tuihelp import make_app, sync
 
 
+async def _run(pilot, scr) -> None:
+    """Run the sweep view's sweep and wait until it is done."""
+    scr.action_run()
+    for _ in range(400):
+        await pilot.pause(0.05)
+        if not scr.running:
+            break
+    await pilot.app.workers.wait_for_complete()
+    await pilot.pause()
+
+
 @sync
 async def test_two_axis_sweep_draws_a_map_with_the_singular_lines():
     from textual.widgets import Input, Select, Static
@@ -26,13 +37,7 @@ async def test_two_axis_sweep_draws_a_map_with_the_singular_lines():
         scr.query_one("#sweep-count", Input).value = "21"
         scr.query_one("#sweep-over2", Input).value = "q2=-pi:pi:21"
         await pilot.pause()
-        scr.action_run()
-        for _ in range(400):
-            await pilot.pause(0.05)
-            if not scr.running:
-                break
-        await app.workers.wait_for_complete()
-        await pilot.pause()
+        await _run(pilot, scr)
         assert scr.result is not None and scr.result.shape == (21, 21)
         plot = str(scr.query_one("#sweep-plot", Static).render())
         rows = [r for r in plot.splitlines() if "│" in r or "┤" in r]
@@ -95,13 +100,7 @@ async def test_a_map_of_an_under_actuated_arm_says_its_points_without_verdict_ar
         scr.query_one("#sweep-count", Input).value = "5"
         scr.query_one("#sweep-over2", Input).value = "q2=-pi:pi:5"
         await pilot.pause()
-        scr.action_run()
-        for _ in range(400):
-            await pilot.pause(0.05)
-            if not scr.running:
-                break
-        await app.workers.wait_for_complete()
-        await pilot.pause()
+        await _run(pilot, scr)
         assert scr.result is not None and scr.result.shape == (5, 5)
         summary = str(scr.query_one("#sweep-summary", Static).render())
         assert "are not equilibria: no verdicts (blank cells)" in summary, summary
