@@ -155,15 +155,17 @@ async def test_export_json_html_and_pdf(tmp_path):
         # the export dialog said what it was doing
         assert stages["scara.pdf"] == ["rendering PDF", "typesetting the PDF (WeasyPrint)"]
         assert stages["scara.html"] == ["rendering HTML"]
-        # an unknown format is a notification, not a file and not a traceback
+        # an unknown format keeps the dialog open with the reason, not a file and not a traceback
         await pilot.press("e")
         await pilot.pause()
         app.screen.query_one("#path-input").value = str(tmp_path / "scara.docx")
         await pilot.press("enter")
         await app.workers.wait_for_complete()
         await pilot.pause()
-        assert any("unknown report format '.docx'" in n.message for n in app._notifications)
+        assert "unknown report format '.docx'" in str(app.screen.query_one("#path-error").render())
         assert not (tmp_path / "scara.docx").exists()
+        await pilot.press("escape")
+        await pilot.pause()
         assert scr is app.screen
     d = json.loads((tmp_path / "scara.json").read_text())
     a = d["analyses"][0] if "analyses" in d else d
