@@ -54,16 +54,23 @@ def to_relative(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.linalg.solve(S, A @ S), np.linalg.solve(S, B)
 
 
-def kane(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81, absolute: bool = False) -> dict:
-    """KanesMethod derive + linearize at hanging-down (sympy 1.14: new_method is a deprecated no-op)."""
-    import sympy as sp
+def _kane_derive(n: int, m: float, l: float, absolute: bool):
+    """The chain's Kane equations as a practitioner writes them (q' = u): the ``KanesMethod`` and its symbols."""
     from sympy.physics import mechanics as me
 
-    t0 = time.perf_counter()
     q, u, T, g, bodies, loads, N, _ = _chain_bodies(n, m, l, absolute=absolute)
     kdes = [qi.diff() - ui for qi, ui in zip(q, u, strict=True)]
     km = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kdes)
     km.kanes_equations(bodies, loads)
+    return km, q, u, T, g
+
+
+def kane(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81, absolute: bool = False) -> dict:
+    """KanesMethod derive + linearize at hanging-down (sympy 1.14: new_method is a deprecated no-op)."""
+    import sympy as sp
+
+    t0 = time.perf_counter()
+    km, q, u, T, g = _kane_derive(n, m, l, absolute)
     t1 = time.perf_counter()
     op = {**{qi: 0 for qi in q}, **{ui: 0 for ui in u}, **{ui.diff(): 0 for ui in u}, **{Ti: 0 for Ti in T}}
     A, B = km.linearize(A_and_B=True, op_point=op, simplify=False)[:2]
@@ -82,13 +89,9 @@ def kane_jacobian(n: int, m: float = 0.3, l: float = 0.3, g0: float = 9.81, abso
     Faster than ``km.linearize`` (13 s against 18-21 s whole process at n = 6 in relative angles, 2.8 s against
     4.0 s in absolute ones, on the bench machine)."""
     import sympy as sp
-    from sympy.physics import mechanics as me
 
     t0 = time.perf_counter()
-    q, u, T, g, bodies, loads, N, _ = _chain_bodies(n, m, l, absolute=absolute)
-    kdes = [qi.diff() - ui for qi, ui in zip(q, u, strict=True)]
-    km = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kdes)
-    km.kanes_equations(bodies, loads)
+    km, q, u, T, g = _kane_derive(n, m, l, absolute)
     t1 = time.perf_counter()
     op = {**{qi: 0 for qi in q}, **{ui: 0 for ui in u}, **{Ti: 0 for Ti in T}, g: g0}
     x = sp.Matrix([*q, *u])
