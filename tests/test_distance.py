@@ -259,3 +259,58 @@ def test_sweeps_skip_the_distance():
     t = robust_test(A, B, "controllability", M, options=RankOptions(distance=False))
     assert t.details.distance is None and t.full
     assert not SWEEP.distance and SWEEP.float64_only
+
+
+def _large_pair(seed: int, N: int):
+    """A random pair past LARGE states: half of them a second-order arm-like pair (``[[0, I], [-W^-1 K, -c W^-1]]``)."""
+    rng = np.random.default_rng(300 + seed)
+    m = 1 + seed % 2
+    if seed % 2:
+        return rng.standard_normal((N, N)) * np.logspace(0, 1, N)[None, :], rng.standard_normal((N, m))
+    n = N // 2
+    K = rng.standard_normal((n, n))
+    R = rng.standard_normal((n, n))
+    Wi = np.linalg.inv(np.eye(n) + 0.1 * R @ R.T)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Wi @ (K @ K.T), -0.05 * Wi]])
+    return A, np.vstack([np.zeros((n, m)), Wi[:, :m]])
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_past_large_the_alternation_finds_the_brute_force_minimum(seed):
+    # past LARGE states the upper bound's local search alternates (Rayleigh quotient, inverse iteration): on
+    # pairs of 14 and 16 states it finds the minimum the brute-force grid and an independent local search find
+    # (or a lower one: the grid misses the narrow basin of one pair, whose bracket the branch and bound certifies),
+    # and the same as the compass search used below LARGE
+    from armrank.core.linear import distance as dist
+
+    A, B = _large_pair(seed, 14 + 2 * (seed % 2))
+    assert A.shape[0] > dist.LARGE
+    tau = _grid_tau(A, B, k=161)
+    d = distance(A, B)
+    assert d.upper <= tau * (1 + 1e-6) and d.lower <= tau
+    assert sigma_min(A, B, np.array([complex(*d.s)]))[0] == pytest.approx(d.upper, rel=1e-4)  # attained where it says (s to 6 digits)
+    ev = np.linalg.eigvals(A)
+    ev = np.where(ev.imag < 0, ev.conj(), ev)
+    scale = float(np.linalg.norm(np.hstack([A, B]), 2))
+    large = dist.LARGE
+    try:
+        dist.LARGE = 10 ** 6  # the compass search at this size
+        _, compass, _ = dist._upper(A, B, ev, scale)
+    finally:
+        dist.LARGE = large
+    assert d.upper == pytest.approx(compass, rel=1e-9)
+
+
+def test_the_alternation_only_lowers_valid_upper_bounds():
+    # every value _alternate returns is ||x^H [A - sI, B]|| for a unit x: at or above sigma_min at its s, and
+    # at or below the value it started from
+    from armrank.core.linear import distance as dist
+
+    A, B = _large_pair(0, 20)
+    s0 = np.linalg.eigvals(A)[:6]
+    s0 = s0.real + 1j * np.abs(s0.imag)
+    f0 = sigma_min(A, B, s0)
+    s, f, _, count = dist._alternate(A, B, s0.copy(), float(np.linalg.norm(np.hstack([A, B]), 2)))
+    assert count > s0.size
+    assert np.all(f <= f0 * (1 + 1e-12)) and np.all(f >= sigma_min(A, B, s) * (1 - 1e-10))
+    assert np.all(s.imag >= 0)

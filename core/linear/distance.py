@@ -14,6 +14,10 @@ Both bounds are computed, and the bracket is certified to the relative accuracy 
   eigenvalue, its real part, 0 and the best local minima of a coarse polar grid scaled to the spectrum (a
   batched compass search, then Nelder-Mead from the best point: :func:`_upper`; one start, the eigenvalue
   of least ``sigma_min``, stops in a local basin of a badly scaled arm), and from the points Gu's test returns.
+  Past :data:`LARGE` states (where Gu's test does not run by default) the starts are the eigenvalues, their real
+  parts and 0, and the local search alternates between ``s`` and the left singular vector (:func:`_alternate`:
+  a solve of order ``N`` a step instead of four SVDs): the same minima on the chains and random pairs tried, at
+  a fifth of the time (bench/results/load.md).
 - **lower**: Gu's test (M. Gu, SIAM J. Matrix Anal. Appl. 21 (2000) 989-1003; the form of Gu, Mengi,
   Overton, Xia and Zhu, SIMAX 28 (2006) 477-502, Theorem 2.1).  For ``delta1 > delta2`` and
   ``eta = 2 (delta1 - delta2)``: if ``tau <= delta2`` there are real ``x, y`` at which ``delta1`` is a
@@ -243,6 +247,9 @@ def gu_pairs(A: np.ndarray, B: np.ndarray, delta1: float, delta2: float, tol: fl
 SPREAD = 9  # angles of the coarse polar grid over the upper half plane (0 .. pi)
 STARTS = 3  # best local minima of the coarse grid added to the starts of the local minimisation
 PATTERN = 12  # iterations of the batched compass search over all starts (it only has to find the basin)
+LARGE = 12  # past this many states (where Gu's test does not run by default) the local search alternates: _alternate
+ALTERNATIONS = 15  # steps of the alternation at most
+ALTERNATE_TOL = 1e-10  # a start whose last step lowered its value by less than this (relative) stops
 
 
 def _starts(ev: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
@@ -307,18 +314,75 @@ def _compass(A: np.ndarray, B: np.ndarray, s: np.ndarray, f: np.ndarray, scale: 
     return s, f, h, count
 
 
+def _alternate(A: np.ndarray, B: np.ndarray, s: np.ndarray, scale: float,
+               iters: int = ALTERNATIONS) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Local minimisation of ``f(s, x) = ||x^H [A - sI, B]||`` over complex ``s`` and unit ``x``, from every
+    start of ``s`` at once, by alternation.  Every value is an upper bound of ``tau`` (``f(s, x) >=
+    sigma_min([A - sI, B])``), and neither step raises it: for a fixed ``x`` the least over ``s`` is the Rayleigh
+    quotient ``s = x^H A x``; for a fixed ``s`` one step of inverse iteration ``x <- G^-1 x`` with
+    ``G = (A - sI)(A - sI)^H + BB^T`` moves ``x`` towards the left singular vector of ``sigma_min`` and does not
+    raise ``x^H G x`` (the moments of a positive measure are log-convex).  The fixed points are the stationary
+    points of ``sigma_min(s)``: there ``u^H [I 0] v = 0``, the gradient, exactly when ``s = u^H A u``.  A step
+    costs one solve of order ``N`` where the compass search's costs four SVDs of ``N x (N + m)`` (a tenth at 60
+    states).  Starts from the left singular vectors at ``s``; returns the points, their values, the last
+    relative decrease and the solves (counted as evaluations)."""
+    N = A.shape[0]
+    base = np.hstack([A, B]).astype(complex)
+    eye = np.hstack([np.eye(N), np.zeros((N, B.shape[1]))])
+    U, S, _ = np.linalg.svd(base[None, :, :] - s[:, None, None] * eye[None, :, :], full_matrices=False)
+    x, f = U[:, :, -1], S[:, -1].copy()
+    C = A @ A.T + B @ B.T
+    shift = N * EPS * float(np.linalg.norm(C, 2)) * np.eye(N)  # G is singular where the pair is uncontrollable at s
+    live = np.ones(s.size, dtype=bool)
+    drop = np.ones(s.size)
+    count = s.size
+    for _ in range(iters):
+        k = np.flatnonzero(live)
+        if k.size == 0:
+            break
+        xk = x[k]
+        sk = np.sum((xk.conj() @ A) * xk, axis=1)
+        low = sk.imag < 0  # (s, x) and (conj s, conj x) give the same value for a real pair: the upper half plane
+        sk, xk = np.where(low, sk.conj(), sk), np.where(low[:, None], xk.conj(), xk)
+        G = (C + shift)[None] - sk.conj()[:, None, None] * A[None] - sk[:, None, None] * A.T[None] \
+            + (np.abs(sk) ** 2)[:, None, None] * np.eye(N)[None]
+        y = np.linalg.solve(G, xk[:, :, None])[:, :, 0]
+        y /= np.linalg.norm(y, axis=1)[:, None]
+        r = y.conj() @ A - sk[:, None] * y.conj()
+        fk = np.sqrt(np.sum(np.abs(r) ** 2, axis=1) + np.sum(np.abs(y.conj() @ B) ** 2, axis=1))
+        count += k.size
+        better = fk < f[k]
+        drop[k] = np.where(better, (f[k] - fk) / np.maximum(f[k], 1e-300), 0.0)
+        f[k] = np.where(better, fk, f[k])
+        s[k] = np.where(better, sk, s[k])
+        x[k] = np.where(better[:, None], y, xk)
+        live[k] = better & (drop[k] > ALTERNATE_TOL) & (fk > 4 * (N + B.shape[1]) * EPS * (scale + np.abs(sk)))
+    return s, f, drop, count
+
+
 def _upper(A: np.ndarray, B: np.ndarray, ev: np.ndarray, scale: float) -> tuple[complex, float, int]:
-    """The upper bound: local minimisation from every start of :func:`_starts` (and the best local minima of
-    the coarse grid) by the batched compass search, then Nelder-Mead from the best point, and from the next
-    distinct one when it is within REL of it."""
+    """The upper bound: local minimisation from every start of :func:`_starts` (and, up to :data:`LARGE` states,
+    the best local minima of the coarse grid) by the batched compass search (past :data:`LARGE` states, by the
+    alternation of :func:`_alternate`), then Nelder-Mead from the best point, and from the next distinct one when
+    it is within REL of it."""
     starts, grid = _starts(ev, scale)
+    if A.shape[0] > LARGE:
+        starts = _distinct(np.round(starts.real, 12) + 1j * np.round(np.abs(starts.imag), 12))
+        s, f, _, count = _alternate(A, B, starts.copy(), scale)
+        h = 1e-3 * np.maximum(np.abs(s), 1e-3 * max(scale, 1.0))
+        return _polished(A, B, s, f, h, scale, count)
     fg = sigma_min(A, B, grid.ravel()).reshape(grid.shape)
     starts = np.concatenate([starts, _grid_minima(grid, fg, STARTS)])
     starts = _distinct(np.round(starts.real, 12) + 1j * np.round(np.abs(starts.imag), 12))
     f0 = sigma_min(A, B, starts)
     count = grid.size + starts.size
     s, f, h, n = _compass(A, B, starts, f0, scale)
-    count += n
+    return _polished(A, B, s, f, h, scale, count + n)
+
+
+def _polished(A: np.ndarray, B: np.ndarray, s: np.ndarray, f: np.ndarray, h: np.ndarray, scale: float,
+              count: int) -> tuple[complex, float, int]:
+    """Nelder-Mead from the best point of a local search, and from the next distinct one when it is within REL."""
     order = np.argsort(f)
     best_s, upper = complex(s[order[0]]), float(f[order[0]])
     polished: list[complex] = []
