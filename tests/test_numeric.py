@@ -135,3 +135,30 @@ def test_sensed_end_effector_uses_numeric_jacobian():
     ref = analyze(m, operating_point(m, q, io), io).techniques["reference"]
     assert np.abs(ref.D0[:, :2] - m.ee_jacobian(q)).max() == 0
     assert ref.observability.full
+
+
+def test_models_evaluated_together_equal_their_own_evaluations():
+    """evaluate_together (the input-precision probes of a numeric chain): every moved model's W, X and complex-step
+    derivatives bit for bit its own eval's, in passes over many models; a chain of other joint types is left alone."""
+    from armrank.core.analysis.pipeline import Request, build
+    from armrank.core.model import numeric
+
+    base = build(Request("planar-chain", n=7)).model
+    assert isinstance(base, NumericChainModel)
+    q = np.linspace(-1.0, 1.2, 7)
+    moved = {k: v * (1 + 1e-6) + 1e-9 for k, v in base.param_values().items()}
+    together = [base.with_params({k: v}) for k, v in moved.items()]
+    own = [base.with_params({k: v}) for k, v in moved.items()]
+    other = planar_chain(2)
+    rows = numeric.ROWS
+    try:
+        numeric.ROWS = 50  # several passes
+        numeric.evaluate_together([*together, other], q)
+    finally:
+        numeric.ROWS = rows
+    assert "_eval_cache" not in other.__dict__
+    for a, b in zip(together, own, strict=True):
+        ea, eb = a.eval(q), b.eval(q)
+        assert ea._d is not None  # computed in the pass, not on demand
+        for f in ("W", "X", "dW", "dX", "ee_jacobian"):
+            assert np.array_equal(getattr(ea, f), getattr(eb, f)), f

@@ -7,15 +7,17 @@ rank stands only if every arm within that precision of the input has it:
 
 ``delta = sum over inexact inputs x of eps |x| ||d[A0 B0]/dx||_2  +  (N + m) eps ||[A0 B0]||_2``
 
-(``[A0; D0]`` for observability), the derivatives taken by central differences of the technique
-itself, the last term the round-off of computing ``A0, B0`` in float64.  The decisive number is an
+(``[A0; D0]`` for observability), the derivatives taken by forward differences of the technique
+itself (a step of 1e-6 of the input: a relative error of about 1e-6 in a number written to two digits), the last
+term the round-off of computing ``A0, B0`` in float64.  The decisive number is an
 upper bound of the distance to losing rank, ``min(PBH margin, distance bracket's upper bound)``
 (a ``sigma_min([A0 - sI, B0])`` at some ``s``).  When it is at or below ``delta``, an arm within the
 input's precision is uncontrollable (unobservable, on the dual pair): the verdict becomes *deficient at
 the input's precision*, and its rank counts the singular values at or below ``delta`` at each
 eigenvalue (:func:`~armrank.core.linear.rank.at_input_precision`).
 
-The derivatives cost ``2`` technique evaluations per inexact input, so they are taken only where
+The derivatives cost one technique evaluation per inexact input (central differences cost two: half of
+``armrank analyze planar-chain --n 30``'s probes, for digits it does not print), so they are taken only where
 the decisive number is below :data:`PROBE` times ``||[A0 B0]||``: above it no input within 16 digits
 reaches it unless ``A0`` moves by more than ``PROBE / (eps k) ~ 4e9 / k`` times its own size per
 relative change of one of the ``k`` inputs.
@@ -38,12 +40,13 @@ from armrank.core.linear.rank import decisive
 from armrank.core.linear.registry import TechniqueFn
 from armrank.core.linear.result import TechniqueResult
 from armrank.core.model.io import IO
+from armrank.core.model.numeric import NumericChainModel, evaluate_together
 from armrank.core.model.protocol import ArmDynamics
 from armrank.core.operating.point import OperatingPoint, operating_point
 
 EPS = float(np.finfo(float).eps)
 PROBE = CLEAR  # decisive number / ||[A0 B0]|| at or below which the inputs' perturbation is propagated (module clear)
-STEP = 1e-6  # relative step of the central differences
+STEP = 1e-6  # relative step of the forward differences
 
 
 @dataclass(frozen=True)
@@ -104,7 +107,7 @@ def needs_probe(r: TechniqueResult) -> bool:
 
 
 def perturbation(run: TechniqueFn, model: ArmDynamics, point: OperatingPoint, io: IO, r: TechniqueResult) -> Perturbation:
-    """``delta`` for both tests of ``r``: the technique ``run`` at each inexact input moved by ``+-STEP``
+    """``delta`` for both tests of ``r``: the technique ``run`` at each inexact input moved by ``STEP``
     (relative), with ``options=PROBE`` (float64 only, the matrices without their rank tests)."""
     return perturbations([(run, r)], model, point, io)[0]
 
@@ -113,29 +116,53 @@ def perturbations(probed: Sequence[tuple[TechniqueFn, TechniqueResult]], model: 
                   io: IO) -> list[Perturbation]:
     """:func:`perturbation` of several techniques at once, in the same order of inputs: each moved input's model and
     operating point are built once and shared by every technique, so the model is evaluated there once (its
-    evaluations are cached on the model) instead of once per technique; the perturbed model is dropped before the
-    next input's.  ``armrank analyze planar-chain --n 30`` probes 121 inputs for four techniques: 968 evaluations of
-    the 30-link chain became 242."""
+    evaluations are cached on the model) instead of once per technique.  The moved models of a numeric chain are
+    evaluated together (:func:`~armrank.core.model.numeric.evaluate_together`), :func:`_together` inputs at a time,
+    then dropped.  ``armrank analyze planar-chain --n 30`` probes 121 inputs for four techniques: 121 evaluations
+    of the 30-link chain in five passes, 484 runs of the techniques on them."""
     sums = [_Sums.of(r) for _, r in probed]
-    for x in inexact_inputs(model, point):
-        h = STEP * max(abs(x.value), 1.0 if x.name.startswith("q") else 0.0)
-        try:
-            moved = [_moved(model, point, io, x, x.value + s * h) for s in (-1.0, 1.0)]
-        except Exception:  # noqa: BLE001 - a probe off a singular W or out of a spec's range: that input is not propagated
-            for acc in sums:
-                acc.failed.append(x.name)
-            continue
-        for (run, _), acc in zip(probed, sums, strict=True):
+
+    def failed(x: Inexact) -> None:
+        for acc in sums:
+            acc.failed.append(x.name)
+
+    xs = inexact_inputs(model, point)
+    per = _together(model)
+    for k in range(0, len(xs), per):
+        moved: list[tuple[Inexact, float, ArmDynamics]] = []
+        for x in xs[k:k + per]:
+            h = STEP * max(abs(x.value), 1.0 if _is_coordinate(x) else 0.0)
             try:
-                lo, hi = (run(m, at, io, options=PROBE_OPTIONS).system() for m, at in moved)
-            except Exception:  # noqa: BLE001 - as above, for this technique
-                acc.failed.append(x.name)
+                moved.append((x, h, model if _is_coordinate(x) else model.with_params({x.name: x.value + h})))
+            except Exception:  # noqa: BLE001 - a value out of a spec's range: that input is not propagated
+                failed(x)
+        if isinstance(model, NumericChainModel):
+            evaluate_together([m for _, _, m in moved if m is not model and isinstance(m, NumericChainModel)], point.q)
+        for x, h, m in moved:
+            try:
+                at = _moved_point(m, point, io, x, x.value + h)
+            except Exception:  # noqa: BLE001 - a probe off a singular W: that input is not propagated
+                failed(x)
                 continue
-            dA, dB, dD = ((b - a) / (2 * h) for a, b in zip(lo, hi, strict=True))
-            acc.dc += x.uncertainty * _pair_norm(dA, dB)
-            acc.do += x.uncertainty * _pair_norm(dA.T, dD.T)
-            acc.names.append(x.name)
+            for (run, r), acc in zip(probed, sums, strict=True):
+                try:
+                    hi = run(m, at, io, options=PROBE_OPTIONS).system()
+                except Exception:  # noqa: BLE001 - as above, for this technique
+                    acc.failed.append(x.name)
+                    continue
+                dA, dB, dD = ((b - a) / h for a, b in zip(r.system(), hi, strict=True))
+                acc.dc += x.uncertainty * _pair_norm(dA, dB)
+                acc.do += x.uncertainty * _pair_norm(dA.T, dD.T)
+                acc.names.append(x.name)
     return [acc.result() for acc in sums]
+
+
+TOGETHER_BYTES = 64 * 2**20  # the moved models' evaluations held at once (dW/dq: 8 n^3 bytes each)
+
+
+def _together(model: ArmDynamics) -> int:
+    """How many inputs are probed together: their moved models' evaluations within :data:`TOGETHER_BYTES`."""
+    return max(1, TOGETHER_BYTES // (8 * model.n ** 3))
 
 
 @dataclass
@@ -160,11 +187,14 @@ class _Sums:
                             tuple(self.failed))
 
 
-def _moved(model: ArmDynamics, point: OperatingPoint, io: IO, x: Inexact, value: float) -> tuple[ArmDynamics, OperatingPoint]:
-    """The model and the operating point with input ``x`` at ``value``."""
-    if x.name.startswith("q") and x.name[1:].isdigit():
-        q = np.array(point.q, dtype=float)
-        q[int(x.name[1:]) - 1] = value
-        return model, operating_point(model, q, io, "probe")
-    m = model.with_params({x.name: value})
-    return m, operating_point(m, point.q, io, "probe")
+def _is_coordinate(x: Inexact) -> bool:
+    return x.name.startswith("q") and x.name[1:].isdigit()
+
+
+def _moved_point(model: ArmDynamics, point: OperatingPoint, io: IO, x: Inexact, value: float) -> OperatingPoint:
+    """The operating point of ``model`` (moved already, for a parameter) with input ``x`` at ``value``."""
+    if not _is_coordinate(x):
+        return operating_point(model, point.q, io, "probe")
+    q = np.array(point.q, dtype=float)
+    q[int(x.name[1:]) - 1] = value
+    return operating_point(model, q, io, "probe")

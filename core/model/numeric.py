@@ -87,6 +87,11 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -1)
 
 
+def _mv(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``R @ v`` for a batch of matrices (B, 3, 3) and one vector (3,), or one vector per matrix (B, 3)."""
+    return R @ v if v.ndim == 1 else (R @ v[..., None])[..., 0]
+
+
 def _skew(v: np.ndarray) -> np.ndarray:
     """``[v]x`` for a batch of vectors (..., 3) -> (..., 3, 3)."""
     z = np.zeros_like(v[..., 0])
@@ -237,13 +242,15 @@ class NumericChainModel:
         if values:
             return self.with_params(values).eval(q0)
         q0 = np.array(q0, dtype=float).reshape(self.n)
-        key = q0.tobytes()
+        ev = self.__dict__.setdefault("_eval_cache", {}).get(q0.tobytes())
+        return self._remember(LazyEvaluated(self, q0)) if ev is None else ev
+
+    def _remember(self, ev: LazyEvaluated) -> LazyEvaluated:
+        """Keep ``ev`` as this model's evaluation at ``ev.q`` (the last 8 configurations are kept)."""
         cache = self.__dict__.setdefault("_eval_cache", {})
-        ev = cache.get(key)
-        if ev is None:
-            if len(cache) >= 8:
-                cache.pop(next(iter(cache)))
-            ev = cache[key] = LazyEvaluated(self, q0)
+        if len(cache) >= 8:
+            cache.pop(next(iter(cache)))
+        cache[ev.q.tobytes()] = ev
         return ev
 
     def eval_batch(self, Q) -> StackedDynamics:
@@ -347,10 +354,11 @@ class NumericChainModel:
                     variables=variable_names(self.joint_labels, self.joint_types))
 
     # --- the algorithms ------------------------------------------------------------------------
-    def _frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _frames(self, q: np.ndarray, P: dict | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Batch (B, n) of (possibly complex) configurations -> the joints' motion axes S (B,n,6) (angular, linear
-        at the base origin), the links' rotations Rl (B,n,3,3) and origins pl (B,n,3) in the base frame."""
-        P = self._pre
+        at the base origin), the links' rotations Rl (B,n,3,3) and origins pl (B,n,3) in the base frame.
+        ``P``: the chain's constants (default its own), or one chain's per row (:func:`_stacked`)."""
+        P = self._pre if P is None else P
         B, n = q.shape
         dt = np.complex128 if np.iscomplexobj(q) else np.float64
         R = np.broadcast_to(P["Rb"], (B, 3, 3)).astype(dt)
@@ -361,14 +369,14 @@ class NumericChainModel:
         K, K2, a, o_p, o_R = P["K"], P["K2"], P["axis"], P["op"], P["oR"]
         rot = P["rot"]
         for i in range(n):
-            p = p + R @ o_p[i]
-            R = R @ o_R[i]
-            z = R @ a[i]
+            p = p + _mv(R, o_p[..., i, :])
+            R = R @ o_R[..., i, :, :]
+            z = _mv(R, a[..., i, :])
             qi = q[:, i]
             if rot[i]:
                 S[:, i, :3] = z
                 S[:, i, 3:] = _cross(p, z)
-                Rq = np.eye(3) + np.sin(qi)[:, None, None] * K[i] + (1 - np.cos(qi))[:, None, None] * K2[i]
+                Rq = np.eye(3) + np.sin(qi)[:, None, None] * K[..., i, :, :] + (1 - np.cos(qi))[:, None, None] * K2[..., i, :, :]
                 R = R @ Rq
             else:
                 S[:, i, 3:] = z
@@ -377,26 +385,29 @@ class NumericChainModel:
             pl[:, i] = p
         return S, Rl, pl
 
-    def _tip(self, Rl: np.ndarray, pl: np.ndarray) -> np.ndarray:
+    def _tip(self, Rl: np.ndarray, pl: np.ndarray, P: dict | None = None) -> np.ndarray:
         """The end effector's offset carried by the last link's frame: tip (B,3)."""
-        return pl[:, -1] + np.einsum("bij,j->bi", Rl[:, -1], self._pre["tip"])
+        tip = (self._pre if P is None else P)["tip"]
+        return pl[:, -1] + np.einsum("bij,j->bi" if tip.ndim == 1 else "bij,bj->bi", Rl[:, -1], tip)
 
-    def _dynamics(self, q: np.ndarray, need_tip: bool = False):
-        """Batch (B, n) of (possibly complex) configurations -> W (B,n,n), X (B,n), tip (B,3)."""
-        P = self._pre
+    def _dynamics(self, q: np.ndarray, need_tip: bool = False, P: dict | None = None):
+        """Batch (B, n) of (possibly complex) configurations -> W (B,n,n), X (B,n), tip (B,3); ``P`` as in
+        :meth:`_frames`."""
+        P = self._pre if P is None else P
         B, n = q.shape
         dt = np.complex128 if np.iscomplexobj(q) else np.float64
-        S, Rl, pl = self._frames(q)
-        m = P["m"]  # (n,)
-        c = pl + np.einsum("bnij,nj->bni", Rl, P["com"])  # com in the base frame
-        Ic = np.einsum("bnij,njk,bnlk->bnil", Rl, P["I"], Rl)  # rotational inertia about com
+        S, Rl, pl = self._frames(q, P)
+        m = P["m"]  # (n,), or (B, n) stacked
+        one = m.ndim == 1
+        c = pl + np.einsum("bnij,nj->bni" if one else "bnij,bnj->bni", Rl, P["com"])  # com in the base frame
+        Ic = np.einsum("bnij,njk,bnlk->bnil" if one else "bnij,bnjk,bnlk->bnil", Rl, P["I"], Rl)  # about the com
         cx = _skew(c)
-        mcx = m[None, :, None, None] * cx
+        mcx = m[..., None, None] * cx
         I6 = np.empty((B, n, 6, 6), dtype=dt)
         I6[:, :, :3, :3] = Ic + mcx @ np.swapaxes(cx, -1, -2)
         I6[:, :, :3, 3:] = mcx
         I6[:, :, 3:, :3] = np.swapaxes(mcx, -1, -2)
-        I6[:, :, 3:, 3:] = m[None, :, None, None] * np.eye(3)
+        I6[:, :, 3:, 3:] = m[..., None, None] * np.eye(3)
         Icomp = np.cumsum(I6[:, ::-1], axis=1)[:, ::-1]  # composite inertia of links k..n
         Fm = np.einsum("bkij,bkj->bki", Icomp, S)
         M = np.einsum("bia,bja->bij", S, Fm)  # M[i, j] = S_i . Icomp_j S_j, valid for i <= j
@@ -404,13 +415,13 @@ class NumericChainModel:
         W = np.where(iu, M, np.swapaxes(M, -1, -2))
         g = P["g"]
         fg = np.empty((B, n, 6), dtype=dt)
-        fg[:, :, 3:] = m[None, :, None] * g
+        fg[:, :, 3:] = m[..., None] * (g if one else g[:, None, :])
         fg[:, :, :3] = _cross(c, fg[:, :, 3:])
         fcomp = np.cumsum(fg[:, ::-1], axis=1)[:, ::-1]
         X = -np.einsum("bia,bia->bi", S, fcomp)
         tip = None
         if need_tip and self.end_effector is not None:
-            tip = self._tip(Rl, pl)
+            tip = self._tip(Rl, pl, P)
         return W, X, tip
 
 
@@ -425,21 +436,31 @@ def _drop_roundoff(v: np.ndarray) -> np.ndarray:
 class LazyEvaluated:
     """:class:`~armrank.core.model.symbolic.Evaluated` of a numeric chain; derivatives computed on demand."""
 
-    def __init__(self, model: NumericChainModel, q0: np.ndarray) -> None:
+    def __init__(self, model: NumericChainModel, q0: np.ndarray, passes: tuple | None = None) -> None:
+        """``passes``: the real pass at ``q0`` and the complex-step pass, ``((W, X), (Wc, Xc, tip))``, when
+        computed already (:func:`evaluate_together`); else the real pass runs here and the other on demand."""
         self._m, self.q = model, q0
         n = model.n
-        W, X, _ = model._dynamics(q0[None, :])
-        self.W, self.X = W[0], _drop_roundoff(X[0])
+        if passes is None:
+            W, X, _ = model._dynamics(q0[None, :])
+            W, X = W[0], X[0]
+        else:
+            W, X = passes[0]
+        self.W, self.X = W, _drop_roundoff(X)
         self.Vlin = np.zeros((n, n))
         self.F = np.diag([float(j.friction) for j in model.joints])
-        self._d: tuple[np.ndarray, np.ndarray, np.ndarray | None] | None = None
+        self._d: tuple[np.ndarray, np.ndarray, np.ndarray | None] | None = None if passes is None else self._of(*passes[1])
+
+    def _of(self, W: np.ndarray, X: np.ndarray, tip: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """dW/dq, dX/dq and the tip's Jacobian from the complex-step pass at ``q0 + i h e_k`` (row k)."""
+        m = self._m
+        J = None if tip is None or m.end_effector is None else (tip.imag / H_STEP).T[list(m.end_effector.axes)]
+        return (np.ascontiguousarray(np.moveaxis(W.imag / H_STEP, 0, -1)), (X.imag / H_STEP).T.copy(), J)
 
     def _derivs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         if self._d is None:
             m = self._m
-            W, X, tip = m._dynamics(self.q[None, :] + 1j * H_STEP * np.eye(m.n), need_tip=True)
-            J = None if tip is None or m.end_effector is None else (tip.imag / H_STEP).T[list(m.end_effector.axes)]
-            self._d = (np.ascontiguousarray(np.moveaxis(W.imag / H_STEP, 0, -1)), (X.imag / H_STEP).T.copy(), J)
+            self._d = self._of(*m._dynamics(self.q[None, :] + 1j * H_STEP * np.eye(m.n), need_tip=True))
         return self._d
 
     @property
@@ -461,6 +482,41 @@ class LazyEvaluated:
 
     def evaluated(self) -> Evaluated:
         return Evaluated(self.W, self.dW, self.X, self.dX, self.Vlin, self.F)
+
+
+ROWS = 1024  # configurations per pass of evaluate_together (memory: about 40 kB per row and link)
+
+
+def evaluate_together(models: Sequence[NumericChainModel], q0) -> None:
+    """Each model's :meth:`~NumericChainModel.eval` at ``q0``, derivatives included, computed in passes over many
+    models at once and kept in each model's cache: the same chain with other parameter values (the probes of
+    core/linear/inputs.py: 121 moved models of the 30-link chain).  The per-link loop's numpy overhead is paid once
+    per pass of :data:`ROWS` rows instead of once per model (0.2 s of ``armrank analyze planar-chain --n 30``'s
+    3.2 s); the numbers are each model's own, bit for bit (the same operations, row by row).  Models of other
+    joint types or end effectors than the first are left to their own ``eval``."""
+    if not models:
+        return
+    first = models[0]
+    n = first.n
+    q0 = np.array(q0, dtype=float).reshape(n)
+    kinds = [m for m in models if m.joint_types == first.joint_types and (m.end_effector is None) == (first.end_effector is None)]
+    step = np.eye(n) * (1j * H_STEP)
+    per = max(1, ROWS // n)
+    for k in range(0, len(kinds), per):
+        group = kinds[k:k + per]
+        W, X, _ = first._dynamics(np.tile(q0, (len(group), 1)), P=_stacked(group, 1))
+        Wc, Xc, tip = first._dynamics(np.tile(q0[None, :] + step, (len(group), 1)), need_tip=True, P=_stacked(group, n))
+        for j, m in enumerate(group):
+            rows = slice(j * n, (j + 1) * n)
+            m._remember(LazyEvaluated(m, q0, ((W[j], X[j]), (Wc[rows], Xc[rows], None if tip is None else tip[rows]))))
+
+
+def _stacked(models: Sequence[NumericChainModel], rows: int) -> dict:
+    """The chains' constants (:func:`_precompute`), one chain's per row: each chain's repeated ``rows`` times."""
+    out: dict = {"rot": models[0]._pre["rot"], "n": models[0]._pre["n"]}
+    for key in ("Rb", "pb", "oR", "op", "axis", "K", "K2", "m", "com", "I", "g", "tip"):
+        out[key] = np.repeat(np.stack([m._pre[key] for m in models]), rows, axis=0)
+    return out
 
 
 def _precompute(m: NumericChainModel) -> dict:
