@@ -45,19 +45,20 @@ def h_row(q: np.ndarray) -> np.ndarray:
 
 
 def probe_origin(model: ArmDynamics, seed: int = 0) -> OriginProbe:
-    """Norms of ``-W^-1 X H`` at ``|z1| = r`` along fixed directions: is the term bounded at 0?"""
+    """Norms of ``-W^-1 X H`` at ``|z1| = r`` along fixed directions: is the term bounded at 0?  (The model
+    evaluated at all the probed points at once, :meth:`~armrank.core.model.protocol.ArmDynamics.eval_batch`.)"""
     n = model.n
     rng = np.random.default_rng(seed)
-    dirs = [np.eye(n)[i] for i in range(n)] + [v / np.linalg.norm(v) for v in rng.standard_normal((2, n))]
-    norms = [[float(np.linalg.norm(xh_block(model, r * d), 2)) for d in dirs] for r in PROBE_RADII]
-    ev = model.eval(np.zeros(n))
-    X0 = ev.X
+    dirs = np.vstack([np.eye(n), [v / np.linalg.norm(v) for v in rng.standard_normal((2, n))]])
+    radii = (*PROBE_RADII, 1e-6)
+    Q = np.vstack([r * dirs for r in radii])
+    st = model.eval_batch(Q)
+    blocks = -np.linalg.solve(st.W, st.X[:, :, None]) @ np.stack([h_row(q) for q in Q])
+    norms = np.linalg.norm(blocks, 2, axis=(1, 2)).reshape(len(radii), len(dirs))
+    X0 = model.eval(np.zeros(n)).X
     bounded = bool(np.abs(X0).max() <= 1e-12)
-    spread = None
-    if bounded:
-        smallest = [float(np.linalg.norm(xh_block(model, 1e-6 * d), 2)) for d in dirs]
-        spread = max(smallest) - min(smallest)
-    return OriginProbe(list(PROBE_RADII), [max(r) for r in norms], X0, bounded, spread)
+    spread = float(norms[-1].max() - norms[-1].min()) if bounded else None
+    return OriginProbe(list(PROBE_RADII), [float(r.max()) for r in norms[:-1]], X0, bounded, spread)
 
 
 def modified_linear_blocks(st: StackedDynamics, U: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

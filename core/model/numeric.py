@@ -275,9 +275,7 @@ class NumericChainModel:
 
         zeros = np.zeros((N, n, n))
         F = np.broadcast_to(np.diag([float(j.friction) for j in self.joints]), (N, n, n))
-        dX = derivs()["dX"]
-        assert dX is not None
-        return StackedDynamics(Q, W, X, dX, zeros, F, lambda: derivs()["dW"], lambda: derivs()["J"])
+        return StackedDynamics(Q, W, X, lambda: derivs()["dX"], zeros, F, lambda: derivs()["dW"], lambda: derivs()["J"])
 
     def mass_matrix(self, q) -> np.ndarray:
         """``W(q)``, from the configuration's cached :meth:`eval` (the pass that ``bias`` and ``ee_jacobian`` at ``q``

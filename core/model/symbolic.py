@@ -164,7 +164,7 @@ class ArmModel:
         expressions, are called on arrays of points."""
         k, p = self.kernels, self._pvec()
         Q = np.asarray(Q, dtype=float).reshape(-1, self.n)
-        return StackedDynamics(Q, k.stacked("W", Q, p), k.stacked("X", Q, p), k.stacked("dX", Q, p), k.stacked("Vlin", Q, p),
+        return StackedDynamics(Q, k.stacked("W", Q, p), k.stacked("X", Q, p), lambda: k.stacked("dX", Q, p), k.stacked("Vlin", Q, p),
                                k.stacked("F", Q, p), lambda: k.stacked("dW", Q, p),
                                lambda: None if self.ee is None else k.stacked("eeJ", Q, p))
 

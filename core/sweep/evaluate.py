@@ -311,7 +311,7 @@ def _select(st, rows: np.ndarray):
     """The stacked dynamics at some of its points."""
     from armrank.core.model.stacked import StackedDynamics
 
-    return StackedDynamics(st.Q[rows], st.W[rows], st.X[rows], st.dX[rows], st.Vlin[rows], st.F[rows],
+    return StackedDynamics(st.Q[rows], st.W[rows], st.X[rows], lambda: st.dX[rows], st.Vlin[rows], st.F[rows],
                            lambda: st.dW[rows], lambda: None if st.J is None else st.J[rows])
 
 
