@@ -171,3 +171,20 @@ def test_random_two_link_arms_at_decimal_multiples_of_pi_over_12(k1, k2, m1, m2)
     c = a.techniques["reference"].controllability
     if exact[0] < 4:  # exactly deficient at the point the decimal stands for: deficient at the input's precision
         assert not c.full and c.rank == exact[0], (k1, k2, c.warnings)
+
+
+def test_the_perturbation_norm_is_the_largest_singular_value():
+    # inputs._largest_singular_value (the Gram matrix of the nonzero rows or columns) against numpy's SVD, on
+    # random matrices and on a derivative's shape [[0, 0], [dA21, dA22]] beside [0; dB2]
+    from armrank.core.linear.inputs import _largest_singular_value
+
+    rng = np.random.default_rng(4)
+    for shape in ((3, 5), (6, 2), (1, 1), (8, 8)):
+        M = rng.standard_normal(shape) * 10.0 ** rng.integers(-8, 8)
+        assert _largest_singular_value(M) == pytest.approx(np.linalg.norm(M, 2), rel=1e-13)
+    n = 5
+    dA = np.block([[np.zeros((n, n)), np.zeros((n, n))], [rng.standard_normal((n, n)), np.zeros((n, n))]])
+    dB = np.vstack([np.zeros((n, 2)), rng.standard_normal((n, 2))])
+    M = np.hstack([dA, dB])
+    assert _largest_singular_value(M) == pytest.approx(np.linalg.norm(M, 2), rel=1e-13)
+    assert _largest_singular_value(np.zeros((4, 6))) == 0.0

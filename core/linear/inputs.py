@@ -91,6 +91,18 @@ def _pair_norm(A: np.ndarray, B: np.ndarray) -> float:
     return float(np.linalg.norm(M, 2)) if M.size else 0.0
 
 
+def _largest_singular_value(M: np.ndarray) -> float:
+    """``||M||_2`` of a derivative, for the sum of :func:`perturbations` (written to two digits): the square root of
+    the largest eigenvalue of the Gram matrix of its nonzero rows or columns, whichever are fewer (relative error
+    about ``N eps``; the rows of ``dA, dB`` for the positions are zero), at half the cost of its SVD."""
+    M = M[np.any(M != 0, axis=1)]
+    M = M[:, np.any(M != 0, axis=0)]
+    if M.size == 0:
+        return 0.0
+    G = M @ M.T if M.shape[0] <= M.shape[1] else M.T @ M
+    return float(np.sqrt(max(float(np.linalg.eigvalsh(G)[-1]), 0.0)))
+
+
 def needs_probe(r: TechniqueResult) -> bool:
     """Whether the inputs' precision may matter to a verdict of ``r``: a full one close to losing rank, or one
     that float64 could not settle (extended precision then decided the pair as evaluated, or nothing did)."""
@@ -151,8 +163,8 @@ def perturbations(probed: Sequence[tuple[TechniqueFn, TechniqueResult]], model: 
                     acc.failed.append(x.name)
                     continue
                 dA, dB, dD = ((b - a) / h for a, b in zip(r.system(), hi, strict=True))
-                acc.dc += x.uncertainty * _pair_norm(dA, dB)
-                acc.do += x.uncertainty * _pair_norm(dA.T, dD.T)
+                acc.dc += x.uncertainty * _largest_singular_value(np.hstack([dA, dB]))
+                acc.do += x.uncertainty * _largest_singular_value(np.vstack([dA, dD]))
                 acc.names.append(x.name)
     return [acc.result() for acc in sums]
 
