@@ -312,3 +312,64 @@ def test_sensed_ee_is_jacobian_of_the_tip():
     J = np.column_stack([(np.array(tip(q0 + h * e), float) - np.array(tip(q0 - h * e), float)).ravel() / (2 * h) for e in np.eye(3)])
     np.testing.assert_allclose(D0, np.hstack([J, np.zeros((2, 3))]), atol=1e-8)
     assert a.techniques["reference"].observability.rank == 6
+
+
+@pytest.mark.parametrize("joints", ["RRRRR", "RPRP", "PRRP", "RRRRRRR"])
+@pytest.mark.parametrize("angles", ["relative", "absolute"])
+def test_christoffel_sums_in_the_ring_print_as_sympys(joints, angles, monkeypatch):
+    """christoffel_V's sums in QQ[parameters, q, dq] (lagrange._christoffel_in_ring) give the very expressions of
+    the sympy path (expand per trigonometric group): the same srepr, entry by entry."""
+    from armrank.core.arms import lagrange
+
+    n = len(joints)
+    d = lagrange._planar.__wrapped__(tuple(joints), "vertical", angles, "down", "relative", (0,) * n)
+    ring = lagrange.christoffel_V(d.W, d.q, d.dq)
+    monkeypatch.setattr(lagrange, "_in_ring", lambda *a: None)
+    plain = lagrange.christoffel_V(d.W, d.q, d.dq)
+    assert [sp.srepr(a) for a in ring] == [sp.srepr(b) for b in plain]
+    assert lagrange._in_ring([[[(sp.S.One, sp.Float(0.5) * d.q[0])]]], d.q, d.dq) is None  # a float: sympy's path
+
+
+def test_factored_is_sympys_factor_terms():
+    """lagrange.factored (factor_terms' steps on a ring polynomial's coefficients) against sympy.factor_terms: every
+    coefficient of the planar chains' W, V, X and random polynomials with rational coefficients, by srepr."""
+    import random
+
+    from sympy.polys.domains import QQ
+    from sympy.polys.rings import PolyRing
+
+    from armrank.core.arms import lagrange
+
+    def same(e, gens):
+        e = sp.expand(e)
+        if e != 0:
+            p = PolyRing(gens, QQ).from_expr(e)
+            assert sp.srepr(lagrange.factored(p)) == sp.srepr(sp.factor_terms(e)), e
+
+    for joints in ("RRRR", "RPRP", "PRR"):
+        d = lagrange._planar.__wrapped__(tuple(joints), "vertical", "relative", "down", "relative", (0,) * len(joints))
+        gens = sorted(set().union(*(x.free_symbols for x in [*d.W, *d.V, *d.X])), key=sp.default_sort_key)
+        for x in [*d.W, *d.V, *d.X]:
+            for _, c in lagrange.trig_pairs(x):
+                same(c, gens)
+    rng = random.Random(1)
+    xs = list(sp.symbols("a b c d"))
+    for _ in range(300):
+        e = sum(sp.Rational(rng.randint(-9, 9), rng.choice([1, 1, 2, 3, 4, 6])) * xs[0] ** rng.randint(0, 2)
+                * xs[1] ** rng.randint(0, 3) * xs[2] ** rng.randint(0, 1) * xs[3] ** rng.randint(0, 2) for _ in range(rng.randint(1, 5)))
+        same(e, xs)
+        same(-e / 7, xs)
+
+
+def test_the_planar_derivation_is_the_same_expressions_as_sympys_own_arithmetic(monkeypatch):
+    """W and V summed in the polynomial ring (lagrange._ring_of, _in_ring) print as sympy's expand/factor_terms path."""
+    from armrank.core.arms import lagrange
+
+    for joints in ("RRRRR", "RPRP"):
+        fast = lagrange._planar.__wrapped__(tuple(joints), "vertical", "absolute", "down", "relative", (0,) * len(joints))
+        with monkeypatch.context() as m:
+            m.setattr(lagrange, "_ring_of", lambda *a, **k: None)
+            m.setattr(lagrange, "_in_ring", lambda *a, **k: None)
+            plain = lagrange._planar.__wrapped__(tuple(joints), "vertical", "absolute", "down", "relative", (0,) * len(joints))
+        for a, b in ((fast.W, plain.W), (fast.V, plain.V), (fast.X, plain.X)):
+            assert [sp.srepr(x) for x in a] == [sp.srepr(y) for y in b]

@@ -23,6 +23,7 @@ term by term modulo ``sin^2 + cos^2 = 1``, the fixed twists and offsets by their
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, cast
 
@@ -96,10 +97,12 @@ def motor_map(rows: list[list[int]], joints: list[str], torques: str) -> sp.Matr
 
 # ----------------------------------------------------------------------------- common pieces
 
-def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol]) -> sp.Matrix:
+def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol],
+                  pairs: list[list[list[tuple[sp.Expr, sp.Expr]]]] | None = None) -> sp.Matrix:
     """``V_ij = sum_k c_ijk dq_k``, ``c_ijk = (dW_ij/dq_k + dW_ik/dq_j - dW_jk/dq_i) / 2``.
 
-    Computed term by term on ``W``'s (coefficient, trigonometric factor) pairs, so the large
+    Computed term by term on ``W``'s (trigonometric factor, expanded coefficient) pairs (:func:`trig_pairs`, or
+    ``pairs`` when the caller has them: :func:`_planar_inertia` builds ``W`` from them), so the large
     cancellations happen within one trigonometric group at a time (much faster than expanding
     whole entries for long chains)."""
     n = len(q)
@@ -113,7 +116,12 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol]) -> sp.M
             trig_diff[key] = None if d == 0 else d.as_independent(sp.sin, sp.cos, as_Add=False)
         return trig_diff[key]
 
-    pairs = [[trig_pairs(W[i, j]) for j in range(n)] for i in range(n)]
+    if pairs is None:
+        pairs = [[trig_pairs(W[i, j]) for j in range(n)] for i in range(n)]
+
+    in_ring = _in_ring(pairs, q, dq)
+    if in_ring is not None:
+        return _christoffel_in_ring(*in_ring, q, dq, d_trig, light)
 
     def dW(i: int, j: int, k: int) -> dict:
         out: dict = {}
@@ -147,6 +155,124 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol]) -> sp.M
                     out.append((c if light else sp.factor_terms(c)) * trig)
             V[i, j] = sp.Add(*out)
     return V
+
+
+def _ring_of(exprs: list[sp.Expr], extra: tuple = ()) -> Any | None:
+    """``QQ[their symbols]`` (sympy.polys.rings) when every one of ``exprs`` is a polynomial with rational
+    coefficients (no float, no radical, no function), else ``None`` (sympy's own path)."""
+    from sympy.polys.domains import QQ
+    from sympy.polys.rings import PolyRing
+
+    if any(e.has(sp.Float) or not e.is_polynomial() for e in exprs):
+        return None
+    gens = sorted(set().union(set(extra), *(e.free_symbols for e in exprs)), key=sp.default_sort_key)
+    R = PolyRing(gens, QQ) if gens else None
+    try:
+        for e in exprs:
+            if R is not None:
+                R.from_expr(e)
+    except (ValueError, sp.PolynomialError, sp.CoercionFailed):
+        return None
+    return R
+
+
+def _in_ring(pairs: list, q: list[sp.Symbol], dq: list[sp.Symbol]) -> tuple[Any, list] | None:
+    """``QQ[parameters, q, dq]`` (sympy.polys.rings) and ``pairs`` with their coefficients in it, when every one is a
+    polynomial with rational coefficients (no float, no radical); else ``None``."""
+    from sympy.polys.domains import QQ
+    from sympy.polys.rings import PolyRing
+
+    coeffs = [c for row in pairs for cell in row for _, c in cell]
+    if any(c.has(sp.Float) or not c.is_polynomial() for c in coeffs):
+        return None
+    gens = sorted(set().union(*(c.free_symbols for c in coeffs), q, dq), key=sp.default_sort_key)
+    R = PolyRing(gens, QQ)
+    try:
+        return R, [[[(t, R.from_expr(c)) for t, c in cell] for cell in row] for row in pairs]
+    except (ValueError, sp.PolynomialError, sp.CoercionFailed):
+        return None
+
+
+def _christoffel_in_ring(R: Any, rp: list, q: list[sp.Symbol], dq: list[sp.Symbol], d_trig: Callable, light: bool) -> sp.Matrix:
+    """:func:`christoffel_V`'s sums with the coefficients in the polynomial ring ``R`` (sums of dicts of monomials,
+    no expression built and expanded per term): each group's ``as_expr()`` is the ``expand`` of the same sum, the
+    same canonical expression (tests/test_geometry.py)."""
+    from sympy.polys.domains import QQ
+
+    n = len(q)
+    qg = [R.from_expr(x) for x in q]
+    dqh = [R.from_expr(x) * QQ(1, 2) for x in dq]
+    cache: dict = {}
+    factors: dict = {}
+
+    def dt_ring(trig: sp.Expr, k: int):
+        if (trig, k) not in factors:
+            dt = d_trig(trig, k) if trig != 1 else None
+            factors[(trig, k)] = None if dt is None else (R.from_expr(dt[0]), dt[1])
+        return factors[(trig, k)]
+
+    def D(i: int, j: int, k: int) -> dict:
+        if (i, j, k) not in cache:
+            out: dict = {}
+            for trig, coeff in rp[i][j]:
+                d = coeff.diff(qg[k])
+                if d:
+                    out[trig] = out.get(trig, R.zero) + d
+                dt = dt_ring(trig, k)
+                if dt is not None:
+                    out[dt[1]] = out.get(dt[1], R.zero) + coeff * dt[0]
+            cache[(i, j, k)] = out
+        return cache[(i, j, k)]
+
+    V = sp.zeros(n, n)
+    for i in range(n):
+        for j in range(n):
+            groups: dict = {}
+            for k in range(n):
+                for sign, part in ((1, D(i, j, k)), (1, D(i, k, j)), (-1, D(j, k, i))):
+                    for trig, c in part.items():
+                        groups[trig] = groups.get(trig, R.zero) + (c * dqh[k] if sign > 0 else -(c * dqh[k]))
+            out = []
+            for trig in sorted(groups, key=sp.default_sort_key):
+                c = groups[trig]
+                if c:
+                    e = c.as_expr()
+                    out.append((e if light else sp.factor_terms(e)) * trig)
+            V[i, j] = sp.Add(*out)
+    return V
+
+
+def factored(p: Any) -> sp.Expr:
+    """``sympy.factor_terms(p.as_expr())`` of a polynomial ``p`` of a ring over QQ (sympy.polys.rings), the same
+    expression, computed on ``p``'s coefficients and exponents instead of its terms as expressions (factor_terms'
+    ``gcd_terms`` was a third of a 6-link derivation): its steps in its order, ``as_content_primitive(clear=False)``,
+    the common sign, ``gcd_terms(isprimitive=True)`` (the least power of each generator, the rational content kept
+    out only where no coefficient would be left whole), then sympy's own ``_keep_coeff``.  A single term goes to
+    factor_terms itself; tests/test_geometry.py compares the two on every coefficient of the planar chains."""
+    from math import gcd, lcm
+
+    from sympy.core.mul import _keep_coeff
+
+    terms = p.terms()
+    if len(terms) < 2:
+        return sp.factor_terms(p.as_expr())
+    R = p.ring
+    QQ = R.domain
+    coeffs = [c for _, c in terms]
+    con = QQ(gcd(*(int(c.numerator) for c in coeffs)), lcm(*(int(c.denominator) for c in coeffs)))
+    if con.denominator != 1 and any((c / con.numerator).denominator == 1 for c in coeffs):  # clear=False
+        con = QQ(con.numerator)
+    prim = [c / con for c in coeffs]
+    if all(c < 0 for c in prim):
+        con, prim = -con, [-c for c in prim]
+    g = QQ(gcd(*(int(c.numerator) for c in prim)), lcm(*(int(c.denominator) for c in prim)))  # Term.gcd's coefficient
+    if g.denominator != 1 and any((c / g.numerator).denominator == 1 for c in prim):
+        g = QQ(g.numerator)
+    low = tuple(min(e) for e in zip(*(m for m, _ in terms), strict=True))
+    numer = R.from_dict({tuple(a - b for a, b in zip(m, low, strict=True)): c / g for (m, _), c in zip(terms, prim, strict=True)})
+    common = sp.Mul(*[x ** e for x, e in zip(R.symbols, low, strict=True) if e])
+    inner = _keep_coeff(sp.Rational(int(g.numerator), int(g.denominator)), common * numer.as_expr(), clear=False)
+    return _keep_coeff(sp.Rational(int(con.numerator), int(con.denominator)), inner, clear=False, sign=True)
 
 
 def trig_pairs(e: sp.Expr) -> list[tuple[sp.Expr, sp.Expr]]:
@@ -244,8 +370,8 @@ def _planar(joints: tuple[str, ...], plane: str, angles: str, zero: str, frictio
     rows, phi = _link_directions(joints, angles, offsets, q)
     L = [sy.l[i] + (q[i] if joints[i] == "P" else 0) for i in range(n)]  # reach of link i (joint to next joint)
     Lc = [sy.lc[i] + (q[i] if joints[i] == "P" else 0) for i in range(n)]  # joint to centre of mass
-    W = _planar_inertia(sy, q, rows, phi, L, Lc)
-    V = christoffel_V(W, q, dq)
+    W, pairs = _planar_inertia(sy, q, rows, phi, L, Lc)
+    V = christoffel_V(W, q, dq, pairs)
     X = _planar_gravity(sy, q, phi, L, Lc, Z0[zero]) if plane == "vertical" else sp.zeros(n, 1)
     ee = _planar_tip(phi, L, Z0[zero])
     skeleton = _planar_skeleton(joints, phi, L, Lc, Z0[zero], plane)
@@ -325,9 +451,11 @@ def _unit_dot(phi: list[sp.Expr], k1: str, s1: int, k2: str, s2: int) -> sp.Expr
     return sp.sin(d) if k1 == "e" else -sp.sin(d)
 
 
-def _planar_inertia(sy: PlanarSymbols, q: list[sp.Symbol], rows: list[list[int]], phi: list[sp.Expr], L: list, Lc: list) -> sp.Matrix:
+def _planar_inertia(sy: PlanarSymbols, q: list[sp.Symbol], rows: list[list[int]], phi: list[sp.Expr], L: list,
+                    Lc: list) -> tuple[sp.Matrix, list[list[list[tuple[sp.Expr, sp.Expr]]]]]:
     """``W = sum_k (m_k Jv_k^T Jv_k + I_k Jw_k^T Jw_k)``, each entry accumulated per trigonometric
-    factor so that each group is expanded on its own."""
+    factor so that each group is expanded on its own; with each entry's (factor, expanded coefficient) pairs,
+    :func:`trig_pairs` of the entry, for :func:`christoffel_V`."""
     n = len(q)
     dots: dict = {}
 
@@ -354,16 +482,26 @@ def _planar_inertia(sy: PlanarSymbols, q: list[sp.Symbol], rows: list[list[int]]
                             gij.setdefault(trig, []).append(sy.m[k] * c1[i] * c2[j] * c)
                 if rows[k][i] and rows[k][j]:
                     gij.setdefault(sp.S.One, []).append(sy.I[k] * rows[k][i] * rows[k][j])
+    R = _ring_of([c for row in groups for cell in row for cs in cell.values() for c in cs])
     W = sp.zeros(n, n)
+    pairs: list[list[list[tuple[sp.Expr, sp.Expr]]]] = [[[] for _ in range(n)] for _ in range(n)]
     for i in range(n):
         for j in range(i, n):
             out = []
             for trig in sorted(groups[i][j], key=sp.default_sort_key):
+                if R is not None:  # the same expressions as below (tests/test_geometry.py), in a fifth of the time
+                    p = sum((R.from_expr(t) for t in groups[i][j][trig]), R.zero)
+                    if p:
+                        out.append(factored(p) * trig)
+                        pairs[i][j].append((trig, p.as_expr()))
+                    continue
                 c = sp.expand(sp.Add(*groups[i][j][trig]))
                 if c != 0:
                     out.append(sp.factor_terms(c) * trig)
+                    pairs[i][j].append((trig, c))
             W[i, j] = W[j, i] = sp.Add(*out)
-    return W
+            pairs[j][i] = pairs[i][j]
+    return W, pairs
 
 
 def _planar_gravity(sy: PlanarSymbols, q: list[sp.Symbol], phi: list[sp.Expr], L: list, Lc: list, z0: sp.Expr) -> sp.Matrix:
@@ -374,8 +512,18 @@ def _planar_gravity(sy: PlanarSymbols, q: list[sp.Symbol], phi: list[sp.Expr], L
     def up(s: int) -> sp.Expr:
         return sp.sin(phi[s] + z0)
 
-    P = sy.g * sum((sy.m[k] * (sum((L[s] * up(s) for s in range(k)), sp.S.Zero) + Lc[k] * up(k)) for k in range(n)), sp.S.Zero)
-    return sp.Matrix([tidy(sp.diff(P, q[i])) for i in range(n)])
+    # dP/dq_i term by term (d(L_s up_s)/dq_i = dL_s/dq_i up_s + L_s dup_s/dq_i): the same expression as sympy's diff
+    # of the whole sum, which walks its tree once per joint (two thirds of the gravity's time at 6 links)
+    ups = [up(s) for s in range(n)]
+
+    def d(e: sp.Expr, i: int) -> sp.Expr:
+        return sp.diff(e, q[i])
+
+    def dP(i: int) -> sp.Expr:
+        return sy.g * sum((sy.m[k] * (sum((d(L[s], i) * ups[s] + L[s] * d(ups[s], i) for s in range(k)), sp.S.Zero)
+                                      + d(Lc[k], i) * ups[k] + Lc[k] * d(ups[k], i)) for k in range(n)), sp.S.Zero)
+
+    return sp.Matrix([tidy(dP(i)) for i in range(n)])
 
 
 def _planar_tip(phi: list[sp.Expr], L: list, z0: sp.Expr) -> sp.Matrix:
