@@ -45,15 +45,20 @@ def h_row(q: np.ndarray) -> np.ndarray:
 
 
 def probe_origin(model: ArmDynamics, seed: int = 0) -> OriginProbe:
-    """Norms of ``-W^-1 X H`` at ``|z1| = r`` along fixed directions: is the term bounded at 0?  (The model
+    """Norms of ``-W^-1 X H`` at ``|z1| = r`` along fixed directions: is the term bounded at 0?  (A numeric chain is
     evaluated at all the probed points at once, :meth:`~armrank.core.model.protocol.ArmDynamics.eval_batch`.)"""
     n = model.n
     rng = np.random.default_rng(seed)
     dirs = np.vstack([np.eye(n), [v / np.linalg.norm(v) for v in rng.standard_normal((2, n))]])
     radii = (*PROBE_RADII, 1e-6)
     Q = np.vstack([r * dirs for r in radii])
-    st = model.eval_batch(Q)
-    blocks = -np.linalg.solve(st.W, st.X[:, :, None]) @ np.stack([h_row(q) for q in Q])
+    if model.symbolic:  # its point kernels are compiled already; eval_batch would compile stacked ones for this alone
+        evs = [model.eval(q) for q in Q]
+        W, X = np.stack([e.W for e in evs]), np.stack([e.X for e in evs])
+    else:  # a numeric chain: one pass over all the points instead of one each
+        st = model.eval_batch(Q)
+        W, X = st.W, st.X
+    blocks = -np.linalg.solve(W, X[:, :, None]) @ np.stack([h_row(q) for q in Q])
     norms = np.linalg.norm(blocks, 2, axis=(1, 2)).reshape(len(radii), len(dirs))
     X0 = model.eval(np.zeros(n)).X
     bounded = bool(np.abs(X0).max() <= 1e-12)
