@@ -314,3 +314,25 @@ def test_the_alternation_only_lowers_valid_upper_bounds():
     assert count > s0.size
     assert np.all(f <= f0 * (1 + 1e-12)) and np.all(f >= sigma_min(A, B, s) * (1 - 1e-10))
     assert np.all(s.imag >= 0)
+
+
+def test_one_round_left_whose_best_cell_bounds_nothing_is_not_evaluated():
+    # with the budget spent, the branch and bound's one round gives lower 0 when the cell holding best_s does:
+    # the shortcut returns the same bracket and reason as the round itself, with one evaluation instead of all
+    from armrank.core.linear import distance as dist
+
+    A, B = _large_pair(1, 16)
+    ev = np.linalg.eigvals(A)
+    ev = np.where(ev.imag < 0, ev.conj(), ev)
+    scale = float(np.linalg.norm(np.hstack([A, B]), 2))
+    s, upper, _ = dist._upper(A, B, ev, scale)
+
+    def roundoff(z):
+        return 4 * (A.shape[0] + B.shape[1]) * dist.EPS * (scale + abs(z))
+
+    budget = 100
+    short = dist._branch_and_bound(A, B, s, upper, budget, dist.REL, budget, scale, roundoff, "why; ")
+    full = dist._branch_and_bound(A, B, s, upper, budget - 1, dist.REL, budget, scale, roundoff, "why; ")
+    assert full.evaluations > budget + 10 and short.evaluations == budget + 1
+    assert (short.upper, short.lower, short.certified, short.reason) == (full.upper, full.lower, full.certified, full.reason)
+    assert short.lower == 0.0 and "evaluations do not close the bracket" in short.reason

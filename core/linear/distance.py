@@ -525,7 +525,11 @@ def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: floa
                       tests: int = 0) -> Distance:
     """The fallback lower bound: a Lipschitz branch and bound over a box holding the field of values
     (module docstring), within ``budget`` evaluations of ``sigma_min``; ``why`` says why Gu's test did not run.
-    ``best_s`` is a local minimiser already (polished); a cell's centre below it is polished in turn."""
+    ``best_s`` is a local minimiser already (polished); a cell's centre below it is polished in turn.  When the
+    local search has spent the budget (30 links: 600-800 evaluations against 500), one round of cells is left:
+    if the cell holding ``best_s`` bounds nothing above 0, the round's lower bound is 0 whatever the others say,
+    and they are not evaluated (4 of the 30-link chain's 6 pairs; they could only have lowered the uncertified
+    upper bound, which the local search settled)."""
     pad = roundoff(0.0)  # the box's edges are eigenvalues computed to within about eps ||A||: widened by that
     x0, x1 = np.linalg.eigvalsh((A + A.T) / 2)[[0, -1]]
     x0, x1 = x0 - pad, x1 + pad
@@ -537,6 +541,13 @@ def _branch_and_bound(A: np.ndarray, B: np.ndarray, best_s: complex, upper: floa
     cx = x0 + hx * (2 * np.arange(nx) + 1)
     cy = hy * (2 * np.arange(ny) + 1)
     centres = (cx[:, None] + 1j * cy[None, :]).ravel()
+    if count >= budget:  # one round only: when the cell holding best_s bounds nothing above 0, neither can the round
+        c0 = complex(x0 + hx * (2 * min(nx - 1, max(0, int((best_s.real - x0) // (2 * hx)) if hx else 0)) + 1),
+                     hy * (2 * min(ny - 1, max(0, int(best_s.imag // (2 * hy)) if hy else 0)) + 1))
+        f0 = float(sigma_min(A, B, np.array([c0]))[0])
+        if f0 - np.hypot(hx, hy) - 4 * (A.shape[0] + B.shape[1]) * EPS * (scale + abs(c0)) <= 0:
+            return _result(best_s, upper, 0.0, scale, False, rel, count + 1, METHOD_BB,
+                           why + f"the branch and bound's {budget} evaluations do not close the bracket", tests)
     dropped = np.inf  # the smallest lower bound of a dropped cell
     lower = 0.0
     moved = False  # best_s comes polished: polished again only if a cell's centre beats it
