@@ -43,7 +43,7 @@ from typing import Any
 
 from armrank.core.cache import memo
 from armrank.core.linear.distance import REL as DEFAULT_ACCURACY  # a bracket's accuracy when the report does not say
-from armrank.core.sweep.roundoff import quantum, to_quantum  # the absolute rule's step, one definition (the sweep's too)
+from armrank.core.sweep.roundoff import quantum, to_quanta, to_quantum  # the absolute rule's step, one definition (the sweep's too)
 
 EPS = 2.220446049250313e-16
 FLOOR = 1e-12  # a distance bound below FLOOR * scale is round-off (sigma_min's error is 4 (N + m) eps scale)
@@ -282,6 +282,12 @@ def _apply(node: Any, path: str, anc: Ancestors) -> None:
     elif isinstance(node, list):
         p = f"{path}.#"
         r = rule_for(p)
+        if r is not None and r.kind == "absolute" and r.error is not None and len(node) > 8 \
+                and all(type(v) is float for v in node):  # a row of a matrix: one error bound, the floats rounded at once
+            u = r.error(anc)
+            if u and math.isfinite(u) and u > 0:
+                node[:] = to_quanta(node, u).tolist()
+            return
         for i, v in enumerate(node):
             if isinstance(v, (dict, list)):
                 _apply(v, p, anc + (v,))

@@ -146,3 +146,26 @@ def test_a_round_off_residual_is_compared_in_absolute_terms(base):
     assert not diff_docs(pend, new, rtol=0, atol=0).changed  # both below the tolerance: round-off, no change
     new["techniques"]["modified_linear"]["controllability"]["details"]["staircase"]["neglected"] = st["tolerance"] * 50
     assert diff_docs(pend, new, rtol=0, atol=0).changed
+
+
+def test_matrix_rows_are_written_at_once_as_entry_by_entry():
+    """precision.apply rounds a matrix row of floats in one to_quanta call: the same floats as written() entry by
+    entry (the analysis' A0 of the 30-link chain is 60 rows of 60)."""
+    import numpy as np
+
+    from armrank.core.analysis.pipeline import build_analysis
+    from armrank.reports import precision
+    from armrank.reports.canonical import analysis_dict
+
+    doc = analysis_dict(build_analysis("planar-chain", n=5, at="q=0.3,0.1,-0.2,0.4,0.2"))
+    rows = doc["techniques"]["reference"]["A0"]
+    assert len(rows[0]) > 8
+    rng = np.random.default_rng(0)
+    raw = [[float(v) * (1 + 1e-13 * rng.standard_normal()) for v in row] for row in rows]
+    fast = {"techniques": {"reference": {"A0": [list(r) for r in raw]}}}
+    precision.apply(fast)
+    anc_rule = precision.rule_for("techniques.reference.A0.#.#")
+    assert anc_rule is not None and anc_rule.kind == "absolute"
+    for row, got in zip(raw, fast["techniques"]["reference"]["A0"], strict=True):
+        anc = ({"techniques": {"reference": {"A0": raw}}}, {"reference": {"A0": raw}}, {"A0": raw}, raw, row)
+        assert got == [precision.written(v, anc_rule, anc) for v in row]
