@@ -201,26 +201,30 @@ def _christoffel_in_ring(R: Any, rp: list, q: list[sp.Symbol], dq: list[sp.Symbo
 
     n = len(q)
     qg = [R.from_expr(x) for x in q]
-    dqh = [R.from_expr(x) * QQ(1, 2) for x in dq]
+    qi = [R.gens.index(g) for g in qg]
+    half = QQ(1, 2)
+    dqm = [next(iter(R.from_expr(x).monoms())) for x in dq]  # dq_k as a monomial (exponent vector)
+    present = [[[{i for m in c.monoms() for i, e in enumerate(m) if e} for _, c in cell] for cell in row] for row in rp]
     cache: dict = {}
     factors: dict = {}
 
     def dt_ring(trig: sp.Expr, k: int):
         if (trig, k) not in factors:
             dt = d_trig(trig, k) if trig != 1 else None
-            factors[(trig, k)] = None if dt is None else (R.from_expr(dt[0]), dt[1])
+            factors[(trig, k)] = None if dt is None else (
+                (QQ.from_sympy(dt[0]), True) if dt[0].is_Rational else (R.from_expr(dt[0]), False), dt[1])
         return factors[(trig, k)]
 
     def D(i: int, j: int, k: int) -> dict:
         if (i, j, k) not in cache:
             out: dict = {}
-            for trig, coeff in rp[i][j]:
-                d = coeff.diff(qg[k])
-                if d:
-                    out[trig] = out.get(trig, R.zero) + d
+            for (trig, coeff), gens in zip(rp[i][j], present[i][j], strict=True):
+                if qi[k] in gens:
+                    out[trig] = out.get(trig, R.zero) + coeff.diff(qg[k])
                 dt = dt_ring(trig, k)
                 if dt is not None:
-                    out[dt[1]] = out.get(dt[1], R.zero) + coeff * dt[0]
+                    (f, ground), t = dt
+                    out[t] = out.get(t, R.zero) + (coeff.mul_ground(f) if ground else coeff * f)
             cache[(i, j, k)] = out
         return cache[(i, j, k)]
 
@@ -231,7 +235,7 @@ def _christoffel_in_ring(R: Any, rp: list, q: list[sp.Symbol], dq: list[sp.Symbo
             for k in range(n):
                 for sign, part in ((1, D(i, j, k)), (1, D(i, k, j)), (-1, D(j, k, i))):
                     for trig, c in part.items():
-                        groups[trig] = groups.get(trig, R.zero) + (c * dqh[k] if sign > 0 else -(c * dqh[k]))
+                        groups[trig] = groups.get(trig, R.zero) + c.mul_term((dqm[k], half if sign > 0 else -half))
             out = []
             for trig in sorted(groups, key=sp.default_sort_key):
                 c = groups[trig]
