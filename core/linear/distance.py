@@ -392,7 +392,8 @@ def _polished(A: np.ndarray, B: np.ndarray, s: np.ndarray, f: np.ndarray, h: np.
         if any(abs(s[i] - p) <= 1e-3 * (abs(p) + max(scale, 1.0) * 1e-6) for p in polished):
             continue
         polished.append(complex(s[i]))
-        p, fp, n = _polish(A, B, complex(s[i]), scale, step=max(4 * float(h[i]), 1e-9 * max(abs(s[i]), scale, 1.0)))
+        noise = 4 * (A.shape[0] + B.shape[1]) * EPS * (scale + abs(s[i])) if A.shape[0] > LARGE else None
+        p, fp, n = _polish(A, B, complex(s[i]), scale, step=max(4 * float(h[i]), 1e-9 * max(abs(s[i]), scale, 1.0)), fatol=noise)
         count += n
         if fp < upper:
             best_s, upper = p, fp
@@ -604,10 +605,13 @@ def nearest_text(kind: str, upper: float, s: list[float], relative: float, certi
             f"({relative:.2g} of ||[A0 B0]||; in the units of the state: rad, rad/s, m, m/s)")
 
 
-def _polish(A: np.ndarray, B: np.ndarray, s0: complex, scale: float, step: float | None = None) -> tuple[complex, float, int]:
+def _polish(A: np.ndarray, B: np.ndarray, s0: complex, scale: float, step: float | None = None,
+            fatol: float | None = None) -> tuple[complex, float, int]:
     """A local minimum of ``sigma_min`` from ``s0`` (Nelder-Mead over ``(re, im)``): an upper bound.  The
     first simplex is ``step`` wide, by default 1% of ``|s0|`` (at least ``1e-5 max(scale, 1)``): a step of
-    the size of ``||[A B]||`` jumps out of the basins of a badly scaled pair (1 wide against 2e5)."""
+    the size of ``||[A B]||`` jumps out of the basins of a badly scaled pair (1 wide against 2e5).  ``fatol``: the
+    values' agreement that stops it with the simplex's size (default 1e-16; past :data:`LARGE` states the round-off
+    of ``sigma_min``, below which its values are noise and the last evaluations only shrink the simplex)."""
     if step is None:
         step = max(abs(s0), 1e-3 * max(scale, 1.0)) * 1e-2
     base = np.hstack([A, B]).astype(complex)
@@ -622,7 +626,7 @@ def _polish(A: np.ndarray, B: np.ndarray, s0: complex, scale: float, step: float
         return float(np.linalg.svd(M, compute_uv=False)[-1])
 
     simplex = np.array([[s0.real, s0.imag], [s0.real + step, s0.imag], [s0.real, s0.imag + step]])
-    r = nelder_mead(fun, simplex, xatol=1e-12 * max(scale, 1.0), fatol=1e-16, maxfev=200)
+    r = nelder_mead(fun, simplex, xatol=1e-12 * max(scale, 1.0), fatol=1e-16 if fatol is None else fatol, maxfev=200)
     s = complex(r.x[0], abs(r.x[1]))
     return s, float(r.fun), int(r.nfev)
 
