@@ -392,7 +392,7 @@ def _polished(A: np.ndarray, B: np.ndarray, s: np.ndarray, f: np.ndarray, h: np.
         if any(abs(s[i] - p) <= 1e-3 * (abs(p) + max(scale, 1.0) * 1e-6) for p in polished):
             continue
         polished.append(complex(s[i]))
-        noise = 4 * (A.shape[0] + B.shape[1]) * EPS * (scale + abs(s[i])) if A.shape[0] > LARGE else None
+        noise = 4 * (A.shape[0] + B.shape[1]) * EPS * (scale + abs(s[i]))
         p, fp, n = _polish(A, B, complex(s[i]), scale, step=max(4 * float(h[i]), 1e-9 * max(abs(s[i]), scale, 1.0)), fatol=noise)
         count += n
         if fp < upper:
@@ -610,8 +610,8 @@ def _polish(A: np.ndarray, B: np.ndarray, s0: complex, scale: float, step: float
     """A local minimum of ``sigma_min`` from ``s0`` (Nelder-Mead over ``(re, im)``): an upper bound.  The
     first simplex is ``step`` wide, by default 1% of ``|s0|`` (at least ``1e-5 max(scale, 1)``): a step of
     the size of ``||[A B]||`` jumps out of the basins of a badly scaled pair (1 wide against 2e5).  ``fatol``: the
-    values' agreement that stops it with the simplex's size (default 1e-16; past :data:`LARGE` states the round-off
-    of ``sigma_min``, below which its values are noise and the last evaluations only shrink the simplex)."""
+    values' agreement that stops it with the simplex's size (default 1e-16; from :func:`_polished`, the round-off
+    of ``sigma_min``, below which its values are noise and the last evaluations only shrank the simplex)."""
     if step is None:
         step = max(abs(s0), 1e-3 * max(scale, 1.0)) * 1e-2
     base = np.hstack([A, B]).astype(complex)
