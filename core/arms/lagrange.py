@@ -140,19 +140,28 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol],
             cache[(i, j, k)] = dW(i, j, k)
         return cache[(i, j, k)]
 
+    return _assembled_V(n, D, lambda cs, k, sign: sp.Add(*(sign * c * dq[k] / 2 for c in cs)),
+                        lambda terms: sp.expand(sp.Add(*terms)), light)
+
+
+def _assembled_V(n: int, D: Callable, term: Callable, total: Callable, light: bool) -> sp.Matrix:
+    """``V_ij`` from the Christoffel parts ``D(i, j, k)`` (``{trig: coefficient}`` of ``dW_ij/dq_k``): per
+    trigonometric factor, ``total`` of ``term(c, k, +-1)`` (``+-c dq_k / 2``) over ``D(i,j,k) + D(i,k,j) - D(j,k,i)``,
+    the sum's expression (factored up to :data:`LEGIBLE_N` joints) times the factor, in sorted order.  One loop for
+    both arithmetics of :func:`christoffel_V` (sympy's expressions, the polynomial ring's)."""
     V = sp.zeros(n, n)
     for i in range(n):
         for j in range(n):
             groups: dict = {}
             for k in range(n):
                 for sign, part in ((1, D(i, j, k)), (1, D(i, k, j)), (-1, D(j, k, i))):
-                    for trig, cs in part.items():
-                        groups.setdefault(trig, []).extend(sign * c * dq[k] / 2 for c in cs)
+                    for trig, c in part.items():
+                        groups.setdefault(trig, []).append(term(c, k, sign))
             out = []
             for trig in sorted(groups, key=sp.default_sort_key):
-                c = sp.expand(sp.Add(*groups[trig]))
-                if c != 0:
-                    out.append((c if light else sp.factor_terms(c)) * trig)
+                e = total(groups[trig])
+                if e != 0:
+                    out.append((e if light else sp.factor_terms(e)) * trig)
             V[i, j] = sp.Add(*out)
     return V
 
@@ -228,22 +237,8 @@ def _christoffel_in_ring(R: Any, rp: list, q: list[sp.Symbol], dq: list[sp.Symbo
             cache[(i, j, k)] = out
         return cache[(i, j, k)]
 
-    V = sp.zeros(n, n)
-    for i in range(n):
-        for j in range(n):
-            groups: dict = {}
-            for k in range(n):
-                for sign, part in ((1, D(i, j, k)), (1, D(i, k, j)), (-1, D(j, k, i))):
-                    for trig, c in part.items():
-                        groups[trig] = groups.get(trig, R.zero) + c.mul_term((dqm[k], half if sign > 0 else -half))
-            out = []
-            for trig in sorted(groups, key=sp.default_sort_key):
-                c = groups[trig]
-                if c:
-                    e = c.as_expr()
-                    out.append((e if light else sp.factor_terms(e)) * trig)
-            V[i, j] = sp.Add(*out)
-    return V
+    return _assembled_V(n, D, lambda c, k, sign: c.mul_term((dqm[k], half if sign > 0 else -half)),
+                        lambda terms: sum(terms, R.zero).as_expr(), light)
 
 
 def factored(p: Any) -> sp.Expr:
