@@ -6,6 +6,7 @@ these tests build the wheel from a copy of the sources and look only at what it 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -267,4 +268,9 @@ def test_installed_armrank_command_opens_the_tui_in_tmux(installed):
         subprocess.run([tmux, "-L", name, "send-keys", "-t", name, "C-q"], check=True)
         wait_for("ARMRANK-EXIT=0", 20)
     finally:
-        subprocess.run([tmux, "-L", name, "kill-session", "-t", name], capture_output=True)
+        socket = subprocess.run([tmux, "-L", name, "display-message", "-p", "#{socket_path}"],
+                                capture_output=True, text=True).stdout.strip()
+        subprocess.run([tmux, "-L", name, "kill-server"], capture_output=True)
+        if socket.endswith(name):  # the server leaves its socket file behind
+            with contextlib.suppress(OSError):
+                os.unlink(socket)

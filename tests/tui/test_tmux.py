@@ -6,6 +6,8 @@ captures: ``python tests/tui/test_tmux.py [WIDTHxHEIGHT ...]``.
 
 from __future__ import annotations
 
+import contextlib
+import itertools
 import os
 import shutil
 import subprocess
@@ -16,21 +18,28 @@ import pytest
 
 TMUX = shutil.which("tmux")
 ARMRANK = os.path.join(os.path.dirname(sys.executable), "armrank")
-SOCKET = f"armrank-test-{os.getpid()}"  # a server of its own: never the user's tmux, nor another run's
+_PANES = itertools.count()
 
 
 class Pane:
+    """One tmux server per pane (its own socket), ended with ``kill-server``: a shared server exits when its
+    last session is killed, and a ``new-session`` that reaches it meanwhile fails with "server exited
+    unexpectedly" (seen in CI, the test after one that closed its pane)."""
+
     def __init__(self, width: int, height: int, cmd: str | None = None):
-        self.name = f"armrank-test-{os.getpid()}-{width}x{height}"
+        self.name = f"armrank-test-{os.getpid()}-{next(_PANES)}-{width}x{height}"
+        self.socket = self.name  # never the user's tmux, nor another run's or pane's
         env = f"cd {os.getcwd()} && env -u NO_COLOR -u TEXTUAL_THEME TERM=xterm-256color PYTHONSAFEPATH=1"
         cmd = cmd or f"{env} {ARMRANK}; echo ARMRANK-EXIT=$?; sleep 60"
-        subprocess.run([TMUX, "-L", SOCKET, "new-session", "-d", "-s", self.name, "-x", str(width), "-y", str(height), cmd], check=True)
+        subprocess.run([TMUX, "-L", self.socket, "new-session", "-d", "-s", self.name, "-x", str(width), "-y", str(height), cmd], check=True)
+        self.socket_path = subprocess.run([TMUX, "-L", self.socket, "display-message", "-p", "#{socket_path}"],
+                                          capture_output=True, text=True).stdout.strip()
 
     def capture(self) -> str:
-        return subprocess.run([TMUX, "-L", SOCKET, "capture-pane", "-p", "-t", self.name], capture_output=True, text=True).stdout
+        return subprocess.run([TMUX, "-L", self.socket, "capture-pane", "-p", "-t", self.name], capture_output=True, text=True).stdout
 
     def keys(self, *keys: str) -> None:
-        subprocess.run([TMUX, "-L", SOCKET, "send-keys", "-t", self.name, *keys], check=True)
+        subprocess.run([TMUX, "-L", self.socket, "send-keys", "-t", self.name, *keys], check=True)
 
     def wait_for(self, *texts: str, timeout: float = 60.0) -> str:
         end = time.monotonic() + timeout
@@ -43,10 +52,13 @@ class Pane:
         raise AssertionError(f"{texts} not on the screen after {timeout} s:\n{out}")
 
     def literal(self, text: str) -> None:
-        subprocess.run([TMUX, "-L", SOCKET, "send-keys", "-t", self.name, "-l", "--", text], check=True)
+        subprocess.run([TMUX, "-L", self.socket, "send-keys", "-t", self.name, "-l", "--", text], check=True)
 
     def close(self) -> None:
-        subprocess.run([TMUX, "-L", SOCKET, "kill-session", "-t", self.name], capture_output=True)
+        subprocess.run([TMUX, "-L", self.socket, "kill-server"], capture_output=True)
+        if self.socket_path.endswith(self.socket):  # the server leaves its socket file behind
+            with contextlib.suppress(OSError):
+                os.unlink(self.socket_path)
 
 
 def scara_results(width: int, height: int) -> tuple[str, float, float]:
