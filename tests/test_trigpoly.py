@@ -166,3 +166,36 @@ def test_numeric_tip_jacobian_and_mass_matrix_bit_for_bit():
         assert np.array_equal(num.tip_jacobian(q), num.ee_jacobian(q))
         W, _X, _tip = num._dynamics(np.asarray(q, float).reshape(1, 3))
         assert np.array_equal(num.mass_matrix(q), W[0])
+
+
+@pytest.mark.parametrize("joints", ["RR", "RRRRRR", "RPR", "PRRP", "RRPRR"])
+@pytest.mark.parametrize("angles, zero", [("relative", "down"), ("absolute", "horizontal"), ("relative", "up")])
+def test_planar_2x2_minors_in_rings_are_sympys(joints, angles, zero):
+    """trigpoly.minors_2xn (every 2 x 2 minor of a planar tip's J in polynomial rings) against
+    exact_linearization._minor_2x2, the product-to-sum path in sympy expressions: the same srepr, minor by minor
+    (prismatic joints put several terms in a coefficient: the outer factor_terms is sympy's there)."""
+    from itertools import combinations
+
+    n = len(joints)
+    d = lagrange._planar.__wrapped__(tuple(joints), "vertical", angles, zero, "relative", (0,) * n)
+    J = d.ee.jacobian(d.q)
+    fast = trigpoly.minors_2xn(J, d.q)
+    assert fast is not None
+    plain = [el._minor_2x2(J[0, a], J[0, b], J[1, a], J[1, b]) for a, b in combinations(range(n), 2)]
+    assert [sp.srepr(x) for x in fast] == [sp.srepr(x) for x in plain]
+
+
+def test_planar_2x2_minors_with_an_offset_take_sympys_path():
+    """A link offset of pi/6 puts a constant in the arguments: minors_2xn declines, the listing is the sympy path's."""
+    from itertools import combinations
+
+    from armrank.core.model.symbolic import ArmModel
+
+    d = lagrange._planar.__wrapped__(("R", "R", "R"), "vertical", "relative", "down", "relative", (0, sp.pi / 6, 0))
+    J = d.ee.jacobian(d.q)
+    assert trigpoly.minors_2xn(J, d.q) is None
+    model = ArmModel.__new__(ArmModel)
+    model.q = d.q
+    out = el._singular_minors(J, model, el.SingularConfigurations("c"))
+    plain = [el._minor_2x2(J[0, a], J[0, b], J[1, a], J[1, b]) for a, b in combinations(range(3), 2)]
+    assert out.equations == [f"{sp.sstr(x)} = 0" for x in plain]

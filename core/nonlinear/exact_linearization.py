@@ -358,10 +358,13 @@ def _singular_minors(J, model: ArmModel, out: SingularConfigurations) -> Singula
     if count > MAX_MINORS:
         out.reason = f"{count} minors of size {m} (cap {MAX_MINORS}); not listed"
         return out
+    from armrank.core.nonlinear import trigpoly
+
     minors = []
-    for cols in combinations(range(n), m):
+    fast = trigpoly.minors_2xn(J, model.q) if m == 2 else None
+    for index, cols in enumerate(combinations(range(n), m)):
         sub = J[:, list(cols)]
-        d = _minor_2x2(sub[0, 0], sub[0, 1], sub[1, 0], sub[1, 1]) if m == 2 else None
+        d = fast[index] if fast is not None else _minor_2x2(sub[0, 0], sub[0, 1], sub[1, 0], sub[1, 1]) if m == 2 else None
         if d is None:
             terms, value = _general_minor(sub, model.q)
             if terms > MAX_MINOR_TERMS:

@@ -196,3 +196,79 @@ def expanded_term_count(M: Any, q: list) -> int | None:
             prod = prod * P[i][perm[i]]
         det = det + prod if _sign(perm) > 0 else det - prod
     return max(len(det), 1)
+
+
+def minors_2xn(J: Any, q: list) -> list | None:
+    """Every ``2 x 2`` minor of the ``2 x n`` matrix ``J`` (columns in ``itertools.combinations`` order), each as
+    ``exact_linearization._minor_2x2`` gives it: ``factor_terms`` of the sum of ``factor_terms(coefficient) * trig``
+    over the trigonometric factors (sympy's canonical ``sin``/``cos``, sorted), the same expressions by ``srepr``
+    (tests/test_trigpoly.py), computed here in polynomial rings: each entry parsed once (:func:`_terms`), each
+    product by :func:`_times`.  When every coefficient is one term (a revolute chain's minors), the outer
+    ``factor_terms`` is :func:`lagrange.factored` of the minor as a polynomial in the parameters and one symbol per
+    trigonometric factor (``factor_terms`` treats a factor as a base, whatever it is), the factors put back after;
+    otherwise sympy's own.  A minor with a zero entry is ``None`` in the list (``_minor_2x2`` declines it too: the
+    caller's general path prints it); the list is ``None`` when an entry is not a trigonometric polynomial with
+    integer frequencies and coefficients over QQ (the caller takes the minor by minor path)."""
+    from itertools import combinations
+
+    import sympy as sp
+    from sympy.polys.domains import QQ
+    from sympy.polys.rings import PolyRing
+
+    from armrank.core.arms.lagrange import factored
+
+    if J.shape[0] != 2 or not _exact(J):
+        return None
+    syms = _symbols(J) or [sp.Dummy()]
+    ring = PolyRing(syms, QQ)
+    n = J.shape[1]
+    entries = [[_terms(J[i, j], q, ring) for j in range(n)] for i in range(2)]
+    if any(e is None for row in entries for e in row):
+        return None
+    trig_of: dict[Key, tuple[int, Any]] = {}
+
+    def trig(key: Key) -> tuple[int, Any]:  # sympy's canonical factor of trig(key): sign and atom
+        if key not in trig_of:
+            kind, k = key
+            if not any(k):
+                trig_of[key] = (1, sp.S.One)
+            else:
+                v = (sp.cos if kind == "c" else sp.sin)(sp.Add(*(ki * qi for ki, qi in zip(k, q, strict=True))))
+                cf, atom = v.as_independent(sp.sin, sp.cos, as_Add=False)
+                trig_of[key] = (int(cf), atom)
+        return trig_of[key]
+
+    zero = [[sp.expand(J[i, j]) == 0 for j in range(n)] for i in range(2)]
+    minors: list[dict | None] = []
+    for a, b in combinations(range(n), 2):
+        if zero[0][a] or zero[0][b] or zero[1][a] or zero[1][b]:
+            minors.append(None)
+            continue
+        det = _times(entries[0][a], entries[1][b], ring)  # type: ignore[arg-type]  # None excluded above
+        for key, c in _times(entries[0][b], entries[1][a], ring).items():  # type: ignore[arg-type]
+            det[key] = det.get(key, ring.zero) - c
+        groups: dict = {}
+        for key, c in det.items():
+            if c:
+                sign, atom = trig(key)
+                groups[atom] = groups.get(atom, ring.zero) + (c if sign > 0 else -c)
+        minors.append({atom: c for atom, c in groups.items() if c})
+    atoms = sorted({atom for g in minors if g is not None for atom in g if atom != 1}, key=sp.default_sort_key)
+    dummies = {atom: sp.Dummy() for atom in atoms}
+    flat_ring = PolyRing(syms + list(dummies.values()), QQ)
+    back = {d: atom for atom, d in dummies.items()}
+    pad = tuple(0 for _ in atoms)
+    out: list = []
+    for g in minors:
+        if g is None:
+            out.append(None)
+            continue
+        if not all(len(c) == 1 for c in g.values()):
+            out.append(sp.factor_terms(sp.Add(*(factored(g[atom]) * atom for atom in sorted(g, key=sp.default_sort_key)))))
+            continue
+        flat = flat_ring.zero
+        for atom, c in g.items():
+            p = flat_ring.from_dict({m + pad: v for m, v in c.items()})
+            flat += p if atom == 1 else p * flat_ring.from_expr(dummies[atom])
+        out.append(factored(flat).xreplace(back) if flat else sp.S.Zero)
+    return out
