@@ -373,3 +373,29 @@ def test_the_planar_derivation_is_the_same_expressions_as_sympys_own_arithmetic(
             plain = lagrange._planar.__wrapped__(tuple(joints), "vertical", "absolute", "down", "relative", (0,) * len(joints))
         for a, b in ((fast.W, plain.W), (fast.V, plain.V), (fast.X, plain.X)):
             assert [sp.srepr(x) for x in a] == [sp.srepr(y) for y in b]
+
+
+@pytest.mark.parametrize("joints", ["R", "PR", "RPR", "PRRP", "RRRRRR"])
+@pytest.mark.parametrize("angles, zero, offset", [("relative", "down", 0), ("absolute", "horizontal", 0),
+                                                  ("relative", "up", sp.pi / 6), ("absolute", "down", sp.pi / 3)])
+def test_gravity_in_the_ring_prints_as_tidy(joints, angles, zero, offset, monkeypatch):
+    """X = dP/dq with each trigonometric factor's coefficient summed in QQ[g, m, l, lc, q] (lagrange._gravity_in_ring)
+    gives the very expressions of ``tidy`` on sympy's sums: the same srepr, entry by entry (slides in the
+    coefficients, offsets in the arguments, the three zero references)."""
+    from armrank.core.arms import lagrange
+
+    offsets = (offset,) + (0,) * (len(joints) - 1)
+    calls = []
+    ring = lagrange._gravity_in_ring
+    def spy(*a):
+        out = ring(*a)
+        calls.append(out is not None)
+        return out
+
+    monkeypatch.setattr(lagrange, "_gravity_in_ring", spy)
+    fast = lagrange._planar.__wrapped__(tuple(joints), "vertical", angles, zero, "relative", offsets).X
+    monkeypatch.setattr(lagrange, "_gravity_in_ring", lambda *a: None)
+    plain = lagrange._planar.__wrapped__(tuple(joints), "vertical", angles, zero, "relative", offsets).X
+    # the ring path ran; it may decline only a first slide at an offset (its direction's sine: sqrt(3)/2 at pi/6 up)
+    assert len(calls) == 1 and (calls[0] or (joints[0] == "P" and offset != 0))
+    assert [sp.srepr(a) for a in fast] == [sp.srepr(b) for b in plain]

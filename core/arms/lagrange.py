@@ -522,7 +522,53 @@ def _planar_gravity(sy: PlanarSymbols, q: list[sp.Symbol], phi: list[sp.Expr], L
         return sy.g * sum((sy.m[k] * (sum((d(L[s], i) * ups[s] + L[s] * d(ups[s], i) for s in range(k)), sp.S.Zero)
                                       + d(Lc[k], i) * ups[k] + Lc[k] * d(ups[k], i)) for k in range(n)), sp.S.Zero)
 
-    return sp.Matrix([tidy(dP(i)) for i in range(n)])
+    ring = _gravity_in_ring(sy, q, ups, L, Lc, d)
+    return ring if ring is not None else sp.Matrix([tidy(dP(i)) for i in range(n)])
+
+
+def _gravity_in_ring(sy: PlanarSymbols, q: list[sp.Symbol], ups: list[sp.Expr], L: list, Lc: list,
+                     d: Callable) -> sp.Matrix | None:
+    """:func:`_planar_gravity`'s ``tidy(dP/dq_i)`` with each trigonometric factor's coefficient summed in
+    ``QQ[g, m, l, lc, q]``: ``g sum_k m_k (sum_(s<k) d(L_s up_s) + d(Lc_k up_k))``, every ``d(.)`` a ring polynomial
+    times ``+-1`` or an integer times sympy's canonical ``sin``/``cos`` factor, then :func:`factored` per factor, the
+    factors sorted as ``tidy`` sorts them: the same expressions (tests/test_geometry.py).  ``None`` when a factor's
+    number is not rational (sympy's path)."""
+    from sympy.polys.domains import QQ
+    from sympy.polys.rings import PolyRing
+
+    n = len(q)
+    R = PolyRing(sorted({sy.g, *sy.m, *sy.l, *sy.lc, *q}, key=sp.default_sort_key), QQ)
+
+    def split(e: sp.Expr) -> tuple[Any, sp.Expr] | None:  # e = number * trig factor
+        cf, trig = e.as_independent(sp.sin, sp.cos, as_Add=False)
+        return (QQ.from_sympy(cf), trig) if cf.is_Rational else None
+
+    up_or_none = [split(u) for u in ups]
+    dup_or_none = [[split(d(u, i)) if d(u, i) != 0 else (QQ(0), sp.S.One) for i in range(n)] for u in ups]
+    up = [x for x in up_or_none if x is not None]
+    dup = [[x for x in row if x is not None] for row in dup_or_none]
+    if len(up) < n or any(len(row) < n for row in dup):
+        return None
+    Lr, Lcr = [R.from_expr(x) for x in L], [R.from_expr(x) for x in Lc]
+    g, m = R.from_expr(sy.g), [R.from_expr(x) for x in sy.m]
+    rows = []
+    for i in range(n):
+        groups: dict = {}
+
+        def add(coeff: Any, part: tuple, groups: dict = groups) -> None:
+            if part[0]:
+                groups[part[1]] = groups.get(part[1], R.zero) + coeff.mul_ground(part[0])
+
+        for k in range(n):
+            for s in range(k + 1):
+                length, lr = (L[s], Lr[s]) if s < k else (Lc[k], Lcr[k])
+                dl = d(length, i)
+                if dl != 0:
+                    add(g * m[k] * R.from_expr(dl), up[s])
+                add(g * m[k] * lr, dup[s][i])
+        out = [factored(groups[t]) * t for t in sorted(groups, key=sp.default_sort_key) if groups[t]]
+        rows.append(sp.Add(*out))
+    return sp.Matrix(rows)
 
 
 def _planar_tip(phi: list[sp.Expr], L: list, z0: sp.Expr) -> sp.Matrix:
