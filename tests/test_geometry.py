@@ -327,6 +327,7 @@ def test_christoffel_sums_in_the_ring_print_as_sympys(joints, angles, monkeypatc
     monkeypatch.setattr(lagrange, "_in_ring", lambda *a: None)
     plain = lagrange.christoffel_V(d.W, d.q, d.dq)
     assert [sp.srepr(a) for a in ring] == [sp.srepr(b) for b in plain]
+    assert [sp.srepr(a) for a in d.V] == [sp.srepr(b) for b in plain]  # the derivation's V, from W's sums in the ring
     assert lagrange._in_ring([[[(sp.S.One, sp.Float(0.5) * d.q[0])]]], d.q, d.dq) is None  # a float: sympy's path
 
 

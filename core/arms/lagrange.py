@@ -98,13 +98,15 @@ def motor_map(rows: list[list[int]], joints: list[str], torques: str) -> sp.Matr
 # ----------------------------------------------------------------------------- common pieces
 
 def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol],
-                  pairs: list[list[list[tuple[sp.Expr, sp.Expr]]]] | None = None) -> sp.Matrix:
+                  pairs: list[list[list[tuple[sp.Expr, sp.Expr]]]] | None = None,
+                  ring_pairs: tuple[Any, list] | None = None) -> sp.Matrix:
     """``V_ij = sum_k c_ijk dq_k``, ``c_ijk = (dW_ij/dq_k + dW_ik/dq_j - dW_jk/dq_i) / 2``.
 
     Computed term by term on ``W``'s (trigonometric factor, expanded coefficient) pairs (:func:`trig_pairs`, or
     ``pairs`` when the caller has them: :func:`_planar_inertia` builds ``W`` from them), so the large
     cancellations happen within one trigonometric group at a time (much faster than expanding
-    whole entries for long chains)."""
+    whole entries for long chains).  ``ring_pairs`` (``QQ[parameters, q, dq]`` and the pairs' coefficients in it, as
+    :func:`_in_ring` makes them) skips that conversion when the caller summed ``W`` in that ring."""
     n = len(q)
     light = n > LEGIBLE_N
     trig_diff: dict = {}
@@ -112,10 +114,13 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol],
     def d_trig(t: sp.Expr, k: int):
         key = (t, k)
         if key not in trig_diff:
-            d = sp.diff(t, q[k])
+            d = _d_trig_linear(t, q[k])
+            d = sp.diff(t, q[k]) if d is None else d
             trig_diff[key] = None if d == 0 else d.as_independent(sp.sin, sp.cos, as_Add=False)
         return trig_diff[key]
 
+    if ring_pairs is not None:
+        return _christoffel_in_ring(*ring_pairs, q, dq, d_trig, light)
     if pairs is None:
         pairs = [[trig_pairs(W[i, j]) for j in range(n)] for i in range(n)]
 
@@ -142,6 +147,24 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol],
 
     return _assembled_V(n, D, lambda cs, k, sign: sp.Add(*(sign * c * dq[k] / 2 for c in cs)),
                         lambda terms: sp.expand(sp.Add(*terms)), light)
+
+
+def _d_trig_linear(t: sp.Expr, x: sp.Symbol) -> sp.Expr | None:
+    """``d t / d x`` for ``t = sin(a)`` or ``cos(a)`` with ``a`` a sum of numbers times symbols and constants: the
+    chain rule's ``cos(a) a'`` or ``-sin(a) a'`` with ``a'`` read off the sum, the expression ``sympy.diff`` builds
+    (without its derivative machinery); ``None`` for any other ``t`` (the caller differentiates)."""
+    if not isinstance(t, (sp.sin, sp.cos)):
+        return None
+    slope = sp.S.Zero
+    for term in sp.Add.make_args(t.args[0]):
+        c, s = term.as_coeff_Mul()
+        if s == x:
+            slope += c
+        elif x in s.free_symbols:
+            return None
+    if slope == 0:
+        return sp.S.Zero
+    return slope * sp.cos(t.args[0]) if isinstance(t, sp.sin) else -slope * sp.sin(t.args[0])
 
 
 def _assembled_V(n: int, D: Callable, term: Callable, total: Callable, light: bool) -> sp.Matrix:
@@ -369,8 +392,8 @@ def _planar(joints: tuple[str, ...], plane: str, angles: str, zero: str, frictio
     rows, phi = _link_directions(joints, angles, offsets, q)
     L = [sy.l[i] + (q[i] if joints[i] == "P" else 0) for i in range(n)]  # reach of link i (joint to next joint)
     Lc = [sy.lc[i] + (q[i] if joints[i] == "P" else 0) for i in range(n)]  # joint to centre of mass
-    W, pairs = _planar_inertia(sy, q, rows, phi, L, Lc)
-    V = christoffel_V(W, q, dq, pairs)
+    W, pairs, ring_pairs = _planar_inertia(sy, q, dq, rows, phi, L, Lc)
+    V = christoffel_V(W, q, dq, pairs, ring_pairs)
     X = _planar_gravity(sy, q, phi, L, Lc, Z0[zero]) if plane == "vertical" else sp.zeros(n, 1)
     ee = _planar_tip(phi, L, Z0[zero])
     skeleton = _planar_skeleton(joints, phi, L, Lc, Z0[zero], plane)
@@ -450,11 +473,12 @@ def _unit_dot(phi: list[sp.Expr], k1: str, s1: int, k2: str, s2: int) -> sp.Expr
     return sp.sin(d) if k1 == "e" else -sp.sin(d)
 
 
-def _planar_inertia(sy: PlanarSymbols, q: list[sp.Symbol], rows: list[list[int]], phi: list[sp.Expr], L: list,
-                    Lc: list) -> tuple[sp.Matrix, list[list[list[tuple[sp.Expr, sp.Expr]]]]]:
+def _planar_inertia(sy: PlanarSymbols, q: list[sp.Symbol], dq: list[sp.Symbol], rows: list[list[int]], phi: list[sp.Expr],
+                    L: list, Lc: list) -> tuple[sp.Matrix, list | None, tuple[Any, list] | None]:
     """``W = sum_k (m_k Jv_k^T Jv_k + I_k Jw_k^T Jw_k)``, each entry accumulated per trigonometric
     factor so that each group is expanded on its own; with each entry's (factor, expanded coefficient) pairs,
-    :func:`trig_pairs` of the entry, for :func:`christoffel_V`."""
+    :func:`trig_pairs` of the entry, for :func:`christoffel_V`: in ``QQ[parameters, q, dq]`` (``ring_pairs``, ``pairs``
+    ``None``) when the coefficients are polynomials over QQ, else as expressions (``ring_pairs`` ``None``)."""
     n = len(q)
     dots: dict = {}
 
@@ -481,9 +505,9 @@ def _planar_inertia(sy: PlanarSymbols, q: list[sp.Symbol], rows: list[list[int]]
                             gij.setdefault(trig, []).append(sy.m[k] * c1[i] * c2[j] * c)
                 if rows[k][i] and rows[k][j]:
                     gij.setdefault(sp.S.One, []).append(sy.I[k] * rows[k][i] * rows[k][j])
-    R = _ring_of([c for row in groups for cell in row for cs in cell.values() for c in cs])
+    R = _ring_of([c for row in groups for cell in row for cs in cell.values() for c in cs], extra=(*q, *dq))
     W = sp.zeros(n, n)
-    pairs: list[list[list[tuple[sp.Expr, sp.Expr]]]] = [[[] for _ in range(n)] for _ in range(n)]
+    pairs: list[list[list[tuple[sp.Expr, Any]]]] = [[[] for _ in range(n)] for _ in range(n)]
     for i in range(n):
         for j in range(i, n):
             out = []
@@ -492,7 +516,7 @@ def _planar_inertia(sy: PlanarSymbols, q: list[sp.Symbol], rows: list[list[int]]
                     p = sum((R.from_expr(t) for t in groups[i][j][trig]), R.zero)
                     if p:
                         out.append(factored(p) * trig)
-                        pairs[i][j].append((trig, p.as_expr()))
+                        pairs[i][j].append((trig, p))
                     continue
                 c = sp.expand(sp.Add(*groups[i][j][trig]))
                 if c != 0:
@@ -500,7 +524,7 @@ def _planar_inertia(sy: PlanarSymbols, q: list[sp.Symbol], rows: list[list[int]]
                     pairs[i][j].append((trig, c))
             W[i, j] = W[j, i] = sp.Add(*out)
             pairs[j][i] = pairs[i][j]
-    return W, pairs
+    return (W, None, (R, pairs)) if R is not None else (W, pairs, None)
 
 
 def _planar_gravity(sy: PlanarSymbols, q: list[sp.Symbol], phi: list[sp.Expr], L: list, Lc: list, z0: sp.Expr) -> sp.Matrix:
