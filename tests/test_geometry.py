@@ -400,3 +400,25 @@ def test_gravity_in_the_ring_prints_as_tidy(joints, angles, zero, offset, monkey
     # the ring path ran; it may decline only a first slide at an offset (its direction's sine: sqrt(3)/2 at pi/6 up)
     assert len(calls) == 1 and (calls[0] or (joints[0] == "P" and offset != 0))
     assert [sp.srepr(a) for a in fast] == [sp.srepr(b) for b in plain]
+
+
+def test_trig_derivative_by_the_chain_rule_is_sympys_diff():
+    """lagrange._d_trig_linear (cos(a) a' or -sin(a) a' for a linear argument) builds the expression sympy.diff
+    builds, by srepr: random integer frequencies, constant offsets (pi/6, -pi/4, 1/2), every variable."""
+    import random
+
+    from armrank.core.arms import lagrange
+
+    rng = random.Random(7)
+    q = sp.symbols("z1_1:5", real=True)
+    checked = 0
+    for _ in range(60):
+        a = sum(rng.choice([-2, -1, 0, 1, 2]) * x for x in q) + rng.choice([0, sp.pi / 6, -sp.pi / 4, sp.Rational(1, 2)])
+        for f in (sp.sin, sp.cos):
+            t = f(a).as_independent(sp.sin, sp.cos, as_Add=False)[1]
+            if isinstance(t, (sp.sin, sp.cos)):
+                for x in q:
+                    assert sp.srepr(lagrange._d_trig_linear(t, x)) == sp.srepr(sp.diff(t, x))
+                    checked += 1
+    assert checked > 400
+    assert lagrange._d_trig_linear(sp.sin(q[0] ** 2), q[0]) is None  # not linear: the caller differentiates
