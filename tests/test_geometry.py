@@ -403,11 +403,11 @@ def test_gravity_in_the_ring_prints_as_tidy(joints, angles, zero, offset, monkey
 
 
 def test_trig_derivative_by_the_chain_rule_is_sympys_diff():
-    """lagrange._d_trig_linear (cos(a) a' or -sin(a) a' for a linear argument) builds the expression sympy.diff
+    """derivative.trig_linear (cos(a) a' or -sin(a) a' for a linear argument) builds the expression sympy.diff
     builds, by srepr: random integer frequencies, constant offsets (pi/6, -pi/4, 1/2), every variable."""
     import random
 
-    from armrank.core.arms import lagrange
+    from armrank.core.model.derivative import trig_linear
 
     rng = random.Random(7)
     q = sp.symbols("z1_1:5", real=True)
@@ -418,7 +418,20 @@ def test_trig_derivative_by_the_chain_rule_is_sympys_diff():
             t = f(a).as_independent(sp.sin, sp.cos, as_Add=False)[1]
             if isinstance(t, (sp.sin, sp.cos)):
                 for x in q:
-                    assert sp.srepr(lagrange._d_trig_linear(t, x)) == sp.srepr(sp.diff(t, x))
+                    assert sp.srepr(trig_linear(t, x)) == sp.srepr(sp.diff(t, x))
                     checked += 1
     assert checked > 400
-    assert lagrange._d_trig_linear(sp.sin(q[0] ** 2), q[0]) is None  # not linear: the caller differentiates
+    assert trig_linear(sp.sin(q[0] ** 2), q[0]) is None  # not linear: the caller differentiates
+
+
+@pytest.mark.parametrize("target, n", [("planar-chain", 6), ("hao", 3), ("scara", None), ("lee-3link", None),
+                                       ("core/examples/planar_rrp.toml", None), ("bench/dh3_twisted.toml", None)])
+def test_derivative_builds_sympys_jacobian(target, n):
+    """derivative.jacobian (the sum and product rules, Leibniz's form, as sympy.diff applies them) against
+    Matrix.jacobian on X, W, V and the tip of derived, verbatim and DH models: the same srepr, entry by entry."""
+    from armrank.core.arms.targets import resolve
+    from armrank.core.model.derivative import jacobian
+
+    m, *_ = resolve(target, n=n, engine="symbolic")
+    for M in (m.X, sp.Matrix(list(m.W)), sp.Matrix(list(m.V))) + ((m.ee,) if m.ee is not None else ()):
+        assert [sp.srepr(x) for x in jacobian(M, m.q)] == [sp.srepr(y) for y in M.jacobian(m.q)]

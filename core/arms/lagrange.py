@@ -32,6 +32,7 @@ from sympy.simplify.fu import TR8
 
 from armrank.core.arms.spec import ArmSpec
 from armrank.core.cache import memo
+from armrank.core.model.derivative import derivative
 from armrank.core.model.pose import Skeleton
 from armrank.core.model.symbolic import ArmModel, JointType, joint_symbols
 
@@ -114,8 +115,7 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol],
     def d_trig(t: sp.Expr, k: int):
         key = (t, k)
         if key not in trig_diff:
-            d = _d_trig_linear(t, q[k])
-            d = sp.diff(t, q[k]) if d is None else d
+            d = derivative(t, q[k])
             trig_diff[key] = None if d == 0 else d.as_independent(sp.sin, sp.cos, as_Add=False)
         return trig_diff[key]
 
@@ -147,24 +147,6 @@ def christoffel_V(W: sp.Matrix, q: list[sp.Symbol], dq: list[sp.Symbol],
 
     return _assembled_V(n, D, lambda cs, k, sign: sp.Add(*(sign * c * dq[k] / 2 for c in cs)),
                         lambda terms: sp.expand(sp.Add(*terms)), light)
-
-
-def _d_trig_linear(t: sp.Expr, x: sp.Symbol) -> sp.Expr | None:
-    """``d t / d x`` for ``t = sin(a)`` or ``cos(a)`` with ``a`` a sum of numbers times symbols and constants: the
-    chain rule's ``cos(a) a'`` or ``-sin(a) a'`` with ``a'`` read off the sum, the expression ``sympy.diff`` builds
-    (without its derivative machinery); ``None`` for any other ``t`` (the caller differentiates)."""
-    if not isinstance(t, (sp.sin, sp.cos)):
-        return None
-    slope = sp.S.Zero
-    for term in sp.Add.make_args(t.args[0]):
-        c, s = term.as_coeff_Mul()
-        if s == x:
-            slope += c
-        elif x in s.free_symbols:
-            return None
-    if slope == 0:
-        return sp.S.Zero
-    return slope * sp.cos(t.args[0]) if isinstance(t, sp.sin) else -slope * sp.sin(t.args[0])
 
 
 def _assembled_V(n: int, D: Callable, term: Callable, total: Callable, light: bool) -> sp.Matrix:
@@ -460,7 +442,7 @@ def _com_terms(k: int, q: list[sp.Symbol], rows: list[list[int]], L: list, Lc: l
     terms = []
     for s in range(k + 1):
         reach = Lc[k] if s == k else L[s]
-        terms.append(([sp.diff(reach, q[j]) for j in range(n)], "e", s))
+        terms.append(([derivative(reach, q[j]) for j in range(n)], "e", s))
         terms.append(([reach * rows[s][j] for j in range(n)], "p", s))
     return terms
 
@@ -540,7 +522,7 @@ def _planar_gravity(sy: PlanarSymbols, q: list[sp.Symbol], phi: list[sp.Expr], L
     ups = [up(s) for s in range(n)]
 
     def d(e: sp.Expr, i: int) -> sp.Expr:
-        return sp.diff(e, q[i])
+        return derivative(e, q[i])
 
     def dP(i: int) -> sp.Expr:
         return sy.g * sum((sy.m[k] * (sum((d(L[s], i) * ups[s] + L[s] * d(ups[s], i) for s in range(k)), sp.S.Zero)

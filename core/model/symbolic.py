@@ -18,6 +18,7 @@ from typing import Literal
 import numpy as np
 import sympy as sp
 
+from armrank.core.model.derivative import derivative, jacobian
 from armrank.core.model.evaluated import Evaluated, JointType
 from armrank.core.model.pose import Pose, Skeleton
 from armrank.core.model.stacked import StackedDynamics
@@ -263,15 +264,15 @@ class Kernels:
         if name == "X":
             return list(m.X), (n,)
         if name == "dX":
-            return list(m.X.jacobian(m.q)), (n, n)
+            return list(jacobian(m.X, m.q)), (n, n)
         if name == "Vlin":
             return list(m.V.xreplace({s: 0 for s in m.dq})), (n, n)
         if name == "F":
             return list(m.friction_matrix), (n, n)
         if name == "dW":  # mirrored from the upper triangle: d W_ji / dq_k is the same expression as d W_ij / dq_k
-            return [sp.diff(m.W[min(i, j), max(i, j)], m.q[k]) for i in range(n) for j in range(n) for k in range(n)], (n, n, n)
+            return [derivative(m.W[min(i, j), max(i, j)], m.q[k]) for i in range(n) for j in range(n) for k in range(n)], (n, n, n)
         if name == "eeJ":
-            J = m._require_ee().jacobian(m.q)
+            J = jacobian(m._require_ee(), m.q)
             return list(J), tuple(J.shape)
         raise AttributeError(name)
 
@@ -298,7 +299,7 @@ class Kernels:
     def _make_dW(self) -> Callable:
         m, n = self._m, self._m.n
         upper = [(i, j) for i in range(n) for j in range(i, n)]
-        flat = [sp.diff(m.W[i, j], m.q[k]) for i, j in upper for k in range(n)]
+        flat = [derivative(m.W[i, j], m.q[k]) for i, j in upper for k in range(n)]
         f = self._lam(self._args(), flat)
         ii = np.array([i for i, _ in upper])
         jj = np.array([j for _, j in upper])
@@ -314,7 +315,7 @@ class Kernels:
 
     def _make_dWdiag(self) -> Callable:
         m, n = self._m, self._m.n
-        f = self._lam(self._args(), [sp.diff(m.W[i, i], m.q[k]) for i in range(n) for k in range(n)])
+        f = self._lam(self._args(), [derivative(m.W[i, i], m.q[k]) for i in range(n) for k in range(n)])
         return lambda q, p: np.asarray(f(list(q), list(p)), dtype=float).reshape(n, n)
 
     def _make_X(self) -> Callable:
@@ -322,7 +323,7 @@ class Kernels:
 
     def _make_dX(self) -> Callable:
         m = self._m
-        return _broadcast(self._lam(self._args(), m.X.jacobian(m.q)), (m.n, m.n))
+        return _broadcast(self._lam(self._args(), jacobian(m.X, m.q)), (m.n, m.n))
 
     def _make_Vlin(self) -> Callable:
         m = self._m
@@ -338,7 +339,7 @@ class Kernels:
 
     def _make_eeJ(self) -> Callable:
         m = self._m
-        return _broadcast(self._lam(self._args(), m._require_ee().jacobian(m.q)), (m.ee_dim, m.n))
+        return _broadcast(self._lam(self._args(), jacobian(m._require_ee(), m.q)), (m.ee_dim, m.n))
 
     def _make_skel(self) -> Callable:
         m = self._m

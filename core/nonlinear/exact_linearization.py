@@ -180,7 +180,9 @@ def _symbolic_parts(model: ArmModel) -> dict:
     key = (tuple(h), tuple(model.q), tuple(model.param_symbols))
     parts = _PARTS.get(key)
     if parts is None:
-        parts = {"h": h, "J": h.jacobian(model.q)}
+        from armrank.core.model.derivative import jacobian
+
+        parts = {"h": h, "J": jacobian(h, model.q)}
         _PARTS.put(key, parts)
     return parts
 
