@@ -30,6 +30,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from armrank.core.cache import memo
 from armrank.core.model.evaluated import Evaluated
 from armrank.core.model.pose import Pose, variable_names
 from armrank.core.model.stacked import StackedDynamics
@@ -517,13 +518,23 @@ def _stacked(models: Sequence[NumericChainModel], rows: int) -> dict:
     return out
 
 
+@memo(maxsize=1024)
+def _joint_frame(rpy: tuple[float, ...], axis: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """A joint's fixed rotation and unit axis (read-only): a parameter probe rebuilds the chain a hundred times
+    over with the same joint frames."""
+    R, a = rpy_matrix(rpy), np.asarray(axis, float) / np.linalg.norm(axis)
+    R.flags.writeable = a.flags.writeable = False
+    return R, a
+
+
 def _precompute(m: NumericChainModel) -> dict:
     n = len(m.joints)
-    axis = np.array([np.asarray(j.axis, float) / np.linalg.norm(j.axis) for j in m.joints])
+    frames = [_joint_frame(tuple(j.rpy), tuple(j.axis)) for j in m.joints]
+    axis = np.array([a for _, a in frames])
     K = _skew(axis)
     return {
         "Rb": rpy_matrix(m.base_rpy), "pb": np.asarray(m.base_xyz, float),
-        "oR": np.array([rpy_matrix(j.rpy) for j in m.joints]), "op": np.array([np.asarray(j.xyz, float) for j in m.joints]),
+        "oR": np.array([R for R, _ in frames]), "op": np.array([np.asarray(j.xyz, float) for j in m.joints]),
         "axis": axis, "K": K, "K2": K @ K, "rot": [j.type == "R" for j in m.joints],
         "m": np.array([float(j.mass) for j in m.joints]), "com": np.array([np.asarray(j.com, float) for j in m.joints]),
         "I": np.array([np.asarray(j.inertia, float).reshape(3, 3) for j in m.joints]),
