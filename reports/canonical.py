@@ -323,11 +323,16 @@ def sweep_dict(res: SweepResult) -> dict:
 
 
 def dumps(obj: Any) -> str:
-    return json.dumps(plain(obj), sort_keys=True, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    return _written(plain(obj))
+
+
+def _written(tree: Any) -> str:
+    """The canonical text of a tree that is plain already (:func:`plain`'s output: built-in types, floats rounded)."""
+    return json.dumps(tree, sort_keys=True, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
 def analysis_json(a) -> str:
-    return dumps(analysis_dict(a))
+    return _written(analysis_dict(a))  # analysis_dict's tree is determined(...)'s, plain (a second pass is a no-op)
 
 
 def report_json(analyses: list, placements: list | None = None) -> str:

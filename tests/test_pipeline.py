@@ -141,3 +141,25 @@ def test_a_request_holds_typed_values_parsed_once():
         analyze_request(Request("pendubot", actuated="3"))
     with pytest.raises(InputError, match="3 coordinates, the arm has 2 joints"):
         analyze_request(Request("pendubot", at="q=0,0,0"))
+
+
+@pytest.mark.parametrize("target", ["scara", "pendubot"])
+def test_the_analysis_tree_is_plain_so_the_json_writes_it_as_is(target):
+    """analysis_json writes analysis_dict's tree without another plain() pass: that tree is plain already (built-in
+    types only, floats at their determined digits then 12), so a second pass changes nothing and the text is
+    dumps()' text."""
+    from armrank.reports.canonical import analysis_dict, dumps, plain
+
+    a = analyze_request(Request(target))
+    tree = analysis_dict(a)
+    assert plain(tree) == tree
+    assert analysis_json(a) == dumps(tree)
+
+    def kinds(x):
+        if isinstance(x, dict):
+            return set().union({type(k) for k in x}, *(kinds(v) for v in x.values()))
+        if isinstance(x, list):
+            return set().union(*(kinds(v) for v in x)) if x else set()
+        return {type(x)}
+
+    assert kinds(tree) <= {str, int, float, bool, type(None)}
