@@ -549,8 +549,9 @@ def _gravity_in_ring(sy: PlanarSymbols, q: list[sp.Symbol], ups: list[sp.Expr], 
         cf, trig = e.as_independent(sp.sin, sp.cos, as_Add=False)
         return (QQ.from_sympy(cf), trig) if cf.is_Rational else None
 
+    derivatives = [[d(u, i) for i in range(n)] for u in ups]
     up_or_none = [split(u) for u in ups]
-    dup_or_none = [[split(d(u, i)) if d(u, i) != 0 else (QQ(0), sp.S.One) for i in range(n)] for u in ups]
+    dup_or_none = [[split(du) if du != 0 else (QQ(0), sp.S.One) for du in row] for row in derivatives]
     up = [x for x in up_or_none if x is not None]
     dup = [[x for x in row if x is not None] for row in dup_or_none]
     if len(up) < n or any(len(row) < n for row in dup):
@@ -559,19 +560,15 @@ def _gravity_in_ring(sy: PlanarSymbols, q: list[sp.Symbol], ups: list[sp.Expr], 
     g, m = R.from_expr(sy.g), [R.from_expr(x) for x in sy.m]
     rows = []
     for i in range(n):
-        groups: dict = {}
-
-        def add(coeff: Any, part: tuple, groups: dict = groups) -> None:
-            if part[0]:
-                groups[part[1]] = groups.get(part[1], R.zero) + coeff.mul_ground(part[0])
-
+        groups: dict = {}  # trig factor -> its coefficient in R
         for k in range(n):
-            for s in range(k + 1):
+            for s in range(k + 1):  # d(L_s up_s)/dq_i = dL_s/dq_i up_s + L_s dup_s/dq_i (Lc_k for s = k)
                 length, lr = (L[s], Lr[s]) if s < k else (Lc[k], Lcr[k])
                 dl = d(length, i)
-                if dl != 0:
-                    add(g * m[k] * R.from_expr(dl), up[s])
-                add(g * m[k] * lr, dup[s][i])
+                parts = [(g * m[k] * lr, dup[s][i])] + ([(g * m[k] * R.from_expr(dl), up[s])] if dl != 0 else [])
+                for coeff, (number, trig) in parts:
+                    if number:
+                        groups[trig] = groups.get(trig, R.zero) + coeff.mul_ground(number)
         out = [factored(groups[t]) * t for t in sorted(groups, key=sp.default_sort_key) if groups[t]]
         rows.append(sp.Add(*out))
     return sp.Matrix(rows)
